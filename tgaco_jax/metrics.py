@@ -1,0 +1,214 @@
+"""Path metrics and the validity check of paper §2.2 (Eqs. 1–4). NumPy, used by every planner.
+
+A path is ``int[K, 3]``, the cells from start to goal, each step one of the 26 moves.
+Angles are in degrees (the paper's tables report degrees).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .world import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVES, TURN_DEG, as_occupancy, check_rule
+
+__all__ = [
+    "PathMetrics",
+    "move_indices",
+    "segment_lengths",
+    "distance",
+    "turn_angles_deg",
+    "total_angle_deg",
+    "attitude_changes",
+    "pitch_angles_deg",
+    "objective",
+    "path_metrics",
+    "check_path",
+    "is_valid_path",
+]
+
+# move vector (dx+1, dy+1, dz+1) -> index into MOVES; -1 for (0,0,0)
+_MOVE_LOOKUP = -np.ones((3, 3, 3), dtype=np.int64)
+_MOVE_LOOKUP[tuple((MOVES + 1).T)] = np.arange(len(MOVES))
+
+_EPS_DEG = 1e-9
+_EPS_LEN = 1e-9
+
+
+def _as_path(path) -> np.ndarray:
+    p = np.asarray(path)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise ValueError(f"a path must be an array of shape (K, 3), got shape {p.shape}")
+    if p.shape[0] == 0:
+        raise ValueError("a path must contain at least one cell")
+    if not np.issubdtype(p.dtype, np.integer):
+        if not np.all(np.isfinite(p)) or not np.all(p == np.round(p)):
+            raise ValueError("a path must hold integer cell coordinates")
+        p = p.astype(np.int64)
+    return p.astype(np.int64)
+
+
+def move_indices(path) -> np.ndarray:
+    """Index into :data:`MOVES` of every step of ``path``, ``int[K-1]``.
+
+    Raises ``ValueError`` naming the first step that is not one of the 26 moves.
+    """
+    p = _as_path(path)
+    d = np.diff(p, axis=0)
+    bad = np.abs(d).max(axis=1, initial=0) > 1 if len(d) else np.zeros(0, bool)
+    if len(d):
+        bad |= (d == 0).all(axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(
+            f"step {i} from {tuple(p[i])} to {tuple(p[i + 1])} is not one of the 26 moves"
+        )
+    return _MOVE_LOOKUP[tuple((d + 1).T)] if len(d) else np.zeros(0, np.int64)
+
+
+def segment_lengths(path) -> np.ndarray:
+    """``l_i`` of Eq. (1): the length of every step (1, √2 or √3)."""
+    return MOVE_LENGTHS[move_indices(path)]
+
+
+def distance(path) -> float:
+    """``Σ l_i``, the path length (Eqs. 1 and 4)."""
+    return float(segment_lengths(path).sum())
+
+
+def turn_angles_deg(path) -> np.ndarray:
+    """``θ_j`` of Eq. (1): the angle between consecutive moves, in degrees, ``float[K-2]``."""
+    m = move_indices(path)
+    if len(m) < 2:
+        return np.zeros(0)
+    return TURN_DEG[m[:-1], m[1:]]
+
+
+def total_angle_deg(path) -> float:
+    """``Σ θ_j`` in degrees."""
+    return float(turn_angles_deg(path).sum())
+
+
+def attitude_changes(path) -> int:
+    """The number of ``θ_j > 0``: steps whose move vector differs from the previous one.
+
+    Compares the integer move vectors, never an ``acos`` (DESIGN §2).
+    """
+    m = move_indices(path)
+    return int(np.count_nonzero(m[1:] != m[:-1])) if len(m) > 1 else 0
+
+
+def pitch_angles_deg(path) -> np.ndarray:
+    """The pitch of every step, ``atan2(|dz|, hypot(dx, dy))`` in degrees (Eq. 3).
+
+    Eq. (3) divides ``|b_i|`` by the segment length, which is the sine of the pitch, and
+    compares it with a tangent; we use the true geometric angle instead.
+    """
+    return MOVE_PITCH_DEG[move_indices(path)]
+
+
+def objective(path, lambda1: float = 0.8, lambda2: float = 0.2) -> float:
+    """Eq. (1): ``f = λ1·Σ l_i + λ2·Σ θ_j`` (θ in degrees)."""
+    return float(lambda1 * distance(path) + lambda2 * total_angle_deg(path))
+
+
+@dataclass(frozen=True)
+class PathMetrics:
+    """The figures every planner reports about its path (DESIGN §5)."""
+
+    distance: float  # Σ l_i
+    total_angle_deg: float  # Σ θ_j, degrees
+    turns: int  # attitude changes, the number of θ_j > 0
+    objective: float  # Eq. (1)
+    max_turn_deg: float  # the largest θ_j (0 for paths with fewer than two steps)
+    max_pitch_deg: float  # the largest pitch of a step
+    n_cells: int  # K
+
+
+def path_metrics(path, lambda1: float = 0.8, lambda2: float = 0.2) -> PathMetrics:
+    """Compute all metrics of ``path`` at once."""
+    m = move_indices(path)
+    dist = float(MOVE_LENGTHS[m].sum())
+    theta = TURN_DEG[m[:-1], m[1:]] if len(m) > 1 else np.zeros(0)
+    ang = float(theta.sum())
+    return PathMetrics(
+        distance=dist,
+        total_angle_deg=ang,
+        turns=int(np.count_nonzero(m[1:] != m[:-1])) if len(m) > 1 else 0,
+        objective=float(lambda1 * dist + lambda2 * ang),
+        max_turn_deg=float(theta.max(initial=0.0)),
+        max_pitch_deg=float(MOVE_PITCH_DEG[m].max(initial=0.0)),
+        n_cells=int(len(m) + 1),
+    )
+
+
+def check_path(
+    path,
+    occupancy,
+    start=None,
+    goal=None,
+    *,
+    rule: str = "strict",
+    max_turn_deg: float = 180.0,
+    max_pitch_deg: float = 90.0,
+    l_max: float = math.inf,
+) -> str | None:
+    """The project's validity check. Returns ``None`` for a valid path, else the first violation.
+
+    Checked in order: shape and integer cells; running from ``start`` to ``goal``; every
+    step one of the 26 moves; every cell inside the map and free; no corner cut under
+    ``rule``; every turn ``θ_j ≤ max_turn_deg`` (Eq. 2); every pitch ``≤ max_pitch_deg``
+    (Eq. 3); ``Σ l_i ≤ l_max`` (Eq. 4).
+    """
+    # imported here: world imports nothing from metrics, but keep the dependency one-way
+    from .world import corner_offsets
+
+    check_rule(rule)
+    occ = as_occupancy(occupancy)
+    try:
+        p = _as_path(path)
+    except ValueError as e:
+        return str(e)
+    if start is not None and tuple(p[0]) != tuple(int(v) for v in start):
+        return f"path starts at {tuple(int(v) for v in p[0])}, not at the start {tuple(int(v) for v in start)}"
+    if goal is not None and tuple(p[-1]) != tuple(int(v) for v in goal):
+        return f"path ends at {tuple(int(v) for v in p[-1])}, not at the goal {tuple(int(v) for v in goal)}"
+    shape = np.array(occ.shape)
+    for i, c in enumerate(p):
+        if np.any(c < 0) or np.any(c >= shape):
+            return f"cell {i} {tuple(int(v) for v in c)} is outside the map of shape {tuple(occ.shape)}"
+        if occ[tuple(c)]:
+            return f"cell {i} {tuple(int(v) for v in c)} is blocked"
+    try:
+        m = move_indices(p)
+    except ValueError as e:
+        return str(e)
+    for i, mi in enumerate(m):
+        for e in corner_offsets(MOVES[mi], rule):
+            c = p[i] + np.array(e)
+            if np.any(c < 0) or np.any(c >= shape) or occ[tuple(c)]:
+                return (
+                    f"step {i} from {tuple(int(v) for v in p[i])} to {tuple(int(v) for v in p[i + 1])} "
+                    f"cuts the corner at {tuple(int(v) for v in c)} under rule {rule!r}"
+                )
+    if len(m) > 1:
+        theta = TURN_DEG[m[:-1], m[1:]]
+        over = theta > max_turn_deg + _EPS_DEG
+        if over.any():
+            j = int(np.argmax(over))
+            return f"turn {j} at cell {tuple(int(v) for v in p[j + 1])} is {theta[j]:.2f} deg > max_turn_deg {max_turn_deg:g}"
+    pitch = MOVE_PITCH_DEG[m]
+    over = pitch > max_pitch_deg + _EPS_DEG
+    if over.any():
+        i = int(np.argmax(over))
+        return f"step {i} from {tuple(int(v) for v in p[i])} pitches {pitch[i]:.2f} deg > max_pitch_deg {max_pitch_deg:g}"
+    dist = float(MOVE_LENGTHS[m].sum())
+    if dist > l_max + _EPS_LEN:
+        return f"path length {dist:.4f} > l_max {l_max:g}"
+    return None
+
+
+def is_valid_path(path, occupancy, start=None, goal=None, **limits) -> bool:
+    """``True`` when :func:`check_path` finds no violation."""
+    return check_path(path, occupancy, start, goal, **limits) is None

@@ -1,0 +1,342 @@
+"""Static config and dynamic parameters, and their TOML files.
+
+Two kinds of value, never mixed (STYLE):
+
+* :class:`Config` is static: a frozen, hashable dataclass of everything that changes shapes
+  or program structure. Changing it recompiles.
+* :class:`Params` is dynamic: a pytree of float32 scalars (or of equal-length float32 vectors
+  for a sweep). Changing it never recompiles. Build it with :func:`make_params`, the one
+  constructor that converts and validates every value.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from .world import CORNER_RULES
+
+__all__ = [
+    "Config",
+    "Params",
+    "PARAM_RANGES",
+    "PAPER_DEFAULTS",
+    "make_params",
+    "check_params",
+    "params_to_dict",
+    "load_toml",
+    "config_from_dict",
+    "params_from_dict",
+    "parse_overrides",
+    "ALGORITHM_PRESETS",
+    "preset",
+]
+
+
+class Params(NamedTuple):
+    """Dynamic parameters (float32 scalars). Each field names the paper's symbol."""
+
+    alpha: Any  # α, pheromone exponent (Eq. 6)
+    beta: Any  # β, heuristic exponent (Eq. 6)
+    rho: Any  # ρ, evaporation rate (Eqs. 7, 10)
+    q: Any  # Q, deposit constant (Eqs. 7, 11)
+    tau0: Any  # τ0, initial pheromone
+    tau_min: Any  # lower pheromone bound (0 = none)
+    tau_max: Any  # upper pheromone bound (inf = none)
+    mu1: Any  # μ1, weight of the distance heuristic 1/d_ij (Eq. 8)
+    mu2: Any  # μ2, weight of the target guidance T_G (Eq. 8)
+    lambda1: Any  # λ1, weight of the distance in f (Eq. 1)
+    lambda2: Any  # λ2, weight of the total angle (degrees) in f (Eq. 1)
+    max_turn_deg: Any  # max turn angle α of Eq. (2), degrees
+    max_pitch_deg: Any  # max pitch ξ of Eq. (3), degrees
+    l_max: Any  # L_max of Eq. (4) (inf = none)
+    straightness: Any  # TGACO-plus: heuristic bonus for keeping the previous move (0 = off)
+    geodesic: Any  # TGACO-plus: weight of the geodesic distance-to-goal term (0 = off)
+
+
+#: Valid range of every parameter: (low, high, low_inclusive, high_inclusive).
+PARAM_RANGES: dict[str, tuple[float, float, bool, bool]] = {
+    "alpha": (0.0, 50.0, True, True),
+    "beta": (0.0, 50.0, True, True),
+    "rho": (0.0, 1.0, True, True),
+    "q": (0.0, math.inf, False, False),
+    "tau0": (0.0, math.inf, False, False),
+    "tau_min": (0.0, math.inf, True, False),
+    "tau_max": (0.0, math.inf, False, True),
+    "mu1": (0.0, math.inf, True, False),
+    "mu2": (0.0, math.inf, True, False),
+    "lambda1": (0.0, math.inf, True, False),
+    "lambda2": (0.0, math.inf, True, False),
+    "max_turn_deg": (0.0, 180.0, True, True),
+    "max_pitch_deg": (0.0, 90.0, True, True),
+    "l_max": (0.0, math.inf, False, True),
+    "straightness": (0.0, math.inf, True, False),
+    "geodesic": (0.0, math.inf, True, False),
+}
+
+#: The paper's parameters (§4.1–4.2) and the project's choices where the paper gives none
+#: (DESIGN §2–3). Q and τ0: τ0 = 1 and Q = 10, so that the deposit Q/f on a 20³ map
+#: (f ≈ 50) over ρ = 0.2 balances at about τ0 (Q/(ρ·f) ≈ 1): the pheromone neither
+#: swamps nor vanishes against the heuristic in the first iterations.
+PAPER_DEFAULTS: dict[str, float] = {
+    "alpha": 1.0,
+    "beta": 9.0,
+    "rho": 0.2,
+    "q": 10.0,
+    "tau0": 1.0,
+    "tau_min": 0.0,
+    "tau_max": math.inf,
+    "mu1": 0.02,
+    "mu2": 0.98,
+    "lambda1": 0.8,
+    "lambda2": 0.2,
+    "max_turn_deg": 90.0,
+    "max_pitch_deg": 90.0,
+    "l_max": math.inf,
+    "straightness": 0.0,
+    "geodesic": 0.0,
+}
+
+PHEROMONES = ("node", "edge")
+HEURISTICS = ("target", "goal", "step")
+DEADLOCKS = ("backtrack", "fail")
+DEPOSITS = ("tgaco", "ant_system")
+
+
+@dataclasses.dataclass(frozen=True)
+class Config:
+    """Static configuration: whatever changes shapes or program structure (recompiles).
+
+    Attributes:
+      n_ants: ants per iteration (m in Eqs. 7 and 11).
+      n_iters: iterations of the colony.
+      max_steps: step budget of one walk (a forward move or a backtrack is one step);
+        0 = automatic, ``4·(X+Y+Z)`` of the map.
+      rule: corner rule, ``strict`` | ``sides`` | ``none`` (DESIGN §1).
+      early_fraction: the share of the iterations in which only the best-so-far path
+        deposits (Eq. 11, "the early of iteration").
+      pheromone: ``node`` (one τ per cell, Eq. 10) or ``edge`` (one τ per cell × move, Eq. 7).
+      heuristic: ``target`` (Eqs. 8–9), ``goal`` (1/d(j, goal)) or ``step`` (1/d_ij, Eq. 5).
+      deadlock: ``backtrack`` (anti-deadlock, §3.3) or ``fail`` (a stuck ant fails).
+      deposit: ``tgaco`` (Eq. 11: best-so-far early, every ant later) or ``ant_system``
+        (Eq. 7: every successful ant, Q/L_k).
+      chunk: steps per inner ``lax.scan``; the walk stops early between chunks once every
+        ant has finished.
+      postopt: TGACO-plus: shortcut loops and detours of every returned path.
+    """
+
+    n_ants: int = 50
+    n_iters: int = 50
+    max_steps: int = 0
+    rule: str = "strict"
+    early_fraction: float = 1.0 / 3.0
+    pheromone: str = "node"
+    heuristic: str = "target"
+    deadlock: str = "backtrack"
+    deposit: str = "tgaco"
+    chunk: int = 16
+    postopt: bool = False
+
+    def __post_init__(self):
+        for name in ("n_ants", "n_iters", "chunk"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+                raise ValueError(f"config.{name} must be a positive integer, got {v!r}")
+        if (
+            not isinstance(self.max_steps, int)
+            or isinstance(self.max_steps, bool)
+            or self.max_steps < 0
+        ):
+            raise ValueError(
+                f"config.max_steps must be an integer >= 0 (0 = automatic), got {self.max_steps!r}"
+            )
+        if not (0.0 <= float(self.early_fraction) <= 1.0):
+            raise ValueError(
+                f"config.early_fraction must be in [0, 1], got {self.early_fraction!r}"
+            )
+        for name, allowed in (
+            ("rule", CORNER_RULES),
+            ("pheromone", PHEROMONES),
+            ("heuristic", HEURISTICS),
+            ("deadlock", DEADLOCKS),
+            ("deposit", DEPOSITS),
+        ):
+            v = getattr(self, name)
+            if v not in allowed:
+                raise ValueError(
+                    f"config.{name} = {v!r} is not allowed; allowed: {', '.join(allowed)}"
+                )
+        if not isinstance(self.postopt, bool):
+            raise ValueError(f"config.postopt must be true or false, got {self.postopt!r}")
+
+    def replace(self, **changes) -> Config:
+        return dataclasses.replace(self, **changes)
+
+    def steps_for(self, shape) -> int:
+        """The step budget for a map of ``shape``."""
+        return int(self.max_steps) if self.max_steps > 0 else 4 * int(sum(shape))
+
+
+#: Algorithm presets: the static config and parameter changes that make each colony.
+ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
+    "tgaco": ({}, {}),
+    "aco": (
+        {"pheromone": "edge", "heuristic": "goal", "deadlock": "fail", "deposit": "ant_system"},
+        {"lambda1": 1.0, "lambda2": 0.0},
+    ),
+}
+
+
+def preset(algorithm: str) -> tuple[Config, dict[str, float]]:
+    """The default config and the parameter overrides of a colony algorithm."""
+    if algorithm not in ALGORITHM_PRESETS:
+        raise ValueError(
+            f"unknown colony algorithm {algorithm!r}; allowed: {', '.join(ALGORITHM_PRESETS)}"
+        )
+    cfg, par = ALGORITHM_PRESETS[algorithm]
+    return Config(**cfg), dict(par)
+
+
+def _range_text(name: str) -> str:
+    lo, hi, lo_inc, hi_inc = PARAM_RANGES[name]
+    return f"{'[' if lo_inc else '('}{lo:g}, {hi:g}{']' if hi_inc else ')'}"
+
+
+def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
+    """Raise ``ValueError`` naming the first unknown key or out-of-range value."""
+    for k, v in values.items():
+        if k not in PARAM_RANGES:
+            raise ValueError(
+                f"{where}: unknown parameter {k!r}; allowed: {', '.join(PARAM_RANGES)}"
+            )
+        try:
+            a = np.asarray(v, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise TypeError(f"{where}: parameter {k!r} must be a number, got {v!r}") from None
+        if np.isnan(a).any():
+            raise ValueError(f"{where}: parameter {k!r} is NaN; allowed: {_range_text(k)}")
+        lo, hi, lo_inc, hi_inc = PARAM_RANGES[k]
+        ok = (a >= lo if lo_inc else a > lo) & (a <= hi if hi_inc else a < hi)
+        if not np.all(ok):
+            bad = a[~ok].ravel()[0] if a.ndim else a
+            raise ValueError(
+                f"{where}: parameter {k!r} = {float(bad):g} is out of range; allowed: {_range_text(k)}"
+            )
+
+
+def make_params(
+    base: Mapping[str, Any] | Params | None = None, /, *, where: str = "params", **overrides
+) -> Params:
+    """The one constructor of :class:`Params`: defaults, then ``base``, then ``overrides``.
+
+    Every value is validated and converted to a float32 array (scalars for a single
+    plan; equal-length vectors for a sweep), so Python floats never cause retraces.
+    """
+    import jax.numpy as jnp
+
+    values: dict[str, Any] = dict(PAPER_DEFAULTS)
+    if isinstance(base, Params):
+        base = base._asdict()
+    if base:
+        check_params(base, where=where)
+        values.update(base)
+    check_params(overrides, where=where)
+    values.update(overrides)
+    tmin = np.asarray(values["tau_min"], np.float64)
+    tmax = np.asarray(values["tau_max"], np.float64)
+    if np.any(tmin > tmax):
+        raise ValueError(f"{where}: tau_min must not exceed tau_max")
+    return Params(
+        **{k: jnp.asarray(np.asarray(values[k], dtype=np.float32)) for k in Params._fields}
+    )
+
+
+def params_to_dict(p: Params) -> dict[str, float]:
+    """Plain Python floats (for JSON); batched fields become lists."""
+    out = {}
+    for k, v in p._asdict().items():
+        a = np.asarray(v, dtype=np.float64)
+        out[k] = float(a) if a.ndim == 0 else a.tolist()
+    return out
+
+
+def load_toml(path: str | Path) -> dict[str, Any]:
+    """Read a TOML file; a syntax error names the file."""
+    p = Path(path)
+    try:
+        with p.open("rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise ValueError(f"{p}: no such file") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"{p}: invalid TOML: {e}") from None
+
+
+def config_from_dict(
+    d: Mapping[str, Any], *, where: str = "config", base: Config | None = None
+) -> Config:
+    """A :class:`Config` from a ``[config]`` table; unknown keys name the key and ``where``."""
+    fields = {f.name for f in dataclasses.fields(Config)}
+    for k in d:
+        if k not in fields:
+            raise ValueError(
+                f"{where}: unknown config key {k!r}; allowed: {', '.join(sorted(fields))}"
+            )
+    try:
+        return (base or Config()).replace(**dict(d))
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from None
+
+
+def params_from_dict(
+    d: Mapping[str, Any], *, where: str = "params", base: Mapping[str, Any] | None = None
+) -> Params:
+    """A :class:`Params` from a ``[params]`` table (validated, float32)."""
+    vals = dict(base or {})
+    check_params(d, where=where)
+    vals.update(d)
+    return make_params(vals, where=where)
+
+
+def parse_overrides(
+    items: list[str] | None, *, where: str = "--set"
+) -> tuple[dict[str, float], dict[str, Any]]:
+    """Parse ``key=value`` overrides into (params, config) dicts."""
+    params: dict[str, float] = {}
+    config: dict[str, Any] = {}
+    cfg_fields = {f.name: f for f in dataclasses.fields(Config)}
+    for item in items or []:
+        if "=" not in item:
+            raise ValueError(f"{where} {item!r}: expected key=value")
+        k, v = (s.strip() for s in item.split("=", 1))
+        if k in PARAM_RANGES:
+            try:
+                params[k] = float(v)
+            except ValueError:
+                raise ValueError(f"{where} {item!r}: {k} must be a number") from None
+        elif k in cfg_fields:
+            typ = type(getattr(Config(), k))
+            try:
+                if typ is bool:
+                    if v.lower() not in ("true", "false", "1", "0"):
+                        raise ValueError
+                    config[k] = v.lower() in ("true", "1")
+                elif typ is int:
+                    config[k] = int(v)
+                elif typ is float:
+                    config[k] = float(v)
+                else:
+                    config[k] = v
+            except ValueError:
+                raise ValueError(f"{where} {item!r}: {k} must be of type {typ.__name__}") from None
+        else:
+            allowed = sorted(PARAM_RANGES) + sorted(cfg_fields)
+            raise ValueError(f"{where}: unknown key {k!r}; allowed: {', '.join(allowed)}")
+    check_params(params, where=where)
+    return params, config

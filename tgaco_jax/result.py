@@ -1,0 +1,145 @@
+"""The one result type every planner returns (DESIGN §5)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .metrics import path_metrics
+
+__all__ = ["PlanResult", "result_from_path", "failed_result"]
+
+
+@dataclass
+class PlanResult:
+    """What a planner returns. Every figure is computed from ``path`` by :mod:`tgaco_jax.metrics`.
+
+    Attributes:
+      algorithm: ``"astar"``, ``"tgaco"``, ``"aco"``, ``"optimal"``, ...
+      success: whether a path from start to goal was found.
+      path: ``int[K, 3]`` cells from start to goal (``int[0, 3]`` on failure).
+      distance: ``Σ l_i`` (NaN-free: ``inf`` on failure).
+      total_angle_deg: ``Σ θ_j`` in degrees (``inf`` on failure).
+      turns: attitude changes, the number of ``θ_j > 0`` (-1 on failure).
+      objective: Eq. (1), ``λ1·Σl + λ2·Σθ`` (``inf`` on failure).
+      runtime_s: planning time after compilation, seconds.
+      compile_s: compilation (tracing + XLA) time, seconds; 0 for NumPy planners.
+      message: a human-readable note; the reason on failure.
+      history: per-iteration arrays for the colonies (``best_objective``, ``iter_best_objective``,
+        ``mean_objective``, ``success_rate``), else ``None``.
+      extras: planner-specific figures (expanded nodes, useful ant-steps, ...).
+    """
+
+    algorithm: str
+    success: bool
+    path: np.ndarray  # int[K, 3]
+    distance: float
+    total_angle_deg: float
+    turns: int
+    objective: float
+    runtime_s: float = 0.0
+    compile_s: float = 0.0
+    message: str = ""
+    history: dict[str, np.ndarray] | None = None
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (paths as lists of ``[x, y, z]``, inf as ``None``)."""
+
+        def num(v):
+            v = float(v)
+            return None if not math.isfinite(v) else v
+
+        d: dict[str, Any] = {
+            "algorithm": self.algorithm,
+            "success": bool(self.success),
+            "path": [[int(c) for c in row] for row in np.asarray(self.path)],
+            "distance": num(self.distance),
+            "total_angle_deg": num(self.total_angle_deg),
+            "turns": int(self.turns),
+            "objective": num(self.objective),
+            "runtime_s": float(self.runtime_s),
+            "compile_s": float(self.compile_s),
+            "message": self.message,
+        }
+        if self.history is not None:
+            d["history"] = {
+                k: [num(x) for x in np.asarray(v).tolist()] for k, v in self.history.items()
+            }
+        if self.extras:
+            d["extras"] = _jsonable(self.extras)
+        return d
+
+
+def _jsonable(v):
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return _jsonable(v.tolist())
+    if isinstance(v, np.generic):
+        return _jsonable(v.item())
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def result_from_path(
+    algorithm: str,
+    path,
+    *,
+    lambda1: float = 0.8,
+    lambda2: float = 0.2,
+    runtime_s: float = 0.0,
+    compile_s: float = 0.0,
+    message: str = "",
+    history=None,
+    extras=None,
+) -> PlanResult:
+    """Build a successful result; every figure is recomputed from ``path``."""
+    p = np.asarray(path, dtype=np.int64).reshape(-1, 3)
+    m = path_metrics(p, lambda1, lambda2)
+    return PlanResult(
+        algorithm=algorithm,
+        success=True,
+        path=p,
+        distance=m.distance,
+        total_angle_deg=m.total_angle_deg,
+        turns=m.turns,
+        objective=m.objective,
+        runtime_s=float(runtime_s),
+        compile_s=float(compile_s),
+        message=message,
+        history=history,
+        extras=dict(extras or {}),
+    )
+
+
+def failed_result(
+    algorithm: str,
+    message: str,
+    *,
+    runtime_s: float = 0.0,
+    compile_s: float = 0.0,
+    history=None,
+    extras=None,
+) -> PlanResult:
+    """A result for a planner that found no path; ``message`` says why."""
+    return PlanResult(
+        algorithm=algorithm,
+        success=False,
+        path=np.zeros((0, 3), dtype=np.int64),
+        distance=math.inf,
+        total_angle_deg=math.inf,
+        turns=-1,
+        objective=math.inf,
+        runtime_s=float(runtime_s),
+        compile_s=float(compile_s),
+        message=message,
+        history=history,
+        extras=dict(extras or {}),
+    )
