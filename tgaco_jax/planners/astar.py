@@ -1,0 +1,235 @@
+"""A*: the exact shortest path on the 26-connected voxel grid (DESIGN §4, paper §4).
+
+The baseline the paper compares TGACO with. The graph is the world model of DESIGN §1:
+26 moves of length 1, √2 or √3, legal under the corner rule as given by the precomputed
+26-bit legal-move mask (:func:`tgaco_jax.world.legal_move_mask`). The cost is the path
+length ``Σ l_i`` of Eq. (4); the returned :class:`~tgaco_jax.result.PlanResult` still reports
+every figure of Eq. (1) (angles, turns, objective), recomputed from the path by
+:mod:`tgaco_jax.metrics`.
+
+Implementation: a binary heap (``heapq``) over flat cell indices, with per-move flat
+offsets, the legal-move mask read through a ``memoryview`` and turned into a tuple of
+(offset, length) pairs once per distinct mask value, a closed ``bytearray``, the 3D octile
+heuristic computed when a cell is first reached, and an early exit when the goal is taken
+from the heap. A query costs what it expands: on a 100³ map with 25 % random boxes, corner
+to corner, it takes about 0.1–0.3 s on a 2-core machine (``experiments/bench_exact.py``). Ties in ``f`` are broken by
+the smaller heuristic (the deeper node), then by the smaller flat index, so the result is
+deterministic and open maps expand few nodes.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+
+import numpy as np
+
+from ..result import PlanResult, failed_result, result_from_path
+from ..world import (
+    MOVE_LENGTHS,
+    MOVES,
+    N_MOVES,
+    as_occupancy,
+    check_cell,
+    check_rule,
+    legal_move_mask,
+)
+
+__all__ = ["astar", "octile_distance", "check_legal"]
+
+_SQRT2 = math.sqrt(2.0)
+_SQRT3 = math.sqrt(3.0)
+
+
+def octile_distance(cells, goal) -> np.ndarray:
+    """The 3D octile distance from ``cells`` (``int[..., 3]``) to ``goal`` (``int[3]``).
+
+    With the sorted absolute differences ``a ≥ b ≥ c``:
+    ``h = √3·c + √2·(b − c) + (a − b)``, the length of the shortest 26-connected path on an
+    empty grid. It is admissible and consistent for the step lengths 1, √2, √3 of
+    DESIGN §1, and tight (exact) where no obstacle is in the way.
+    """
+    d = np.abs(np.asarray(cells, dtype=np.int64) - np.asarray(goal, dtype=np.int64))
+    a = d.max(axis=-1)
+    c = d.min(axis=-1)
+    b = d.sum(axis=-1) - a - c
+    return _SQRT3 * c + _SQRT2 * (b - c) + (a - b)
+
+
+def check_legal(legal, shape: tuple[int, ...]) -> np.ndarray:
+    """Validate a precomputed legal-move mask for a map of ``shape``; return it as ``uint32``."""
+    lg = np.asarray(legal)
+    if lg.shape != tuple(shape):
+        raise ValueError(
+            f"legal-move mask has shape {lg.shape}, but the map has shape {tuple(shape)}"
+        )
+    if not np.issubdtype(lg.dtype, np.integer):
+        raise ValueError(f"legal-move mask must be an integer array, got dtype {lg.dtype}")
+    return lg.astype(np.uint32, copy=False)
+
+
+def _flat_offsets(shape: tuple[int, int, int]) -> list[int]:
+    """The flat-index offset of every move in a row-major map of ``shape``."""
+    _, Y, Z = shape
+    return [int(dx) * Y * Z + int(dy) * Z + int(dz) for dx, dy, dz in MOVES]
+
+
+def _prepare(occupancy, start, goal, rule: str, legal):
+    occ = as_occupancy(occupancy)
+    check_rule(rule)
+    s = check_cell(occ, start, what="start")
+    g = check_cell(occ, goal, what="goal")
+    if np.array_equal(s, g):
+        raise ValueError(f"start and goal are the same cell {tuple(int(v) for v in s)}")
+    lg = legal_move_mask(occ, rule) if legal is None else check_legal(legal, occ.shape)
+    return occ, s, g, lg
+
+
+def _unflatten(flat: list[int], shape: tuple[int, int, int]) -> np.ndarray:
+    idx = np.asarray(flat, dtype=np.int64)
+    return np.stack(np.unravel_index(idx, shape), axis=-1).astype(np.int64)
+
+
+def _search(
+    lg: np.ndarray, start, goal, allowed: int = (1 << N_MOVES) - 1
+) -> tuple[list[int] | None, int]:
+    """A* over flat cell indices; the moves of a cell are ``legal & allowed``.
+
+    Returns the flat indices of the shortest path (``None`` when the goal is unreachable)
+    and the number of expanded cells. Ties in ``f`` go to the smaller heuristic (the deeper
+    cell), then to the smaller flat index: the search is deterministic.
+    """
+    shape = lg.shape
+    n_cells = lg.size
+    _, Y, Z = shape
+    YZ = Y * Z
+    sx, sy, sz = (int(v) for v in start)
+    gx, gy, gz = (int(v) for v in goal)
+    # The mask is read through a memoryview (no per-query copy of the map); the heuristic
+    # is computed when a cell is first reached, so a query costs what it expands.
+    mask = memoryview(np.ascontiguousarray(lg).reshape(-1))
+    offsets = _flat_offsets(shape)
+    lengths = MOVE_LENGTHS.tolist()
+    # legal mask -> tuple of (flat offset, step length), filled lazily (few distinct masks)
+    moves_of: dict[int, tuple[tuple[int, float], ...]] = {}
+
+    start_i = (sx * Y + sy) * Z + sz
+    goal_i = (gx * Y + gy) * Z + gz
+    inf = math.inf
+    sqrt2, sqrt3 = _SQRT2, _SQRT3
+    dist = [inf] * n_cells
+    hval = [0.0] * n_cells
+    parent = [-1] * n_cells
+    closed = bytearray(n_cells)
+    h0 = float(octile_distance(start, goal))
+    dist[start_i] = 0.0
+    hval[start_i] = h0
+    heap = [(h0, h0, start_i)]
+    push, pop = heapq.heappush, heapq.heappop
+    expanded = 0
+    found = False
+    while heap:
+        _, _, cur = pop(heap)
+        if closed[cur]:
+            continue
+        if cur == goal_i:
+            found = True
+            break
+        closed[cur] = 1
+        expanded += 1
+        gc = dist[cur]
+        m = mask[cur] & allowed
+        nbrs = moves_of.get(m)
+        if nbrs is None:
+            nbrs = tuple((offsets[k], lengths[k]) for k in range(N_MOVES) if m >> k & 1)
+            moves_of[m] = nbrs
+        for off, step in nbrs:
+            nb = cur + off
+            if closed[nb]:
+                continue
+            ng = gc + step
+            dn = dist[nb]
+            if ng < dn:
+                if dn == inf:  # first reached: its octile distance to the goal
+                    x, r = divmod(nb, YZ)
+                    y, z = divmod(r, Z)
+                    a = abs(x - gx)
+                    b = abs(y - gy)
+                    c = abs(z - gz)
+                    if a < b:
+                        a, b = b, a
+                    if b < c:
+                        b, c = c, b
+                    if a < b:
+                        a, b = b, a
+                    hn = sqrt3 * c + sqrt2 * (b - c) + (a - b)
+                    hval[nb] = hn
+                else:
+                    hn = hval[nb]
+                dist[nb] = ng
+                parent[nb] = cur
+                push(heap, (ng + hn, hn, nb))
+    if not found:
+        return None, expanded
+    flat = [goal_i]
+    while flat[-1] != start_i:
+        flat.append(parent[flat[-1]])
+    return flat[::-1], expanded
+
+
+def astar(
+    occupancy,
+    start,
+    goal,
+    *,
+    rule: str = "strict",
+    legal: np.ndarray | None = None,
+) -> PlanResult:
+    """The exact shortest path from ``start`` to ``goal`` (DESIGN §4, the paper's A* baseline).
+
+    Minimises ``Σ l_i`` (Eq. 4's length, ``λ1 = 1, λ2 = 0`` in Eq. 1) over the 26-connected
+    grid under the corner ``rule``, with the 3D octile heuristic (:func:`octile_distance`).
+    The result reports the figures of Eq. (1) with the paper's defaults λ1 = 0.8, λ2 = 0.2.
+
+    Args:
+      occupancy: ``bool[X, Y, Z]``, True = blocked (DESIGN §1).
+      start: the start cell, ``(x, y, z)`` or ``"x,y,z"``; inside the map and free.
+      goal: the goal cell, likewise; different from ``start``.
+      rule: corner rule, ``"strict"`` | ``"sides"`` | ``"none"``.
+      legal: the precomputed ``uint32[X, Y, Z]`` legal-move mask of this map under ``rule``
+        (:func:`~tgaco_jax.world.legal_move_mask`), to reuse it across queries; computed
+        here when ``None``. It is trusted to match ``occupancy`` and ``rule``.
+
+    Returns:
+      A :class:`~tgaco_jax.result.PlanResult` with ``algorithm = "astar"`` and
+      ``extras = {"expanded": n}`` (nodes taken from the heap and expanded). When the goal
+      is unreachable, a failed result whose message says so; never an exception.
+
+    Raises:
+      ValueError: a malformed map, an unknown rule, a start or goal outside the map or on a
+        blocked cell, ``start == goal``, or a legal mask of the wrong shape.
+    """
+    t0 = time.perf_counter()
+    occ, s, g, lg = _prepare(occupancy, start, goal, rule, legal)
+    flat, expanded = _search(lg, s, g)
+    runtime = time.perf_counter() - t0
+    extras = {"expanded": expanded}
+    if flat is None:
+        return failed_result(
+            "astar",
+            f"goal {tuple(int(v) for v in g)} is not reachable from start "
+            f"{tuple(int(v) for v in s)} under rule {rule!r}",
+            runtime_s=runtime,
+            extras=extras,
+        )
+    path = _unflatten(flat, occ.shape)
+    return result_from_path(
+        "astar",
+        path,
+        lambda1=0.8,
+        lambda2=0.2,
+        runtime_s=runtime,
+        message=f"shortest path, {len(path) - 1} moves, rule {rule!r}",
+        extras=extras,
+    )
