@@ -32,8 +32,11 @@ __all__ = [
 _MOVE_LOOKUP = -np.ones((3, 3, 3), dtype=np.int64)
 _MOVE_LOOKUP[tuple((MOVES + 1).T)] = np.arange(len(MOVES))
 
-_EPS_DEG = 1e-9
-_EPS_LEN = 1e-9
+#: Tolerances shared by the validity check and the engine's candidate masks, so that a
+#: limit set exactly at a table angle (say 90°) means the same to both. The 26-move angles
+#: are several degrees apart, so no real decision depends on these.
+ANGLE_TOL_DEG = 1e-4
+LENGTH_TOL = 1e-3
 
 
 def _as_path(path) -> np.ndarray:
@@ -194,17 +197,17 @@ def check_path(
                 )
     if len(m) > 1:
         theta = TURN_DEG[m[:-1], m[1:]]
-        over = theta > max_turn_deg + _EPS_DEG
+        over = theta > max_turn_deg + ANGLE_TOL_DEG
         if over.any():
             j = int(np.argmax(over))
             return f"turn {j} at cell {tuple(int(v) for v in p[j + 1])} is {theta[j]:.2f} deg > max_turn_deg {max_turn_deg:g}"
     pitch = MOVE_PITCH_DEG[m]
-    over = pitch > max_pitch_deg + _EPS_DEG
+    over = pitch > max_pitch_deg + ANGLE_TOL_DEG
     if over.any():
         i = int(np.argmax(over))
         return f"step {i} from {tuple(int(v) for v in p[i])} pitches {pitch[i]:.2f} deg > max_pitch_deg {max_pitch_deg:g}"
     dist = float(MOVE_LENGTHS[m].sum())
-    if dist > l_max + _EPS_LEN:
+    if dist > l_max + LENGTH_TOL:
         return f"path length {dist:.4f} > l_max {l_max:g}"
     return None
 

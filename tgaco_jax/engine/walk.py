@@ -1,0 +1,329 @@
+"""One ant's walk: a ``lax.scan`` over steps with a masked backtrack stack (paper §3.3, §3.5).
+
+A walk step either moves forward to a chosen candidate or, when the ant has no candidate,
+backtracks (anti-deadlock) or fails (classic ACO). Every step has the same shapes; what
+changes is selected with ``jnp.where``, so the walk vmaps over ants and over sweeps.
+
+The blocked set of an ant is one bit per cell (``uint32[ceil(N/32)]``). Because an ant
+enters each cell at most once a walk, and a dead cell stays blocked for the rest of the
+walk, "on the current path or marked dead" is exactly "entered during this walk": one
+bitset holds both, with no undo. At 32 cells a word it costs N/8 bytes an ant (125 kB on
+100³, 8 MB on a 65 M-cell map).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..metrics import ANGLE_TOL_DEG, LENGTH_TOL
+from ..world import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVES, TURN_DEG
+from .heuristics import log_eta_goal, log_eta_table, sign_pattern
+
+__all__ = [
+    "WALKING",
+    "REACHED",
+    "FAILED",
+    "NO_MOVE",
+    "AntState",
+    "WalkTables",
+    "make_tables",
+    "init_ant",
+    "candidate_mask",
+    "choice_logits",
+    "move_probabilities",
+    "walk_step",
+    "walk_colony",
+    "path_angle",
+    "path_distance",
+]
+
+WALKING, REACHED, FAILED = 0, 1, 2
+#: The "incoming move" of the start cell: no previous move, so no turn.
+NO_MOVE = 26
+
+_MOVE_TYPE = (np.abs(MOVES).sum(1) - 1).astype(
+    np.int32
+)  # (26,) 0: axis, 1: face diag, 2: body diag
+_TURN_EXT = np.zeros((27, 27), np.float32)  # (27, 27) TURN_DEG with a zero row/col for NO_MOVE
+_TURN_EXT[:26, :26] = TURN_DEG
+_LEN3 = np.array([1.0, np.sqrt(2.0), np.sqrt(3.0)], np.float32)
+_SQ2M1 = np.float32(np.sqrt(2.0) - 1.0)
+_SQ3MSQ2 = np.float32(np.sqrt(3.0) - np.sqrt(2.0))
+
+
+class AntState(NamedTuple):
+    """The state of one ant (add a leading ant axis for a colony)."""
+
+    pos: jax.Array  # int32[], flat index of the current cell
+    xyz: jax.Array  # int32[3], the current cell
+    depth: jax.Array  # int32[], the current cell is stack[depth]
+    stack: jax.Array  # int32[S+1], flat cells of the path; the path is stack[:depth+1]
+    moves: jax.Array  # int32[S+1], moves[d] entered stack[d]; moves[0] = NO_MOVE
+    visited: jax.Array  # uint32[W], bit set: entered this walk (on the path or dead)
+    counts: jax.Array  # int32[3], path moves of length 1, √2, √3 (exact Σ l_i)
+    status: jax.Array  # int32[], WALKING | REACHED | FAILED
+    steps: jax.Array  # int32[], steps used (forward moves and backtracks)
+
+
+class WalkTables(NamedTuple):
+    """Per-run constants of the walk, computed once from the world and the parameters."""
+
+    legal: jax.Array  # uint32[N], legal-move bits of every cell (bounds, obstacles, corner rule)
+    flat_off: jax.Array  # int32[26], flat index offset of every move
+    goal_flat: jax.Array  # int32[]
+    goal_xyz: jax.Array  # int32[3]
+    log_eta: jax.Array  # float32[27, 26], log η by sign pattern (table heuristics)
+    turn_ok: jax.Array  # bool[27, 26], turn limit (Eq. 2) by previous move
+    pitch_ok: jax.Array  # bool[26], pitch limit (Eq. 3)
+    l_max: jax.Array  # float32[], L_max (Eq. 4)
+    alpha: jax.Array  # float32[], α
+    beta: jax.Array  # float32[], β
+    straightness: jax.Array  # float32[], TGACO-plus straightness bonus (0 = faithful)
+    geodesic: jax.Array  # float32[], TGACO-plus geodesic weight (0 = off)
+    geo: jax.Array  # float32[N] geodesic distance to the goal (or float32[1] when unused)
+
+
+def make_tables(legal3d, goal, params, *, heuristic: str, geo=None) -> WalkTables:
+    """Precompute what every step of every ant shares (once per run, not per step)."""
+    X, Y, Z = legal3d.shape
+    flat_off = jnp.asarray(MOVES @ np.array([Y * Z, Z, 1]), jnp.int32)
+    goal = jnp.asarray(goal, jnp.int32)
+    goal_flat = (goal[0] * Y + goal[1]) * Z + goal[2]
+    if heuristic in ("target", "step"):
+        log_eta = log_eta_table(heuristic, params.mu1, params.mu2)
+    else:
+        log_eta = jnp.zeros((27, 26), jnp.float32)
+    turn_ok = jnp.asarray(_TURN_EXT[:, :26]) <= params.max_turn_deg + ANGLE_TOL_DEG
+    pitch_ok = jnp.asarray(MOVE_PITCH_DEG, jnp.float32) <= params.max_pitch_deg + ANGLE_TOL_DEG
+    return WalkTables(
+        legal=legal3d.reshape(-1),
+        flat_off=flat_off,
+        goal_flat=goal_flat.astype(jnp.int32),
+        goal_xyz=goal,
+        log_eta=log_eta,
+        turn_ok=turn_ok,
+        pitch_ok=pitch_ok,
+        l_max=jnp.asarray(params.l_max, jnp.float32),
+        alpha=jnp.asarray(params.alpha, jnp.float32),
+        beta=jnp.asarray(params.beta, jnp.float32),
+        straightness=jnp.asarray(params.straightness, jnp.float32),
+        geodesic=jnp.asarray(params.geodesic, jnp.float32),
+        geo=jnp.zeros((1,), jnp.float32) if geo is None else geo,
+    )
+
+
+def init_ant(start, shape, n_steps: int) -> AntState:
+    """An ant at the start cell: an empty path but for the start, which is already blocked."""
+    X, Y, Z = shape
+    n = X * Y * Z
+    start = jnp.asarray(start, jnp.int32)
+    pos = (start[0] * Y + start[1]) * Z + start[2]
+    visited = jnp.zeros(((n + 31) // 32,), jnp.uint32)
+    visited = visited.at[pos >> 5].set(jnp.left_shift(jnp.uint32(1), (pos & 31).astype(jnp.uint32)))
+    return AntState(
+        pos=pos,
+        xyz=start,
+        depth=jnp.int32(0),
+        stack=jnp.zeros((n_steps + 1,), jnp.int32).at[0].set(pos),
+        moves=jnp.full((n_steps + 1,), NO_MOVE, jnp.int32),
+        visited=visited,
+        counts=jnp.zeros((3,), jnp.int32),
+        status=jnp.int32(WALKING),
+        steps=jnp.int32(0),
+    )
+
+
+def _octile(r):
+    """The 3D octile distance of offsets ``r int[..., 3]``: an exact lower bound of Σ l_i."""
+    a = jnp.abs(r).astype(jnp.float32)
+    hi = a.max(-1)
+    lo = a.min(-1)
+    mid = a.sum(-1) - hi - lo
+    return hi + _SQ2M1 * mid + _SQ3MSQ2 * lo
+
+
+def candidate_mask(ant: AntState, tab: WalkTables):
+    """The candidates of DESIGN §3, ``bool[26]``, and their flat cells ``int32[26]``.
+
+    Legal (bounds, obstacles, corner rule), not blocked for this ant, within the turn
+    limit (Eq. 2) from the move that entered the current cell, within the pitch limit
+    (Eq. 3), and able to reach the goal within L_max (Eq. 4): path length so far + step +
+    octile distance to the goal (a lower bound, so no feasible completion is ever cut).
+    """
+    bits = tab.legal[ant.pos]
+    legal = ((bits >> jnp.arange(26, dtype=jnp.uint32)) & 1).astype(bool)
+    tgt = jnp.where(legal, ant.pos + tab.flat_off, 0)
+    word = ant.visited[tgt >> 5]
+    free = ((word >> (tgt & 31).astype(jnp.uint32)) & 1) == 0
+    prev = ant.moves[ant.depth]
+    dist = jnp.dot(ant.counts.astype(jnp.float32), _LEN3)
+    reach = (
+        dist
+        + jnp.asarray(MOVE_LENGTHS, jnp.float32)
+        + _octile(tab.goal_xyz - ant.xyz - jnp.asarray(MOVES))
+    )
+    length_ok = reach <= tab.l_max + LENGTH_TOL
+    mask = legal & free & tab.turn_ok[prev] & tab.pitch_ok & length_ok
+    return mask, tgt
+
+
+def choice_logits(
+    ant: AntState, tab: WalkTables, tau, mask, tgt, *, heuristic: str, pheromone: str
+):
+    """Eq. (6) in log space: ``α·log τ_j + β·log η_j`` (+ TGACO-plus terms), −inf off the mask."""
+    if pheromone == "node":
+        tau_j = tau[tgt]
+    else:
+        tau_j = tau[ant.pos]
+    log_tau = jnp.log(jnp.maximum(tau_j, 1e-30))
+    if heuristic == "goal":
+        log_eta = log_eta_goal(ant.xyz + jnp.asarray(MOVES), tab.goal_xyz)
+    else:
+        log_eta = tab.log_eta[sign_pattern(ant.xyz, tab.goal_xyz)]
+    logits = tab.alpha * log_tau + tab.beta * log_eta
+    prev = ant.moves[ant.depth]
+    logits = logits + tab.straightness * (jnp.arange(26) == prev)
+    if tab.geo.shape[0] > 1:
+        # TGACO-plus: pull along the geodesic field, exp(-w·(D_j − D_i)) with D the
+        # obstacle-aware distance to the goal.
+        logits = logits - tab.geodesic * (tab.geo[tgt] - tab.geo[ant.pos])
+    return jnp.where(mask, logits, -jnp.inf)
+
+
+def move_probabilities(
+    ant: AntState, tab: WalkTables, tau, *, heuristic="target", pheromone="node"
+):
+    """The probability of every move of Eq. (6) for one ant, ``float32[26]`` (zeros if stuck)."""
+    mask, tgt = candidate_mask(ant, tab)
+    logits = choice_logits(ant, tab, tau, mask, tgt, heuristic=heuristic, pheromone=pheromone)
+    m = jnp.max(logits)
+    w = jnp.where(mask, jnp.exp(logits - jnp.where(jnp.isfinite(m), m, 0.0)), 0.0)
+    return w / jnp.maximum(w.sum(), 1e-30)
+
+
+def walk_step(
+    ant: AntState,
+    u,
+    tab: WalkTables,
+    tau,
+    *,
+    heuristic: str,
+    pheromone: str,
+    deadlock: str,
+    n_steps: int,
+):
+    """One step of one ant, given one uniform draw ``u`` in [0, 1) (roulette wheel)."""
+    walking = ant.status == WALKING
+    mask, tgt = candidate_mask(ant, tab)
+    logits = choice_logits(ant, tab, tau, mask, tgt, heuristic=heuristic, pheromone=pheromone)
+    m = jnp.max(logits)
+    has = jnp.isfinite(m)
+    w = jnp.where(mask, jnp.exp(logits - jnp.where(has, m, 0.0)), 0.0)
+    c = jnp.cumsum(w)
+    pick = jnp.sum(c <= u * c[-1])
+    last = 25 - jnp.argmax(mask[::-1])
+    move = jnp.where(pick > 25, last, pick).astype(jnp.int32)
+    move = jnp.minimum(move, last)
+
+    fwd = walking & has
+    back = walking & ~has
+    new_pos = ant.pos + tab.flat_off[move]
+    s = n_steps + 1
+
+    # forward: push the chosen cell. The stack is only ever written inside the walk (the
+    # previous cell is recomputed from the move), so XLA updates it in place.
+    d_f = ant.depth + 1
+    stack = ant.stack.at[jnp.where(fwd, d_f, s)].set(new_pos, mode="drop")
+    moves = ant.moves.at[jnp.where(fwd, d_f, s)].set(move, mode="drop")
+    word_i = new_pos >> 5
+    bit = jnp.left_shift(jnp.uint32(1), (new_pos & 31).astype(jnp.uint32))
+    visited = ant.visited.at[jnp.where(fwd, word_i, ant.visited.shape[0])].set(
+        ant.visited[word_i] | bit, mode="drop"
+    )
+    # backtrack: pop the current cell (it stays blocked: marked dead), return to the previous
+    can_back = back & (ant.depth > 0) & (deadlock == "backtrack")
+    last_move = ant.moves[ant.depth]
+    prev_pos = ant.pos - tab.flat_off[jnp.minimum(last_move, 25)]
+    typ_f = jnp.asarray(_MOVE_TYPE)[move]
+    typ_b = jnp.asarray(_MOVE_TYPE)[jnp.minimum(last_move, 25)]
+    counts = ant.counts + jnp.where(fwd, jax.nn.one_hot(typ_f, 3, dtype=jnp.int32), 0)
+    counts = counts - jnp.where(can_back, jax.nn.one_hot(typ_b, 3, dtype=jnp.int32), 0)
+    mv = jnp.asarray(MOVES)
+    xyz = jnp.where(
+        fwd,
+        ant.xyz + mv[move],
+        jnp.where(can_back, ant.xyz - mv[jnp.minimum(last_move, 25)], ant.xyz),
+    )
+    pos = jnp.where(fwd, new_pos, jnp.where(can_back, prev_pos, ant.pos))
+    depth = jnp.where(fwd, d_f, jnp.where(can_back, ant.depth - 1, ant.depth))
+    steps = ant.steps + walking.astype(jnp.int32)
+
+    reached = fwd & (new_pos == tab.goal_flat)
+    failed = (back & ~can_back) | (walking & ~reached & (steps >= n_steps))
+    status = jnp.where(reached, REACHED, jnp.where(failed, FAILED, ant.status))
+    return AntState(pos, xyz, depth, stack, moves, visited, counts, status.astype(jnp.int32), steps)
+
+
+def walk_colony(
+    key,
+    ants: AntState,
+    tab: WalkTables,
+    tau,
+    *,
+    heuristic,
+    pheromone,
+    deadlock,
+    n_steps: int,
+    chunk: int,
+):
+    """Walk a colony (a leading ant axis on ``ants``) until every ant finished or the budget.
+
+    The steps run in chunks: an inner ``lax.scan`` of ``chunk`` steps for one ant, vmapped
+    over ants; an outer ``lax.while_loop`` stops as soon as no ant is walking.
+    """
+    n_ants = ants.pos.shape[0]
+    n_chunks = -(-n_steps // chunk)
+
+    def one_ant(ant, us):
+        def body(a, u):
+            return walk_step(
+                a,
+                u,
+                tab,
+                tau,
+                heuristic=heuristic,
+                pheromone=pheromone,
+                deadlock=deadlock,
+                n_steps=n_steps,
+            ), None
+
+        return jax.lax.scan(body, ant, us)[0]
+
+    chunk_fn = jax.vmap(one_ant)
+
+    def cond(carry):
+        i, a = carry
+        return (i < n_chunks) & jnp.any(a.status == WALKING)
+
+    def body(carry):
+        i, a = carry
+        us = jax.random.uniform(jax.random.fold_in(key, i), (n_ants, chunk), jnp.float32)
+        return i + 1, chunk_fn(a, us)
+
+    return jax.lax.while_loop(cond, body, (jnp.int32(0), ants))[1]
+
+
+def path_distance(counts):
+    """``Σ l_i`` from the move counts, ``float32[...]``."""
+    return jnp.dot(counts.astype(jnp.float32), _LEN3)
+
+
+def path_angle(moves, depth):
+    """``Σ θ_j`` in degrees of the path ``moves[:depth+1]`` (``moves[0]`` = NO_MOVE)."""
+    t = jnp.asarray(_TURN_EXT)[moves[..., :-1], moves[..., 1:]]
+    on = jnp.arange(1, moves.shape[-1]) <= depth[..., None]
+    return jnp.sum(jnp.where(on, t, 0.0), axis=-1)
