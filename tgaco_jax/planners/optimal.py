@@ -1,0 +1,253 @@
+"""The exact optimum of the paper's objective, Eq. (1), under the limits of Eqs. (2)–(3).
+
+DESIGN §4, "beyond the paper": the ceiling against which every ACO result is scored.
+Eq. (1) charges ``λ1·l`` per move and ``λ2·θ`` per turn (θ in degrees, the angle between
+consecutive moves, :data:`~tgaco_jax.world.TURN_DEG`), so the cost of a move depends on the
+move before it. The search therefore runs over states ``(cell, incoming move)``: 26
+incoming moves per cell plus one "no incoming move" state for the start, whose first move
+pays no turn and is under no turn limit (Eq. 2 constrains the angles ``θ_j`` between two
+moves only). From a state ``(c, d)`` the move ``m`` is allowed when it is legal from ``c``
+under the corner rule (the legal-move mask of DESIGN §1), its pitch is within
+``max_pitch_deg`` (Eq. 3) and ``TURN_DEG[d, m] ≤ max_turn_deg`` (Eq. 2); it leads to
+``(c + m, m)`` at cost ``λ1·l_m + λ2·TURN_DEG[d, m]``.
+
+The search is A* with a consistent heuristic, hence exact:
+
+``h(c, d) = λ1·octile(c, goal) + λ2·min(∠(d, goal − c), 90°)``
+
+(the angle term is 0 for the start state and at the goal). The first term bounds the
+length of any path (DESIGN §4). The second bounds its total turn: every later move ``m_j``
+satisfies ``Σθ ≥ ∠(d, m_j)`` (angles between directions obey the triangle inequality),
+and if all ``∠(d, m_j) ≤ α ≤ 90°`` the displacement ``goal − c = Σ m_j`` lies in the convex
+cone of half-angle ``α`` around ``d``, so ``∠(d, goal − c) ≤ α ≤ Σθ``; otherwise
+``Σθ > 90°``. It is consistent because a move from ``(c, d)`` to ``(c + m, m)`` changes the
+first term by at most ``λ1·l_m`` and the second by at most ``λ2·∠(d, m)``
+(``∠(d, v) ≤ ∠(d, m) + ∠(m, v) ≤ ∠(d, m) + ∠(m, v − m)``).
+
+Practical size limit: it is pure Python (``heapq``), with per-state arrays of
+``27·X·Y·Z`` entries. On the 2-core development machine, 20³ and 30³ maps with 25 % random
+boxes corner to corner take well under a second to about two seconds (see
+``experiments/bench_exact.py``); maps up to about 50³ (3.4 M states) are practical, beyond
+that the state arrays (≈ 30 bytes per state) and the number of expanded states make it
+slow. Larger λ2 (turns dominate) expands more states than small λ2.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+
+import numpy as np
+
+from ..params import check_params
+from ..result import PlanResult, failed_result, result_from_path
+from ..world import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVES, N_MOVES, TURN_DEG
+from .astar import _flat_offsets, _prepare, _search, _unflatten, octile_distance
+
+__all__ = ["optimal"]
+
+_EPS_DEG = 1e-9  # the tolerance of metrics.check_path on angle limits
+_NO_DIR = N_MOVES  # the direction index of the start state (no incoming move)
+_N_DIRS = N_MOVES + 1
+
+
+def _allowed_masks(max_turn_deg: float, max_pitch_deg: float) -> list[int]:
+    """For each incoming direction (and the start's "none"), the bit mask of next moves
+    within the pitch limit (Eq. 3) and the turn limit (Eq. 2)."""
+    pitch_ok = MOVE_PITCH_DEG <= max_pitch_deg + _EPS_DEG  # (26,)
+    out = []
+    for d in range(_N_DIRS):
+        ok = pitch_ok.copy()
+        if d != _NO_DIR:
+            ok &= TURN_DEG[d] <= max_turn_deg + _EPS_DEG
+        out.append(int(sum(1 << m for m in range(N_MOVES) if ok[m])))
+    return out
+
+
+def _move_costs(lambda1: float, lambda2: float) -> list[list[float]]:
+    """``cost[d][m] = λ1·l_m + λ2·θ(d, m)`` of Eq. (1); no turn term from the start state."""
+    out = []
+    for d in range(_N_DIRS):
+        turn = np.zeros(N_MOVES) if d == _NO_DIR else TURN_DEG[d]
+        out.append((lambda1 * MOVE_LENGTHS + lambda2 * turn).tolist())
+    return out
+
+
+def optimal(
+    occupancy,
+    start,
+    goal,
+    *,
+    rule: str = "strict",
+    lambda1: float = 0.8,
+    lambda2: float = 0.2,
+    max_turn_deg: float = 90.0,
+    max_pitch_deg: float = 90.0,
+    legal: np.ndarray | None = None,
+) -> PlanResult:
+    """The path of least ``f = λ1·Σ l_i + λ2·Σ θ_j`` (Eq. 1, θ in degrees), exactly.
+
+    Subject to every ``θ_j ≤ max_turn_deg`` (Eq. 2) and every move's pitch
+    ``atan2(|dz|, hypot(dx, dy)) ≤ max_pitch_deg`` (Eq. 3, DESIGN §2), with the 26 moves
+    and the corner ``rule`` of DESIGN §1. A* over states ``(cell, incoming move)``; see the
+    module docstring for the heuristic and why it is exact. With ``lambda2 = 0`` (and no
+    binding limit) the distance equals :func:`~tgaco_jax.planners.astar.astar`'s.
+
+    Practical size limit: maps up to about 50³ cells (27 states per cell, pure Python);
+    20³ and 30³ take seconds at most.
+
+    Args:
+      occupancy: ``bool[X, Y, Z]``, True = blocked.
+      start: the start cell ``(x, y, z)`` or ``"x,y,z"``, inside the map and free.
+      goal: the goal cell, likewise; different from ``start``.
+      rule: corner rule, ``"strict"`` | ``"sides"`` | ``"none"``.
+      lambda1: λ1 of Eq. (1), weight of the length, ``≥ 0``.
+      lambda2: λ2 of Eq. (1), weight of the total turn angle in degrees, ``≥ 0``.
+      max_turn_deg: the turn limit of Eq. (2), degrees in ``[0, 180]``.
+      max_pitch_deg: the pitch limit of Eq. (3), degrees in ``[0, 90]``.
+      legal: the precomputed legal-move mask of this map under ``rule`` (reused if given).
+
+    Returns:
+      A :class:`~tgaco_jax.result.PlanResult` with ``algorithm = "optimal"``, the figures
+      of Eq. (1) with ``lambda1``/``lambda2``, and ``extras = {"expanded": n}`` (states
+      expanded). When no path satisfies the limits, a failed result that says so.
+
+    Raises:
+      ValueError: malformed inputs (as :func:`~tgaco_jax.planners.astar.astar`), or a λ or
+        limit out of range.
+    """
+    t0 = time.perf_counter()
+    check_params(
+        {
+            "lambda1": lambda1,
+            "lambda2": lambda2,
+            "max_turn_deg": max_turn_deg,
+            "max_pitch_deg": max_pitch_deg,
+        },
+        where="optimal",
+    )
+    lambda1, lambda2 = float(lambda1), float(lambda2)
+    occ, s, g, lg = _prepare(occupancy, start, goal, rule, legal)
+    allowed = _allowed_masks(float(max_turn_deg), float(max_pitch_deg))
+    # Cheap pre-check on cells (pitch limit only): an unreachable goal fails at once
+    # instead of after exhausting all 27 states of every reachable cell.
+    if _search(lg, s, g, allowed[_NO_DIR])[0] is None:
+        return failed_result(
+            "optimal",
+            f"goal {tuple(int(v) for v in g)} is not reachable from start "
+            f"{tuple(int(v) for v in s)} under rule {rule!r} with max_pitch_deg "
+            f"{float(max_pitch_deg):g}",
+            runtime_s=time.perf_counter() - t0,
+            extras={"expanded": 0},
+        )
+    shape = occ.shape
+    X, Y, Z = shape
+    YZ = Y * Z
+    gx, gy, gz = (int(v) for v in g)
+    n_states = occ.size * _N_DIRS
+
+    mask = memoryview(np.ascontiguousarray(lg).reshape(-1))
+    offsets = _flat_offsets(shape)
+    costs = _move_costs(lambda1, lambda2)
+    mv = MOVES.tolist()  # (26, 3) integer move vectors
+    # (legal & allowed) * 27 + d -> tuple of (state offset, move cost), filled lazily
+    moves_of: dict[int, tuple[tuple[int, float], ...]] = {}
+
+    start_c = int((s[0] * Y + s[1]) * Z + s[2])
+    goal_c = int((gx * Y + gy) * Z + gz)
+    start_s = start_c * _N_DIRS + _NO_DIR
+    inf = math.inf
+    sqrt2, sqrt3 = math.sqrt(2.0), math.sqrt(3.0)
+    degrees, atan2, sqrt = math.degrees, math.atan2, math.sqrt
+    dist = [inf] * n_states
+    hval = [0.0] * n_states
+    parent = [-1] * n_states
+    closed = bytearray(n_states)
+    h0 = lambda1 * float(octile_distance(s, g))
+    dist[start_s] = 0.0
+    hval[start_s] = h0
+    heap = [(h0, h0, start_s)]
+    push, pop = heapq.heappush, heapq.heappop
+    expanded = 0
+    found = -1
+    while heap:
+        _, _, cur = pop(heap)
+        if closed[cur]:
+            continue
+        cell, d = divmod(cur, _N_DIRS)
+        if cell == goal_c:
+            found = cur
+            break
+        closed[cur] = 1
+        expanded += 1
+        gc = dist[cur]
+        key = (mask[cell] & allowed[d]) * _N_DIRS + d
+        nbrs = moves_of.get(key)
+        if nbrs is None:
+            em, cd = key // _N_DIRS, costs[d]
+            nbrs = tuple(
+                (offsets[m] * _N_DIRS + m - d, cd[m]) for m in range(N_MOVES) if em >> m & 1
+            )
+            moves_of[key] = nbrs
+        for off, step in nbrs:
+            nb = cur + off
+            if closed[nb]:
+                continue
+            ng = gc + step
+            dn = dist[nb]
+            if ng < dn:
+                if dn == inf:  # first reached: h = λ1·octile + λ2·min(angle to goal, 90°)
+                    c, m = divmod(nb, _N_DIRS)
+                    x, r = divmod(c, YZ)
+                    y, z = divmod(r, Z)
+                    vx, vy, vz = gx - x, gy - y, gz - z
+                    a, b, e = abs(vx), abs(vy), abs(vz)
+                    if a < b:
+                        a, b = b, a
+                    if b < e:
+                        b, e = e, b
+                    if a < b:
+                        a, b = b, a
+                    hn = lambda1 * (sqrt3 * e + sqrt2 * (b - e) + (a - b))
+                    dx, dy, dz = mv[m]
+                    cx, cy, cz = dy * vz - dz * vy, dz * vx - dx * vz, dx * vy - dy * vx
+                    if cx or cy or cz or dx * vx + dy * vy + dz * vz < 0:  # a turn is needed
+                        ang = degrees(
+                            atan2(sqrt(cx * cx + cy * cy + cz * cz), dx * vx + dy * vy + dz * vz)
+                        )
+                        # a hair below the bound keeps rounding from breaking consistency
+                        hn += lambda2 * (ang if ang < 90.0 else 90.0) * (1.0 - 1e-12)
+                    hval[nb] = hn
+                else:
+                    hn = hval[nb]
+                dist[nb] = ng
+                parent[nb] = cur
+                push(heap, (ng + hn, hn, nb))
+    runtime = time.perf_counter() - t0
+    extras = {"expanded": expanded}
+    if found < 0:
+        return failed_result(
+            "optimal",
+            f"goal {tuple(int(v) for v in g)} is not reachable from start "
+            f"{tuple(int(v) for v in s)} under rule {rule!r} with max_turn_deg "
+            f"{float(max_turn_deg):g} and max_pitch_deg {float(max_pitch_deg):g}",
+            runtime_s=runtime,
+            extras=extras,
+        )
+    states = [found]
+    while states[-1] != start_s:
+        states.append(parent[states[-1]])
+    path = _unflatten([st // _N_DIRS for st in states[::-1]], shape)
+    return result_from_path(
+        "optimal",
+        path,
+        lambda1=lambda1,
+        lambda2=lambda2,
+        runtime_s=runtime,
+        message=(
+            f"exact optimum of Eq. (1), λ1 = {lambda1:g}, λ2 = {lambda2:g}, rule {rule!r}, "
+            f"max_turn_deg {float(max_turn_deg):g}, max_pitch_deg {float(max_pitch_deg):g}"
+        ),
+        extras=extras,
+    )
