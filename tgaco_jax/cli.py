@@ -1,0 +1,228 @@
+"""``tgaco``: the command line. Argument parsing and printing only; the work is in the API.
+
+Bad input gives one line on stderr (``tgaco: error: ...``) and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+__all__ = ["main", "build_parser"]
+
+
+class CLIError(Exception):
+    """A usage error: printed as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        raise CLIError(message)
+
+
+def _add_plan(sub) -> None:
+    from .api import ALGORITHMS
+    from .maps import DEFAULT_MAP
+    from .world import CORNER_RULES
+
+    p = sub.add_parser("plan", help="plan a path and print its metrics", description="Plan a 3D path on a voxel map.")
+    p.add_argument("--map", default=DEFAULT_MAP, help=f"built-in map name or .npy/.npz/.3dmap file (default {DEFAULT_MAP})")
+    p.add_argument("--start", help="start cell x,y,z (default: the map's own, else 0,0,0)")
+    p.add_argument("--goal", help="goal cell x,y,z (default: the map's own, else the opposite corner)")
+    p.add_argument("--algorithm", default="tgaco", choices=ALGORITHMS, help="planner (default tgaco)")
+    p.add_argument("--rule", choices=CORNER_RULES, help="corner rule (default strict, or the config's)")
+    p.add_argument("--seed", type=int, default=0, help="random seed of the colonies (default 0)")
+    p.add_argument("--config", help="TOML file with [config] and [params] tables")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a parameter or config key (repeatable)")
+    p.add_argument("--free-is-one", action="store_true", help="the map file uses the paper's convention 0 = obstacle, 1 = free")
+    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    p.add_argument("--plot", metavar="FILE.png", help="write a 3D picture of the map and the path")
+    p.add_argument("--smooth", action="store_true", help="also smooth the path into a flyable trajectory")
+    p.add_argument("--csv", metavar="FILE.csv", help="with --smooth: write the trajectory as CSV")
+    p.set_defaults(func=_cmd_plan)
+
+
+def _add_maps(sub) -> None:
+    p = sub.add_parser("maps", help="list the built-in maps or export one", description="List or export built-in maps.")
+    p.add_argument("--export", nargs=2, metavar=("NAME", "FILE"), help="write built-in map NAME to FILE (.npy, .npz or .3dmap)")
+    p.set_defaults(func=_cmd_maps)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="tgaco", description="3D UAV path planning on voxel grids with TGACO (JAX).")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    _add_plan(sub)
+    _add_maps(sub)
+    return parser
+
+
+def _fmt(v, digits=3) -> str:
+    if isinstance(v, float):
+        return "inf" if not math.isfinite(v) else f"{v:.{digits}f}"
+    return str(v)
+
+
+def _load_settings(args):
+    """(params dict, config dict) from --config and --set, validated with file/flag names."""
+    from .params import PARAM_RANGES, check_params, config_from_dict, load_toml, parse_overrides
+
+    params: dict = {}
+    config: dict = {}
+    if args.config:
+        d = load_toml(args.config)
+        unknown = set(d) - {"params", "config", "name", "description"}
+        if unknown:
+            raise ValueError(f"{args.config}: unknown table {sorted(unknown)[0]!r}; allowed: [params], [config]")
+        pt = dict(d.get("params", {}))
+        for k in pt:
+            if k not in PARAM_RANGES:
+                raise ValueError(f"{args.config}: unknown parameter {k!r} in [params]; allowed: {', '.join(PARAM_RANGES)}")
+        check_params(pt, where=args.config)
+        params.update(pt)
+        config.update(dict(d.get("config", {})))
+        config_from_dict(config, where=args.config)
+    p2, c2 = parse_overrides(args.set)
+    params.update(p2)
+    config.update(c2)
+    return params, config
+
+
+def _cmd_plan(args) -> int:
+    from .api import plan, prepare_world
+    from .metrics import path_metrics
+    from .params import params_to_dict
+    from .planners.colony import resolve
+    from .provenance import environment, write_json_atomic
+
+    params, config = _load_settings(args)
+    colony = args.algorithm in ("tgaco", "aco", "tgaco-plus")
+    cfg, p = resolve(args.algorithm if colony else "tgaco", params, config)
+    if args.rule:
+        cfg = cfg.replace(rule=args.rule)
+    if args.free_is_one:
+        from .maps import load_map
+
+        map_spec = load_map(args.map, free_is_one=True)
+    else:
+        map_spec = args.map
+    md, world = prepare_world(map_spec, args.start, args.goal, cfg.rule)
+    res = plan(md, world.start, world.goal, algorithm=args.algorithm, params=p, config=cfg, seed=args.seed)
+    smooth_res = None
+    if args.smooth:
+        if not res.success:
+            print("tgaco: note: no path, nothing to smooth", file=sys.stderr)
+        else:
+            from .smooth import smooth, write_trajectory_csv
+
+            smooth_res = smooth(res.path, world.occupancy, rule=cfg.rule)
+            if args.csv:
+                write_trajectory_csv(args.csv, smooth_res.trajectory)
+    elif args.csv:
+        raise ValueError("--csv needs --smooth")
+
+    # the table
+    rows = [
+        ("algorithm", res.algorithm),
+        ("map", f"{md.name} {tuple(world.occupancy.shape)}"),
+        ("start -> goal", f"{tuple(int(v) for v in world.start)} -> {tuple(int(v) for v in world.goal)}"),
+        ("rule", cfg.rule),
+        ("success", res.success),
+    ]
+    m = path_metrics(res.path, float(p.lambda1), float(p.lambda2)) if res.success else None
+    if m is not None:
+        rows += [
+            ("cells", m.n_cells),
+            ("distance", _fmt(m.distance)),
+            ("total angle (deg)", _fmt(m.total_angle_deg, 1)),
+            ("attitude changes", m.turns),
+            (f"objective (l1={float(p.lambda1):g}, l2={float(p.lambda2):g})", _fmt(m.objective)),
+        ]
+    rows += [("runtime (s)", _fmt(res.runtime_s, 4)), ("compile (s)", _fmt(res.compile_s, 2))]
+    if colony:
+        rows.insert(4, ("seed", args.seed))
+        rows.append(("ants x iterations", f"{cfg.n_ants} x {cfg.n_iters}"))
+    rows.append(("message", res.message))
+    if smooth_res is not None:
+        b, a = smooth_res.before, smooth_res.after
+        rows += [
+            ("smoothed", f"{smooth_res.smoothed} (collision-free: {smooth_res.collision_free})"),
+            ("length before/after", f"{_fmt(b['length'])} / {_fmt(a['length'])}"),
+            ("max curvature before/after", f"{_fmt(b['max_curvature'])} / {_fmt(a['max_curvature'])}"),
+            ("total turning (deg) before/after", f"{_fmt(b['total_turning_deg'], 1)} / {_fmt(a['total_turning_deg'], 1)}"),
+            ("smoothing", smooth_res.message),
+        ]
+    w = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        print(f"{k:<{w}}  {v}")
+
+    if args.json:
+        d = res.to_dict()
+        if m is not None:  # figures from the path, by the metrics module
+            d.update(distance=m.distance, total_angle_deg=m.total_angle_deg, turns=m.turns, objective=m.objective)
+        out = {
+            "algorithm": res.algorithm,
+            "map": md.name,
+            "shape": list(world.occupancy.shape),
+            "start": [int(v) for v in world.start],
+            "goal": [int(v) for v in world.goal],
+            "rule": cfg.rule,
+            "seed": args.seed,
+            **{k: v for k, v in d.items() if k != "algorithm"},
+            "params": params_to_dict(p),
+            "config": cfg.__dict__ if colony else None,
+            "environment": environment(),
+        }
+        if smooth_res is not None:
+            out["smoothing"] = smooth_res.to_dict()
+        write_json_atomic(args.json, out)
+    if args.plot:
+        from .viz import plot_paths
+
+        paths = {res.algorithm: res.path} if res.success else {}
+        traj = {"smoothed": smooth_res.trajectory} if smooth_res is not None else None
+        title = f"{res.algorithm} on {md.name}" + ("" if res.success else " (no path)")
+        plot_paths(world.occupancy, paths, args.plot, trajectories=traj, start=world.start, goal=world.goal, title=title)
+    return 0
+
+
+def _cmd_maps(args) -> int:
+    from .maps import builtin_map, list_maps, save_map
+
+    if args.export:
+        name, file = args.export
+        md = builtin_map(name)
+        save_map(file, md.occupancy, md.start, md.goal)
+        print(f"wrote {name} {md.occupancy.shape} to {file}")
+        return 0
+    rows = list_maps()
+    print(f"{'name':<11} {'shape':<15} {'blocked':>7}  description")
+    for name, shape, fill, desc in rows:
+        print(f"{name:<11} {'x'.join(map(str, shape)):<15} {100 * fill:6.1f}%  {desc}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``tgaco`` console script."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return 2
+        return int(args.func(args) or 0)
+    except CLIError as e:
+        print(f"tgaco: error: {e}", file=sys.stderr)
+        return 2
+    except (ValueError, TypeError, FileNotFoundError, IsADirectoryError, PermissionError) as e:
+        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+        print(f"tgaco: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("tgaco: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+
