@@ -1,0 +1,448 @@
+"""Map readers and writers: ``.npy``, ``.npz``, MovingAI ``.3dmap`` and ``.3dmap.3dscen``.
+
+Conventions (DESIGN §1): an occupancy array is ``bool[X, Y, Z]`` with **True = blocked**.
+The paper stores ``0 = obstacle, 1 = free``; the NumPy loaders take that convention only
+when asked with ``free_is_one=True``.
+
+Every reader raises ``ValueError`` (or ``TypeError`` for a wrong dtype) with one line that
+says what was wrong, where (file and, for the text formats, the line number) and what is
+allowed.
+
+MovingAI formats (Brewer & Sturtevant, SoCS 2018):
+
+* ``.3dmap``: a header line ``voxel X Y Z``, then one blocked voxel ``x y z`` per line
+  (0-based);
+* ``.3dmap.3dscen``: a line ``version 1``, the map name, then one problem per line,
+  ``sx sy sz gx gy gz optimal_cost ratio`` (costs for 26 moves of length 1/√2/√3 under the
+  ``strict`` corner rule).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import zipfile
+from collections.abc import Iterable
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from ..world import as_occupancy, check_cell, parse_cell
+
+__all__ = [
+    "MapData",
+    "Scenario",
+    "MAP_SUFFIXES",
+    "load_npy",
+    "load_npz",
+    "load_3dmap",
+    "save_3dmap",
+    "load_3dscen",
+    "save_3dscen",
+    "load_map",
+    "save_map",
+    "default_endpoints",
+]
+
+#: The suffixes :func:`load_map` and :func:`save_map` understand.
+MAP_SUFFIXES: tuple[str, ...] = (".npy", ".npz", ".3dmap")
+
+PathLike = str | os.PathLike
+
+
+class MapData(NamedTuple):
+    """A loaded map: its name, occupancy and, when the source stores them, start and goal."""
+
+    name: str  # a built-in name, or the file name
+    occupancy: np.ndarray  # bool[X, Y, Z], True = blocked
+    start: np.ndarray | None  # int32[3], or None when the source has none
+    goal: np.ndarray | None  # int32[3], or None when the source has none
+
+
+class Scenario(NamedTuple):
+    """One problem of a MovingAI ``.3dscen`` file."""
+
+    start: np.ndarray  # int32[3]
+    goal: np.ndarray  # int32[3]
+    optimal_cost: float  # the benchmark's optimal path cost (26 moves, strict rule)
+    ratio: float  # the benchmark's difficulty ratio (optimal cost / heuristic)
+
+
+# --------------------------------------------------------------------------- NumPy files
+
+
+def load_npy(path: PathLike, *, free_is_one: bool = False) -> np.ndarray:
+    """Read a ``.npy`` occupancy array, ``bool[X, Y, Z]`` (True = blocked).
+
+    Args:
+      path: the file.
+      free_is_one: the paper's convention (0 = obstacle, 1 = free) instead of ours.
+    """
+    p = Path(path)
+    try:
+        a = np.load(p, allow_pickle=False)
+    except FileNotFoundError:
+        raise ValueError(f"{p}: file not found") from None
+    except (ValueError, OSError, EOFError) as e:
+        raise ValueError(f"{p}: not a readable .npy array without pickles ({e})") from None
+    if not isinstance(a, np.ndarray):
+        raise ValueError(f"{p}: expected a single .npy array, got {type(a).__name__}")
+    return as_occupancy(a, name=str(p), free_is_one=free_is_one)
+
+
+def _unpack_bits(npz, where: str) -> np.ndarray:
+    """The packed form of the built-in files: ``occupancy_bits`` (np.packbits) and ``shape``."""
+    shape = tuple(int(v) for v in np.asarray(npz["shape"]).ravel())
+    bits = np.asarray(npz["occupancy_bits"])
+    if len(shape) != 3 or min(shape) < 1:
+        raise ValueError(f"{where}: 'shape' must hold three positive integers, got {shape}")
+    n = shape[0] * shape[1] * shape[2]
+    if bits.dtype != np.uint8 or bits.ndim != 1 or bits.size != (n + 7) // 8:
+        raise ValueError(
+            f"{where}: 'occupancy_bits' must be uint8[{(n + 7) // 8}] for shape {shape}, "
+            f"got {bits.dtype}{list(bits.shape)}"
+        )
+    return np.unpackbits(bits, count=n).astype(bool).reshape(shape)
+
+
+def _optional_cell(npz, key: str, occ: np.ndarray, where: str) -> np.ndarray | None:
+    if key not in npz.files:
+        return None
+    return check_cell(
+        occ, parse_cell(np.asarray(npz[key]), what=f"{where}: {key}"), what=f"{where}: {key}"
+    )
+
+
+def load_npz(path: PathLike, *, free_is_one: bool = False) -> MapData:
+    """Read a ``.npz`` map.
+
+    The occupancy is the array ``occupancy``, or the packed pair ``occupancy_bits`` +
+    ``shape`` of the built-in files, or else the single array of the file. Optional arrays
+    ``start`` and ``goal`` (three integers, checked to be inside the map and free) and
+    ``name`` (a string) are read when present.
+
+    Args:
+      path: the file.
+      free_is_one: the paper's convention (0 = obstacle, 1 = free) instead of ours.
+    """
+    p = Path(path)
+    where = str(p)
+    try:
+        npz = np.load(p, allow_pickle=False)
+    except FileNotFoundError:
+        raise ValueError(f"{p}: file not found") from None
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as e:
+        raise ValueError(f"{p}: not a readable .npz archive ({e})") from None
+    if not isinstance(npz, np.lib.npyio.NpzFile):
+        raise ValueError(f"{p}: expected a .npz archive, found a single .npy array")
+    with npz:
+        keys = list(npz.files)
+        try:
+            if "occupancy" in keys:
+                raw = npz["occupancy"]
+            elif "occupancy_bits" in keys and "shape" in keys:
+                raw = _unpack_bits(npz, where)
+            elif len(keys) == 1:
+                raw = npz[keys[0]]
+            else:
+                raise ValueError(
+                    f"{p}: no 'occupancy' array among {keys}; store the map as 'occupancy' "
+                    "(or as the only array of the file)"
+                )
+        except ValueError as e:
+            if str(e).startswith(where):
+                raise
+            raise ValueError(f"{p}: cannot read the occupancy array ({e})") from None
+        occ = as_occupancy(raw, name=where, free_is_one=free_is_one)
+        start = _optional_cell(npz, "start", occ, where)
+        goal = _optional_cell(npz, "goal", occ, where)
+        name = str(np.asarray(npz["name"])) if "name" in keys else p.name
+    return MapData(name=name, occupancy=occ, start=start, goal=goal)
+
+
+# --------------------------------------------------------------------------- MovingAI .3dmap
+
+_INT = r"[+-]?\d+"
+_VOXEL_LINE = re.compile(rf"\s*({_INT})\s+({_INT})\s+({_INT})\s*")
+_HEADER = re.compile(rf"\s*voxel\s+({_INT})\s+({_INT})\s+({_INT})\s*")
+
+
+def _read_lines(path: PathLike) -> list[str]:
+    p = Path(path)
+    try:
+        return p.read_text(encoding="ascii", errors="strict").splitlines()
+    except FileNotFoundError:
+        raise ValueError(f"{p}: file not found") from None
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{p}: not an ASCII text file (byte {e.start})") from None
+    except OSError as e:
+        raise ValueError(f"{p}: cannot read the file ({e})") from None
+
+
+def _field_error(path, lineno: int, line: str, fields: str, n: int) -> ValueError:
+    """The error for a data line that does not match the expected integer fields."""
+    parts = line.split()
+    if len(parts) != n:
+        return ValueError(
+            f"{path}:{lineno}: expected {n} fields '{fields}', got {len(parts)}: {line.strip()!r}"
+        )
+    for part in parts:
+        if not re.fullmatch(_INT, part):
+            return ValueError(f"{path}:{lineno}: {part!r} is not an integer; expected '{fields}'")
+    return ValueError(f"{path}:{lineno}: cannot parse {line.strip()!r}; expected '{fields}'")
+
+
+def load_3dmap(path: PathLike) -> np.ndarray:
+    """Read a MovingAI ``.3dmap`` file into ``bool[X, Y, Z]`` (True = blocked).
+
+    Blank lines are skipped. A malformed file raises ``ValueError`` naming the file and the
+    line number: a bad header, a wrong field count, a non-integer, a voxel outside the
+    declared size.
+    """
+    p = Path(path)
+    lines = _read_lines(p)
+    if not lines or not lines[0].strip():
+        raise ValueError(f"{p}:1: empty first line; expected the header 'voxel X Y Z'")
+    m = _HEADER.fullmatch(lines[0])
+    if m is None:
+        raise ValueError(
+            f"{p}:1: bad header {lines[0].strip()!r}; expected 'voxel X Y Z' with three positive integers"
+        )
+    shape = tuple(int(v) for v in m.groups())
+    if min(shape) < 1:
+        raise ValueError(f"{p}:1: map size {shape} must be three positive integers")
+    linenos: list[int] = []
+    coords: list[tuple[str, str, str]] = []
+    for i, line in enumerate(lines[1:], start=2):
+        mv = _VOXEL_LINE.fullmatch(line)
+        if mv is None:
+            if not line.strip():
+                continue
+            raise _field_error(p, i, line, "x y z", 3)
+        linenos.append(i)
+        coords.append(mv.groups())
+    occ = np.zeros(shape, dtype=bool)
+    if not coords:
+        return occ
+    v = np.array(coords, dtype=np.int64)  # (N, 3)
+    out = ((v < 0) | (v >= np.array(shape))).any(axis=1)
+    if out.any():
+        k = int(np.argmax(out))
+        raise ValueError(
+            f"{p}:{linenos[k]}: voxel {tuple(int(c) for c in v[k])} is outside the declared size "
+            f"{shape}; allowed: 0 <= x < {shape[0]}, 0 <= y < {shape[1]}, 0 <= z < {shape[2]}"
+        )
+    occ[v[:, 0], v[:, 1], v[:, 2]] = True
+    return occ
+
+
+def save_3dmap(path: PathLike, occupancy) -> None:
+    """Write ``occupancy`` (``bool[X, Y, Z]``, True = blocked) as a MovingAI ``.3dmap``.
+
+    The blocked voxels are listed in row-major order (x, then y, then z).
+    """
+    p = Path(path)
+    occ = as_occupancy(occupancy, name=str(p))
+    X, Y, Z = occ.shape
+    cells = np.argwhere(occ)  # (N, 3)
+    with p.open("w", encoding="ascii", newline="\n") as f:
+        f.write(f"voxel {X} {Y} {Z}\n")
+        if len(cells):
+            np.savetxt(f, cells, fmt="%d", delimiter=" ")
+
+
+# --------------------------------------------------------------------------- MovingAI .3dscen
+
+_SCEN_FIELDS = "sx sy sz gx gy gz optimal_cost ratio"
+_FLOAT = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
+
+
+def load_3dscen(path: PathLike, *, shape: Iterable[int] | None = None) -> list[Scenario]:
+    """Read a MovingAI ``.3dmap.3dscen`` file into a list of :class:`Scenario`.
+
+    Args:
+      path: the file: ``version 1``, the map name, then ``sx sy sz gx gy gz optimal_cost
+        ratio`` per line. Blank lines are skipped.
+      shape: when given, the map shape ``(X, Y, Z)``; every start and goal must lie inside.
+
+    A malformed file raises ``ValueError`` naming the file and the line number.
+    """
+    p = Path(path)
+    lines = _read_lines(p)
+    if not lines or lines[0].split() != ["version", "1"]:
+        got = lines[0].strip() if lines else ""
+        raise ValueError(f"{p}:1: bad header {got!r}; expected 'version 1'")
+    if len(lines) < 2 or not lines[1].strip():
+        raise ValueError(f"{p}:2: missing map name; expected the name of the .3dmap file")
+    lim = None if shape is None else np.array([int(v) for v in shape], dtype=np.int64)
+    out: list[Scenario] = []
+    for i, line in enumerate(lines[2:], start=3):
+        parts = line.split()
+        if not parts:
+            continue
+        if len(parts) != 8:
+            raise ValueError(
+                f"{p}:{i}: expected 8 fields '{_SCEN_FIELDS}', got {len(parts)}: {line.strip()!r}"
+            )
+        for part in parts[:6]:
+            if not re.fullmatch(_INT, part):
+                raise ValueError(
+                    f"{p}:{i}: coordinate {part!r} is not an integer; expected '{_SCEN_FIELDS}'"
+                )
+        for part in parts[6:]:
+            if not re.fullmatch(_FLOAT, part):
+                raise ValueError(
+                    f"{p}:{i}: {part!r} is not a finite number; expected '{_SCEN_FIELDS}'"
+                )
+        c = np.array([int(v) for v in parts[:6]], dtype=np.int64)
+        if lim is not None:
+            for what, cell in (("start", c[:3]), ("goal", c[3:])):
+                if np.any(cell < 0) or np.any(cell >= lim):
+                    raise ValueError(
+                        f"{p}:{i}: {what} {tuple(int(v) for v in cell)} is outside the map of "
+                        f"shape {tuple(int(v) for v in lim)}"
+                    )
+        out.append(
+            Scenario(
+                start=c[:3].astype(np.int32),
+                goal=c[3:].astype(np.int32),
+                optimal_cost=float(parts[6]),
+                ratio=float(parts[7]),
+            )
+        )
+    return out
+
+
+def save_3dscen(path: PathLike, map_name: str, scenarios: Iterable[Scenario]) -> None:
+    """Write ``scenarios`` as a MovingAI ``.3dmap.3dscen`` file for the map ``map_name``."""
+    p = Path(path)
+    if not map_name or any(ch in map_name for ch in "\r\n"):
+        raise ValueError(f"{p}: map name must be one non-empty line, got {map_name!r}")
+    with p.open("w", encoding="ascii", newline="\n") as f:
+        f.write(f"version 1\n{map_name}\n")
+        for k, s in enumerate(scenarios):
+            a = parse_cell(s.start, what=f"scenario {k} start")
+            b = parse_cell(s.goal, what=f"scenario {k} goal")
+            f.write(
+                f"{a[0]} {a[1]} {a[2]} {b[0]} {b[1]} {b[2]} "
+                f"{float(s.optimal_cost):.8f} {float(s.ratio):.3f}\n"
+            )
+
+
+# --------------------------------------------------------------------------- dispatch
+
+
+def _suffix(p: Path) -> str:
+    name = p.name.lower()
+    if name.endswith(".3dscen"):
+        return ".3dscen"
+    return p.suffix.lower()
+
+
+def load_map(spec: PathLike, *, free_is_one: bool = False) -> MapData:
+    """Load a built-in map by name, or a map file by path (``.npy``, ``.npz``, ``.3dmap``).
+
+    A built-in name wins over a file of the same name. Files without start and goal give
+    ``start = goal = None`` (see :func:`default_endpoints`).
+
+    Args:
+      spec: a built-in name (see :func:`tgaco_jax.maps.list_maps`) or a file path.
+      free_is_one: for ``.npy``/``.npz`` files stored in the paper's convention
+        (0 = obstacle, 1 = free). Not allowed for ``.3dmap`` and built-in maps.
+    """
+    from .builtin import builtin_map, builtin_names  # lazy: builtin imports this module
+
+    if isinstance(spec, str) and spec in builtin_names():
+        if free_is_one:
+            raise ValueError(
+                f"{spec}: free_is_one applies to .npy/.npz files only; built-in maps are True = blocked"
+            )
+        return builtin_map(spec)
+    p = Path(spec)
+    suffix = _suffix(p)
+    if not p.is_file():
+        known = ", ".join(builtin_names())
+        kind = "map file not found" if p.suffix or p.parent != Path(".") else "unknown map"
+        raise ValueError(
+            f"{kind} {str(spec)!r}: neither an existing file nor a built-in map; built-in maps: {known}"
+        )
+    if suffix == ".npy":
+        return MapData(p.name, load_npy(p, free_is_one=free_is_one), None, None)
+    if suffix == ".npz":
+        return load_npz(p, free_is_one=free_is_one)
+    if suffix == ".3dmap":
+        if free_is_one:
+            raise ValueError(
+                f"{p}: free_is_one applies to .npy/.npz files only; a .3dmap lists blocked voxels"
+            )
+        return MapData(p.name, load_3dmap(p), None, None)
+    if suffix == ".3dscen":
+        raise ValueError(
+            f"{p}: a .3dscen file holds scenarios, not a map; load its .3dmap and read the "
+            "scenarios with load_3dscen"
+        )
+    raise ValueError(
+        f"{p}: unknown map file suffix {p.suffix!r}; allowed: {', '.join(MAP_SUFFIXES)}"
+    )
+
+
+def save_map(
+    path: PathLike,
+    occupancy,
+    start=None,
+    goal=None,
+    *,
+    name: str | None = None,
+) -> None:
+    """Write a map, the format chosen by the suffix of ``path`` (``.npy``, ``.npz``, ``.3dmap``).
+
+    ``.npz`` stores ``occupancy`` (bool, True = blocked, compressed) and, when given,
+    ``start``, ``goal`` (int32[3], checked to be inside the map and free) and ``name``.
+    ``.npy`` and ``.3dmap`` store the occupancy only, so ``start``/``goal``/``name`` are
+    refused there rather than silently dropped.
+    """
+    p = Path(path)
+    suffix = _suffix(p)
+    if suffix not in MAP_SUFFIXES:
+        raise ValueError(
+            f"{p}: unknown map file suffix {p.suffix!r}; allowed: {', '.join(MAP_SUFFIXES)}"
+        )
+    occ = as_occupancy(occupancy, name=str(p))
+    extras = [k for k, v in (("start", start), ("goal", goal), ("name", name)) if v is not None]
+    if suffix != ".npz" and extras:
+        raise ValueError(
+            f"{p}: a {suffix} file cannot store {', '.join(extras)}; use a .npz file for that"
+        )
+    if suffix == ".npy":
+        np.save(p, occ, allow_pickle=False)
+    elif suffix == ".3dmap":
+        save_3dmap(p, occ)
+    else:
+        arrays: dict[str, np.ndarray] = {"occupancy": occ}
+        if start is not None:
+            arrays["start"] = check_cell(occ, start, what=f"{p}: start")
+        if goal is not None:
+            arrays["goal"] = check_cell(occ, goal, what=f"{p}: goal")
+        if name is not None:
+            arrays["name"] = np.array(str(name))
+        with p.open("wb") as f:  # a file object: np.savez would append '.npz' to other names
+            np.savez_compressed(f, **arrays)
+
+
+def default_endpoints(occupancy) -> tuple[np.ndarray, np.ndarray]:
+    """The default start and goal: the corner ``(0, 0, 0)`` and the opposite corner.
+
+    Returns ``(start, goal)``, each ``int32[3]``. Raises ``ValueError`` when either corner
+    is blocked, suggesting to pass the endpoints explicitly.
+    """
+    occ = as_occupancy(occupancy)
+    start = np.zeros(3, dtype=np.int32)
+    goal = np.array(occ.shape, dtype=np.int32) - 1
+    for what, c in (("start", start), ("goal", goal)):
+        if occ[tuple(c)]:
+            raise ValueError(
+                f"default {what} corner {tuple(int(v) for v in c)} is blocked; "
+                "choose free endpoints with --start/--goal"
+            )
+    return start, goal
