@@ -40,6 +40,7 @@ import time
 
 import numpy as np
 
+from ..metrics import ANGLE_TOL_DEG
 from ..params import check_params
 from ..result import PlanResult, failed_result, result_from_path
 from ..world import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVES, N_MOVES, TURN_DEG
@@ -47,7 +48,7 @@ from .astar import _flat_offsets, _prepare, _search, _unflatten, octile_distance
 
 __all__ = ["optimal"]
 
-_EPS_DEG = 1e-9  # the tolerance of metrics.check_path on angle limits
+_EPS_DEG = ANGLE_TOL_DEG  # limits mean what they mean to metrics.check_path
 _NO_DIR = N_MOVES  # the direction index of the start state (no incoming move)
 _N_DIRS = N_MOVES + 1
 
