@@ -237,13 +237,17 @@ def test_unknown_suffixes_list_the_allowed_ones(tmp_path):
         load_map(write(tmp_path / "m.3dmap.3dscen", "version 1\nm\n"))
 
 
-def test_save_map_refuses_to_drop_start_goal(tmp_path):
-    """Only .npz stores start/goal/name; other formats refuse them instead of dropping them."""
+def test_save_map_stores_endpoints_in_npz_only_and_checks_them(tmp_path):
+    """.npy/.3dmap keep only the occupancy; endpoints are still checked in every format."""
     occ = np.zeros((2, 2, 2), bool)
+    occ[1, 0, 0] = True
     for name in ("m.npy", "m.3dmap"):
-        with pytest.raises(ValueError, match="cannot store start, goal"):
-            save_map(tmp_path / name, occ, (0, 0, 0), (1, 1, 1))
-    save_map(tmp_path / "m.3dmap", occ)
+        save_map(tmp_path / name, occ, (0, 0, 0), (1, 1, 1))
+        data = load_map(tmp_path / name)
+        np.testing.assert_array_equal(data.occupancy, occ)
+        assert data.start is None and data.goal is None
+        with pytest.raises(ValueError, match=r"goal \(1, 0, 0\) is on a blocked cell"):
+            save_map(tmp_path / name, occ, (0, 0, 0), (1, 0, 0))
     with pytest.raises(ValueError, match="free_is_one applies to .npy/.npz files only"):
         load_map(tmp_path / "m.3dmap", free_is_one=True)
 

@@ -398,9 +398,10 @@ def save_map(
     """Write a map, the format chosen by the suffix of ``path`` (``.npy``, ``.npz``, ``.3dmap``).
 
     ``.npz`` stores ``occupancy`` (bool, True = blocked, compressed) and, when given,
-    ``start``, ``goal`` (int32[3], checked to be inside the map and free) and ``name``.
-    ``.npy`` and ``.3dmap`` store the occupancy only, so ``start``/``goal``/``name`` are
-    refused there rather than silently dropped.
+    ``start``, ``goal`` (int32[3]) and ``name``. ``.npy`` and ``.3dmap`` hold the occupancy
+    only: there ``start``, ``goal`` and ``name`` are not stored (a reader gets ``None``
+    and falls back to :func:`default_endpoints`). Given endpoints are checked to be inside
+    the map and free in every format.
     """
     p = Path(path)
     suffix = _suffix(p)
@@ -409,21 +410,18 @@ def save_map(
             f"{p}: unknown map file suffix {p.suffix!r}; allowed: {', '.join(MAP_SUFFIXES)}"
         )
     occ = as_occupancy(occupancy, name=str(p))
-    extras = [k for k, v in (("start", start), ("goal", goal), ("name", name)) if v is not None]
-    if suffix != ".npz" and extras:
-        raise ValueError(
-            f"{p}: a {suffix} file cannot store {', '.join(extras)}; use a .npz file for that"
-        )
+    s = None if start is None else check_cell(occ, start, what=f"{p}: start")
+    g = None if goal is None else check_cell(occ, goal, what=f"{p}: goal")
     if suffix == ".npy":
         np.save(p, occ, allow_pickle=False)
     elif suffix == ".3dmap":
         save_3dmap(p, occ)
     else:
         arrays: dict[str, np.ndarray] = {"occupancy": occ}
-        if start is not None:
-            arrays["start"] = check_cell(occ, start, what=f"{p}: start")
-        if goal is not None:
-            arrays["goal"] = check_cell(occ, goal, what=f"{p}: goal")
+        if s is not None:
+            arrays["start"] = s
+        if g is not None:
+            arrays["goal"] = g
         if name is not None:
             arrays["name"] = np.array(str(name))
         with p.open("wb") as f:  # a file object: np.savez would append '.npz' to other names
