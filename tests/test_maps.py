@@ -114,6 +114,9 @@ def test_npz_errors_name_the_file_and_the_problem(tmp_path):
     np.savez(tmp_path / "st.npz", occupancy=np.ones((2, 2, 2), bool), start=np.zeros(3, int))
     with pytest.raises(ValueError, match=r"st\.npz: start \(0, 0, 0\) is on a blocked cell"):
         load_map(tmp_path / "st.npz")
+    np.savez(tmp_path / "big.npz", occupancy=np.zeros((2, 2, 2)), goal=np.array([2**40, 0, 0]))
+    with pytest.raises(ValueError, match=r"big\.npz: goal: coordinates out of the int32 range"):
+        load_map(tmp_path / "big.npz")
     write(tmp_path / "junk.npz", "not a zip")
     with pytest.raises(ValueError, match=r"junk\.npz: not a readable \.npz"):
         load_map(tmp_path / "junk.npz")
@@ -161,6 +164,8 @@ def test_3dmap_empty_map_and_blank_lines(tmp_path):
         ("voxel 2 2 2\n0 0 0.5\n", 2, "'0.5' is not an integer"),
         ("voxel 2 2 2\n0 0 0\n\n2 0 0\n", 4, r"\(2, 0, 0\) is outside the declared size"),
         ("voxel 2 2 2\n-1 0 0\n", 2, "outside"),
+        ("voxel 2 2 2\n0 0 0\n1 99999999999999999999 0\n", 3, "outside"),
+        ("voxel 100000 100000 100000\n", 1, "too large"),
     ],
 )
 def test_malformed_3dmap_errors_name_the_file_and_line(tmp_path, text, line, what):
@@ -201,6 +206,7 @@ def test_3dscen_round_trip(tmp_path):
         ("version 1\nm\n0 0 0 1 1 1 1.7 1.0\n0 0 a 1 1 1 1.7 1.0\n", 4, "'a' is not an integer"),
         ("version 1\nm\n0 0 0 1 1 1 nan 1.0\n", 3, "'nan' is not a finite number"),
         ("version 1\nm\n0 0 0 9 1 1 1.7 1.0\n", 3, r"goal \(9, 1, 1\) is outside"),
+        ("version 1\nm\n0 0 0 1 1 1 1.7 1.0\n0 0 0 1 1 4294967296 1 1\n", 4, "int32 range"),
     ],
 )
 def test_malformed_3dscen_errors_name_the_file_and_line(tmp_path, text, line, what):

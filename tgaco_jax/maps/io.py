@@ -109,9 +109,12 @@ def _unpack_bits(npz, where: str) -> np.ndarray:
 def _optional_cell(npz, key: str, occ: np.ndarray, where: str) -> np.ndarray | None:
     if key not in npz.files:
         return None
-    return check_cell(
-        occ, parse_cell(np.asarray(npz[key]), what=f"{where}: {key}"), what=f"{where}: {key}"
-    )
+    what = f"{where}: {key}"
+    try:
+        cell = parse_cell(np.asarray(npz[key]), what=what)
+    except OverflowError:
+        raise ValueError(f"{what}: coordinates out of the int32 range: {npz[key]!r}") from None
+    return check_cell(occ, cell, what=what)
 
 
 def load_npz(path: PathLike, *, free_is_one: bool = False) -> MapData:
@@ -164,6 +167,8 @@ def load_npz(path: PathLike, *, free_is_one: bool = False) -> MapData:
 # --------------------------------------------------------------------------- MovingAI .3dmap
 
 _INT = r"[+-]?\d+"
+_INT32_MAX = 2**31 - 1
+_MAX_CELLS = 2**31  # 2 GiB of bool: far beyond any map this project plans on
 _VOXEL_LINE = re.compile(rf"\s*({_INT})\s+({_INT})\s+({_INT})\s*")
 _HEADER = re.compile(rf"\s*voxel\s+({_INT})\s+({_INT})\s+({_INT})\s*")
 
@@ -212,6 +217,8 @@ def load_3dmap(path: PathLike) -> np.ndarray:
     shape = tuple(int(v) for v in m.groups())
     if min(shape) < 1:
         raise ValueError(f"{p}:1: map size {shape} must be three positive integers")
+    if shape[0] * shape[1] * shape[2] > _MAX_CELLS:
+        raise ValueError(f"{p}:1: map size {shape} is too large; at most {_MAX_CELLS} cells")
     linenos: list[int] = []
     coords: list[tuple[str, str, str]] = []
     for i, line in enumerate(lines[1:], start=2):
@@ -225,7 +232,14 @@ def load_3dmap(path: PathLike) -> np.ndarray:
     occ = np.zeros(shape, dtype=bool)
     if not coords:
         return occ
-    v = np.array(coords, dtype=np.int64)  # (N, 3)
+    try:
+        v = np.array(coords, dtype=np.int64)  # (N, 3)
+    except OverflowError:  # some coordinate does not even fit in int64: outside anyway
+        k = next(k for k, c in enumerate(coords) if any(abs(int(t)) >= 2**63 - 1 for t in c))
+        raise ValueError(
+            f"{p}:{linenos[k]}: voxel {tuple(int(t) for t in coords[k])} is outside the declared "
+            f"size {shape}"
+        ) from None
     out = ((v < 0) | (v >= np.array(shape))).any(axis=1)
     if out.any():
         k = int(np.argmax(out))
@@ -295,7 +309,10 @@ def load_3dscen(path: PathLike, *, shape: Iterable[int] | None = None) -> list[S
                 raise ValueError(
                     f"{p}:{i}: {part!r} is not a finite number; expected '{_SCEN_FIELDS}'"
                 )
-        c = np.array([int(v) for v in parts[:6]], dtype=np.int64)
+        c = [int(v) for v in parts[:6]]
+        if any(abs(v) > _INT32_MAX for v in c):
+            raise ValueError(f"{p}:{i}: coordinate out of the int32 range in {line.strip()!r}")
+        c = np.array(c, dtype=np.int64)
         if lim is not None:
             for what, cell in (("start", c[:3]), ("goal", c[3:])):
                 if np.any(cell < 0) or np.any(cell >= lim):
