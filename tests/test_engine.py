@@ -1,0 +1,718 @@
+"""Tests of tgaco_jax.engine: target guidance (Eq. 9), candidate masks (DESIGN §3), the
+choice of Eq. (6), one walk step, the pheromone updates (Eqs. 7, 10–11) and backtracking.
+
+Every jitted helper below is compiled once for one fixed map shape; the hand-made ant
+states are built by setting the :class:`AntState` fields directly.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tgaco_jax.engine import pheromone as ph
+from tgaco_jax.engine.heuristics import TG_DELTA, sign_pattern, target_guidance
+from tgaco_jax.engine.walk import (
+    FAILED,
+    NO_MOVE,
+    REACHED,
+    WALKING,
+    AntState,
+    candidate_mask,
+    init_ant,
+    make_tables,
+    move_probabilities,
+    walk_colony,
+    walk_step,
+)
+from tgaco_jax.metrics import ANGLE_TOL_DEG, LENGTH_TOL, check_path
+from tgaco_jax.params import make_params
+from tgaco_jax.world import CORNER_RULES, MOVES, corner_offsets, make_world
+
+SHAPE = (6, 6, 6)
+N_CELLS = SHAPE[0] * SHAPE[1] * SHAPE[2]
+N_STEPS = 16
+MOVE_INDEX = {tuple(int(v) for v in m): i for i, m in enumerate(MOVES)}
+SQ2, SQ3 = math.sqrt(2.0), math.sqrt(3.0)
+HS = settings(max_examples=25, deadline=None)
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def mi(d) -> int:
+    """Index into MOVES of the offset ``d``."""
+    return MOVE_INDEX[tuple(int(v) for v in d)]
+
+
+def flat(c, shape=SHAPE) -> int:
+    return (int(c[0]) * shape[1] + int(c[1])) * shape[2] + int(c[2])
+
+
+def pack_bits(cells, n_cells=N_CELLS) -> np.ndarray:
+    """The engine's visited bitset (bit f%32 of word f//32) of a set of cells."""
+    words = np.zeros((n_cells + 31) // 32, np.uint32)
+    for c in cells:
+        f = flat(c)
+        words[f >> 5] |= np.uint32(1) << np.uint32(f & 31)
+    return words
+
+
+def make_ant(cell, *, prev=None, counts=(0, 0, 0), visited=()) -> AntState:
+    """A walking ant at ``cell`` (marked visited, with ``visited``), entered by move ``prev``."""
+    cell = np.asarray(cell, np.int32)
+    depth = 0 if prev is None else 1
+    stack = np.zeros(N_STEPS + 1, np.int32)
+    moves = np.full(N_STEPS + 1, NO_MOVE, np.int32)
+    if prev is not None:
+        stack[0] = flat(cell - MOVES[prev])
+        moves[1] = prev
+    stack[depth] = flat(cell)
+    return AntState(
+        pos=jnp.int32(flat(cell)),
+        xyz=jnp.asarray(cell),
+        depth=jnp.int32(depth),
+        stack=jnp.asarray(stack),
+        moves=jnp.asarray(moves),
+        visited=jnp.asarray(pack_bits([tuple(cell), *visited])),
+        counts=jnp.asarray(counts, jnp.int32),
+        status=jnp.int32(WALKING),
+        steps=jnp.int32(depth),
+    )
+
+
+def empty_world(goal=(5, 5, 5), start=(0, 0, 0), rule="strict", occ=None):
+    occ = np.zeros(SHAPE, bool) if occ is None else occ
+    return make_world(occ, start, goal, rule)
+
+
+@jax.jit
+def _mask(legal, goal, params, ant):
+    tab = make_tables(legal, goal, params, heuristic="target")
+    return candidate_mask(ant, tab)[0]
+
+
+@jax.jit
+def _probs(legal, goal, params, ant, tau):
+    tab = make_tables(legal, goal, params, heuristic="target")
+    return move_probabilities(ant, tab, tau)
+
+
+@partial(jax.jit, static_argnames=("deadlock",))
+def _step(legal, goal, params, ant, tau, u, deadlock="backtrack"):
+    tab = make_tables(legal, goal, params, heuristic="target")
+    return walk_step(
+        ant,
+        u,
+        tab,
+        tau,
+        heuristic="target",
+        pheromone="node",
+        deadlock=deadlock,
+        n_steps=N_STEPS,
+    )
+
+
+def mask_of(world, ant, **params) -> set[tuple[int, int, int]]:
+    """The engine's candidate moves, as a set of offsets."""
+    m = np.asarray(
+        _mask(jnp.asarray(world.legal), jnp.asarray(world.goal), make_params(**params), ant)
+    )
+    return {tuple(int(v) for v in MOVES[i]) for i in np.flatnonzero(m)}
+
+
+def offsets(pred) -> set[tuple[int, int, int]]:
+    return {tuple(int(v) for v in d) for d in MOVES if pred(d)}
+
+
+ALL = offsets(lambda d: True)
+
+
+def octile_ref(r) -> float:
+    """Free-space 26-move shortest distance: body diagonals, then face diagonals, then axis."""
+    a = sorted(abs(int(v)) for v in r)
+    lo, mid, hi = a
+    return SQ3 * lo + SQ2 * (mid - lo) + (hi - mid)
+
+
+def ref_candidates(occ, rule, cell, goal, visited, prev, counts, max_turn, max_pitch, l_max):
+    """DESIGN §3 candidates straight from the occupancy and corner_offsets, ``bool[26]``."""
+    shape = np.array(occ.shape)
+    cell = np.asarray(cell)
+
+    def free(c):
+        return bool(np.all(c >= 0) and np.all(c < shape) and not occ[tuple(c)])
+
+    dist = counts[0] + SQ2 * counts[1] + SQ3 * counts[2]
+    out = np.zeros(26, bool)
+    for m, d in enumerate(MOVES):
+        t = cell + d
+        ok = all(free(cell + np.array(e)) for e in corner_offsets(d, rule))
+        ok &= tuple(int(v) for v in t) not in visited
+        if prev is not None:
+            p = MOVES[prev].astype(float)
+            cos = float(p @ d) / (np.linalg.norm(p) * np.linalg.norm(d))
+            ok &= math.degrees(math.acos(max(-1.0, min(1.0, cos)))) <= max_turn + ANGLE_TOL_DEG
+        pitch = math.degrees(math.atan2(abs(d[2]), math.hypot(d[0], d[1])))
+        ok &= pitch <= max_pitch + ANGLE_TOL_DEG
+        ok &= (
+            dist + float(np.linalg.norm(d)) + octile_ref(np.asarray(goal) - t) <= l_max + LENGTH_TOL
+        )
+        out[m] = ok
+    return out
+
+
+# --------------------------------------------------------------------------- 1. T_G, Eq. (9)
+
+
+def tg(cell, goal, d) -> float:
+    """The engine's T_G for move ``d`` from ``cell`` towards ``goal``."""
+    pat = int(sign_pattern(jnp.asarray(cell, jnp.int32), jnp.asarray(goal, jnp.int32)))
+    return float(target_guidance(TG_DELTA[pat, mi(d)]))
+
+
+def test_target_guidance_values_of_eq9():
+    """T_G(δ) = (sin(δ·π/6) + 1)/2: 1 at δ=3, 0 at δ=−3, ½ at δ=0, ¾ and ¼ at ±1."""
+    want = {
+        3: 1.0,
+        2: (1 + SQ3 / 2) / 2,
+        1: 0.75,
+        0: 0.5,
+        -1: 0.25,
+        -2: (1 - SQ3 / 2) / 2,
+        -3: 0.0,
+    }
+    got = np.asarray(target_guidance(jnp.arange(-3, 4)))
+    np.testing.assert_allclose(got, [want[k] for k in range(-3, 4)], atol=1e-6)
+
+
+def test_target_guidance_straight_at_goal_on_body_diagonal_is_one_and_away_is_zero():
+    """On a body diagonal to the goal, moving at it gives T_G = 1, straight away gives 0."""
+    c, g = (2, 2, 2), (5, 5, 5)
+    assert tg(c, g, (1, 1, 1)) == pytest.approx(1.0, abs=1e-6)
+    assert tg(c, g, (-1, -1, -1)) == pytest.approx(0.0, abs=1e-6)
+    # the other sign octant too
+    assert tg((4, 1, 3), (0, 5, 0), (-1, 1, -1)) == pytest.approx(1.0, abs=1e-6)
+    assert tg((4, 1, 3), (0, 5, 0), (1, -1, 1)) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_target_guidance_sideways_moves_by_hand():
+    """Sideways T_G by hand: δ = C_G − S_G counts axes moved towards (+1) / away (−1)."""
+    c, g = (2, 2, 2), (5, 5, 5)  # goal along (+,+,+)
+    assert tg(c, g, (1, 1, 0)) == pytest.approx((1 + SQ3 / 2) / 2, abs=1e-6)  # δ = 2
+    assert tg(c, g, (1, 0, 0)) == pytest.approx(0.75, abs=1e-6)  # δ = 1
+    assert tg(c, g, (1, 1, -1)) == pytest.approx(0.75, abs=1e-6)  # δ = 1
+    assert tg(c, g, (1, -1, 0)) == pytest.approx(0.5, abs=1e-6)  # δ = 0
+    assert tg(c, g, (0, -1, 0)) == pytest.approx(0.25, abs=1e-6)  # δ = −1
+    c, g = (0, 2, 2), (4, 2, 2)  # goal straight along +x, in the current y and z planes
+    assert tg(c, g, (1, 0, 0)) == pytest.approx(0.75, abs=1e-6)  # δ = 1: the best move
+    assert tg(c, g, (1, 1, 0)) == pytest.approx(0.5, abs=1e-6)  # +1 − 1 = 0
+    assert tg(c, g, (0, 1, 0)) == pytest.approx(0.25, abs=1e-6)  # leaves the y plane: −1
+    assert tg(c, g, (1, 1, 1)) == pytest.approx(0.25, abs=1e-6)  # +1 − 1 − 1
+    assert tg(c, g, (0, 1, 1)) == pytest.approx((1 - SQ3 / 2) / 2, abs=1e-6)  # −2
+    assert tg(c, g, (-1, 1, 1)) == pytest.approx(0.0, abs=1e-6)  # −3
+
+
+@HS
+@given(
+    cell=st.tuples(*[st.integers(-20, 20)] * 3),
+    goal=st.tuples(*[st.integers(-20, 20)] * 3),
+)
+def test_tg_delta_equals_manhattan_difference(cell, goal):
+    """TG_DELTA[sign_pattern(c, g), m] = |g − c|₁ − |g − c − d_m|₁ for every move m."""
+    c, g = np.array(cell), np.array(goal)
+    pat = int(sign_pattern(jnp.asarray(c, jnp.int32), jnp.asarray(g, jnp.int32)))
+    cg = np.abs(g - c).sum()
+    want = [cg - np.abs(g - (c + d)).sum() for d in MOVES]
+    np.testing.assert_array_equal(TG_DELTA[pat], want)
+
+
+# --------------------------------------------------------------------------- 2. candidate masks
+
+
+def test_candidates_in_the_open_are_all_26_moves():
+    """An ant in the middle of an empty map, with no previous move, may take all 26 moves."""
+    assert mask_of(empty_world(), make_ant((2, 2, 2))) == ALL
+
+
+def test_candidates_in_a_box_corner_and_on_an_edge_stay_inside():
+    """In a corner only the 7 inward moves remain; on an edge the 11 with dx, dy ≥ 0."""
+    w = empty_world(goal=(3, 3, 3))
+    assert mask_of(w, make_ant((0, 0, 0))) == offsets(lambda d: (d >= 0).all())
+    assert len(offsets(lambda d: (d >= 0).all())) == 7
+    assert mask_of(w, make_ant((5, 5, 5))) == offsets(lambda d: (d <= 0).all())
+    edge = mask_of(w, make_ant((0, 0, 3)))
+    assert edge == offsets(lambda d: d[0] >= 0 and d[1] >= 0) and len(edge) == 11
+
+
+@pytest.mark.parametrize("rule", CORNER_RULES)
+def test_candidates_next_to_a_wall_face(rule):
+    """A blocked face neighbour (+x) forbids every dx=+1 move under strict/sides, one under none."""
+    occ = np.zeros(SHAPE, bool)
+    occ[3, 2, 2] = True
+    got = mask_of(empty_world(rule=rule, occ=occ), make_ant((2, 2, 2)))
+    if rule == "none":
+        assert got == ALL - {(1, 0, 0)}
+    else:
+        assert got == offsets(lambda d: d[0] != 1)
+
+
+@pytest.mark.parametrize(
+    "rule, forbidden",
+    [
+        ("strict", {(1, 1, 0), (1, 1, 1), (1, 1, -1)}),
+        ("sides", {(1, 1, 0)}),
+        ("none", {(1, 1, 0)}),
+    ],
+)
+def test_candidates_corner_cut_by_a_blocked_edge_neighbour(rule, forbidden):
+    """A blocked edge neighbour (1,1,0): strict also forbids the body diagonals (1,1,±1) past it."""
+    occ = np.zeros(SHAPE, bool)
+    occ[3, 3, 2] = True
+    got = mask_of(empty_world(rule=rule, occ=occ), make_ant((2, 2, 2)))
+    assert got == ALL - forbidden
+
+
+def test_candidates_strict_corner_cut_by_a_blocked_body_corner_neighbour():
+    """Under strict a 3D diagonal needs its whole 2×2×2 box: a blocked (0,1,1) forbids (±1,1,1)…
+
+    …only where it lies in the box: (0,1,1) ∈ box of (1,1,1) and of (−1,1,1), and of (0,1,1).
+    """
+    occ = np.zeros(SHAPE, bool)
+    occ[2, 3, 3] = True
+    got = mask_of(empty_world(occ=occ), make_ant((2, 2, 2)))
+    assert got == ALL - {(0, 1, 1), (1, 1, 1), (-1, 1, 1)}
+
+
+def test_candidates_exclude_visited_cells():
+    """Cells entered earlier in the walk (on the path or dead) are never candidates."""
+    vis = [(3, 3, 3), (1, 2, 2), (2, 2, 1)]
+    got = mask_of(empty_world(), make_ant((2, 2, 2), visited=vis))
+    assert got == ALL - {(1, 1, 1), (-1, 0, 0), (0, 0, -1)}
+
+
+def test_candidates_turn_limit_45_after_axis_and_face_diagonal_moves():
+    """max_turn 45° after (1,0,0): (1,0,0) and its four 45° neighbours; after (1,1,0): five more."""
+    w = empty_world()
+    got = mask_of(w, make_ant((2, 2, 2), prev=mi((1, 0, 0))), max_turn_deg=45.0)
+    assert got == {(1, 0, 0), (1, 1, 0), (1, -1, 0), (1, 0, 1), (1, 0, -1)}
+    got = mask_of(w, make_ant((2, 2, 2), prev=mi((1, 1, 0))), max_turn_deg=45.0)
+    # (1,1,±1) are 35.26° off, (1,0,0)/(0,1,0) 45°, (1,0,±1)/(0,1,±1) 60°
+    assert got == {(1, 1, 0), (1, 0, 0), (0, 1, 0), (1, 1, 1), (1, 1, -1)}
+
+
+def test_candidates_turn_limit_90_135_180():
+    """90°: every move with a non-negative dot product; 135° and 180° cut only the reversals."""
+    w = empty_world()
+    ant = make_ant((2, 2, 2), prev=mi((1, 0, 0)))
+    assert mask_of(w, ant, max_turn_deg=90.0) == offsets(lambda d: d[0] >= 0)
+    assert mask_of(w, ant, max_turn_deg=135.0) == ALL - {(-1, 0, 0)}
+    assert mask_of(w, ant, max_turn_deg=180.0) == ALL
+    ant = make_ant((2, 2, 2), prev=mi((1, 1, 0)))
+    # (−1,−1,0) reverses (180°), (−1,−1,±1) are 144.7° off, (−1,0,0) exactly 135°
+    assert mask_of(w, ant, max_turn_deg=135.0) == ALL - {(-1, -1, 0), (-1, -1, 1), (-1, -1, -1)}
+
+
+def test_candidates_turn_limit_ignores_the_start_cell():
+    """At the start (no previous move) the turn limit cuts nothing, even at 0°."""
+    assert mask_of(empty_world(), make_ant((2, 2, 2)), max_turn_deg=0.0) == ALL
+
+
+def test_candidates_pitch_limit():
+    """Pitch 0° keeps the 8 level moves; 40° drops the 45° and vertical ones; 45° only vertical."""
+    w = empty_world()
+    ant = make_ant((2, 2, 2))
+    assert mask_of(w, ant, max_pitch_deg=0.0) == offsets(lambda d: d[2] == 0)
+    # body diagonals pitch atan(1/√2) = 35.26°
+    assert mask_of(w, ant, max_pitch_deg=40.0) == offsets(
+        lambda d: d[2] == 0 or (d[0] != 0 and d[1] != 0)
+    )
+    assert mask_of(w, ant, max_pitch_deg=45.0) == ALL - {(0, 0, 1), (0, 0, -1)}
+    assert mask_of(w, ant, max_pitch_deg=90.0) == ALL
+
+
+def test_candidates_length_limit_keeps_only_moves_that_can_still_make_it():
+    """L_max: a move is kept iff dist + step + octile(candidate, goal) ≤ L_max."""
+    w = empty_world(goal=(4, 2, 2))
+    ant = make_ant((1, 2, 2))  # octile to the goal is 3
+    assert mask_of(w, ant, l_max=3.0) == {(1, 0, 0)}
+    # one sideways face diagonal costs √2 + (2 + (√2 − 1)) = 1 + 2√2 ≈ 3.83
+    five = {(1, 0, 0), (1, 1, 0), (1, -1, 0), (1, 0, 1), (1, 0, -1)}
+    assert mask_of(w, ant, l_max=3.83) == five
+    assert mask_of(w, ant, l_max=1 + 2 * SQ2 - 0.01) == {(1, 0, 0)}
+    # the length already flown counts: one axis move so far, L_max 4 is like L_max 3 from zero
+    ant1 = make_ant((1, 2, 2), prev=mi((1, 0, 0)), counts=(1, 0, 0))
+    assert mask_of(w, ant1, l_max=4.0) == {(1, 0, 0)}
+    assert mask_of(w, ant1, l_max=2.5) == set()
+    assert mask_of(w, ant, l_max=math.inf) == ALL
+
+
+@st.composite
+def ant_problem(draw):
+    """A random 6³ map, a free cell and goal, a random visited set, previous move and limits."""
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    occ = rng.random(SHAPE) < draw(st.sampled_from([0.0, 0.15, 0.35]))
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        occ[:] = False
+        free = np.argwhere(~occ)
+    i, j = rng.choice(len(free), 2, replace=False)
+    cell, goal = tuple(int(v) for v in free[i]), tuple(int(v) for v in free[j])
+    vis = {tuple(int(v) for v in c) for c in free[rng.random(len(free)) < 0.2]}
+    vis -= {goal, cell}
+    prev = draw(st.one_of(st.none(), st.integers(0, 25)))
+    counts = tuple(draw(st.integers(0, 3)) for _ in range(3))
+    lim = {
+        "max_turn_deg": float(draw(st.integers(0, 180))),
+        "max_pitch_deg": float(draw(st.integers(0, 90))),
+        "l_max": draw(st.one_of(st.just(math.inf), st.integers(1, 40).map(lambda k: k / 2))),
+    }
+    rule = draw(st.sampled_from(CORNER_RULES))
+    return occ, rule, cell, goal, vis, prev, counts, lim
+
+
+@HS
+@given(ant_problem())
+def test_candidate_mask_matches_numpy_reference(problem):
+    """candidate_mask = legal (corner rule) ∧ not visited ∧ turn ∧ pitch ∧ L_max, from scratch."""
+    occ, rule, cell, goal, vis, prev, counts, lim = problem
+    w = make_world(occ, cell, goal, rule)
+    ant = make_ant(cell, prev=prev, counts=counts, visited=vis)
+    got = np.asarray(_mask(jnp.asarray(w.legal), jnp.asarray(w.goal), make_params(**lim), ant))
+    want = ref_candidates(
+        occ,
+        rule,
+        cell,
+        goal,
+        vis,
+        prev,
+        counts,
+        lim["max_turn_deg"],
+        lim["max_pitch_deg"],
+        lim["l_max"],
+    )
+    np.testing.assert_array_equal(got, want)
+
+
+# --------------------------------------------------------------------------- 3. Eq. (6) with (8)–(9)
+
+
+def ref_probabilities(mask, tau, cell, goal, alpha, beta, mu1, mu2):
+    """Eq. (6): p_j ∝ τ_j^α·η_j^β over the candidates, η_j = μ1/d_ij + μ2·T_G (float64)."""
+    cell, goal = np.asarray(cell), np.asarray(goal)
+    logits = np.full(26, -np.inf)
+    for m, d in enumerate(MOVES):
+        if not mask[m]:
+            continue
+        t = cell + d
+        cg, sg = np.abs(goal - cell).sum(), np.abs(goal - t).sum()
+        tgv = (math.sin((cg - sg) * math.pi / 6) + 1) / 2
+        eta = max(mu1 / np.linalg.norm(d) + mu2 * tgv, 1e-12)
+        logits[m] = alpha * math.log(tau[flat(t)]) + beta * math.log(eta)
+    if not mask.any():
+        return np.zeros(26)
+    w = np.exp(logits - logits.max())
+    return w / w.sum()
+
+
+@HS
+@given(
+    ant_problem(),
+    st.floats(0.0, 3.0),
+    st.floats(0.0, 9.0),
+    st.floats(0.01, 1.0),
+    st.floats(0.0, 1.0),
+    st.integers(0, 2**32 - 1),
+)
+def test_move_probabilities_match_eq6_reference(problem, alpha, beta, mu1, mu2, seed):
+    """move_probabilities = τ^α·η^β normalised over the candidates (NumPy reference, rtol 1e-5)."""
+    occ, rule, cell, goal, vis, prev, counts, lim = problem
+    w = make_world(occ, cell, goal, rule)
+    tau = np.random.default_rng(seed).uniform(0.05, 5.0, N_CELLS).astype(np.float32)
+    p = make_params(alpha=alpha, beta=beta, mu1=mu1, mu2=mu2, **lim)
+    ant = make_ant(cell, prev=prev, counts=counts, visited=vis)
+    got = np.asarray(_probs(jnp.asarray(w.legal), jnp.asarray(w.goal), p, ant, jnp.asarray(tau)))
+    mask = ref_candidates(
+        occ,
+        rule,
+        cell,
+        goal,
+        vis,
+        prev,
+        counts,
+        lim["max_turn_deg"],
+        lim["max_pitch_deg"],
+        lim["l_max"],
+    )
+    want = ref_probabilities(mask, tau.astype(np.float64), cell, goal, alpha, beta, mu1, mu2)
+    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-7)
+    assert np.all(got[~mask] == 0.0)
+    assert got.sum() == pytest.approx(1.0 if mask.any() else 0.0, abs=1e-5)
+
+
+def test_move_probabilities_eta_floor_keeps_zero_heuristic_candidates():
+    """With μ1 = μ2 = 0 every η is floored to the same tiny value: p ∝ τ^α, nothing is lost."""
+    w = empty_world()
+    tau = np.ones(N_CELLS, np.float32)
+    tau[flat((3, 3, 3))] = 3.0
+    p = make_params(alpha=1.0, beta=9.0, mu1=0.0, mu2=0.0)
+    got = np.asarray(
+        _probs(jnp.asarray(w.legal), jnp.asarray(w.goal), p, make_ant((2, 2, 2)), jnp.asarray(tau))
+    )
+    want = np.ones(26)
+    want[mi((1, 1, 1))] = 3.0
+    np.testing.assert_allclose(got, want / want.sum(), rtol=1e-5)
+
+
+# --------------------------------------------------------------------------- one walk step
+
+
+def test_walk_step_roulette_picks_the_move_whose_interval_holds_u():
+    """walk_step with draw u moves to the j with P_{j−1} ≤ u < P_j (cumulative Eq. 6), pushing it."""
+    occ = np.zeros(SHAPE, bool)
+    occ[3, 2, 2] = True
+    w = empty_world(goal=(1, 3, 3), occ=occ)
+    tau = jnp.asarray(np.random.default_rng(1).uniform(0.5, 2.0, N_CELLS).astype(np.float32))
+    p = make_params(alpha=1.0, beta=2.0, max_turn_deg=180.0)
+    ant = make_ant((2, 2, 2), prev=mi((1, 0, 0)), counts=(1, 0, 0))
+    legal, goal = jnp.asarray(w.legal), jnp.asarray(w.goal)
+    probs = np.asarray(_probs(legal, goal, p, ant, tau), np.float64)
+    cum = np.cumsum(probs)
+    for j in np.flatnonzero(probs > 1e-4):
+        u = cum[j] - probs[j] / 2
+        a = _step(legal, goal, p, ant, tau, jnp.float32(u))
+        t = np.array([2, 2, 2]) + MOVES[j]
+        assert int(a.pos) == flat(t) and tuple(np.asarray(a.xyz)) == tuple(t)
+        assert int(a.depth) == 2 and int(a.stack[2]) == flat(t) and int(a.moves[2]) == j
+        assert int(a.steps) == 2
+        typ = int(np.abs(MOVES[j]).sum()) - 1
+        want_counts = np.array([1, 0, 0])
+        want_counts[typ] += 1
+        np.testing.assert_array_equal(np.asarray(a.counts), want_counts)
+        f = flat(t)
+        assert (int(np.asarray(a.visited)[f >> 5]) >> (f & 31)) & 1 == 1
+        assert int(a.status) == (REACHED if tuple(t) == (1, 3, 3) else WALKING)
+
+
+def test_walk_step_without_candidates_backtracks_and_keeps_the_dead_mark():
+    """No candidate at depth 1: pop back to the previous cell, the dead cell stays blocked."""
+    # (2,2,2) entered from (1,2,2) by +x, with every neighbour but (1,2,2) blocked
+    occ = np.zeros(SHAPE, bool)
+    occ[1:4, 1:4, 1:4] = True
+    occ[2, 2, 2] = False
+    occ[1, 2, 2] = False
+    w = empty_world(occ=occ)
+    legal, goal = jnp.asarray(w.legal), jnp.asarray(w.goal)
+    tau = jnp.ones(N_CELLS, jnp.float32)
+    p = make_params()
+    ant = make_ant((2, 2, 2), prev=mi((1, 0, 0)), counts=(1, 0, 0), visited=[(1, 2, 2)])
+    a = _step(legal, goal, p, ant, tau, jnp.float32(0.5))
+    assert int(a.status) == WALKING and int(a.depth) == 0
+    assert int(a.pos) == flat((1, 2, 2)) and tuple(np.asarray(a.xyz)) == (1, 2, 2)
+    np.testing.assert_array_equal(np.asarray(a.counts), [0, 0, 0])
+    assert int(a.steps) == 2
+    f = flat((2, 2, 2))
+    assert (int(np.asarray(a.visited)[f >> 5]) >> (f & 31)) & 1 == 1  # dead, still blocked
+    assert (1, 0, 0) not in mask_of(w, a)  # (1,2,2) → (2,2,2) is no longer a candidate
+    # with deadlock="fail" the same ant fails where it stands
+    b = _step(legal, goal, p, ant, tau, jnp.float32(0.5), deadlock="fail")
+    assert int(b.status) == FAILED and int(b.depth) == 1
+
+
+def test_walk_step_stuck_at_the_start_fails():
+    """An ant with no candidate at the start cannot backtrack: it fails."""
+    occ = np.zeros(SHAPE, bool)
+    occ[1:4, 1:4, 1:4] = True
+    occ[2, 2, 2] = False
+    w = make_world(occ, (2, 2, 2), (5, 5, 5))
+    a = _step(
+        jnp.asarray(w.legal),
+        jnp.asarray(w.goal),
+        make_params(),
+        make_ant((2, 2, 2)),
+        jnp.ones(N_CELLS, jnp.float32),
+        jnp.float32(0.3),
+    )
+    assert int(a.status) == FAILED and int(a.depth) == 0
+
+
+def test_walk_step_budget_exhausted_fails_and_finished_ants_stay_put():
+    """An ant on its last budgeted step that does not reach the goal fails; a finished ant is frozen."""
+    w = empty_world()
+    legal, goal = jnp.asarray(w.legal), jnp.asarray(w.goal)
+    tau = jnp.ones(N_CELLS, jnp.float32)
+    p = make_params()
+    ant = make_ant((2, 2, 2))._replace(steps=jnp.int32(N_STEPS - 1))
+    a = _step(legal, goal, p, ant, tau, jnp.float32(0.5))
+    assert int(a.status) == FAILED and int(a.steps) == N_STEPS
+    b = _step(legal, goal, p, a, tau, jnp.float32(0.5))
+    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+
+
+# --------------------------------------------------------------------------- 4. pheromone updates
+
+N_PH = 10
+TAU0, RHO, Q = 1.0, 0.2, 10.0
+# two hand-made successful paths and a failed ant, padded to S+1 = 6 with junk after depth
+CELLS = jnp.asarray(
+    [
+        [0, 1, 2, 5, 7, 7],  # ant 0: 0-1-2-5, f = 4 (the best); 7 is junk past depth
+        [0, 3, 5, 9, 8, 8],  # ant 1: 0-3-5-9, f = 5; 8 is junk
+        [0, 4, 6, 6, 6, 6],  # ant 2: failed
+    ],
+    jnp.int32,
+)
+DEPTH = jnp.asarray([3, 3, 2], jnp.int32)
+F = jnp.asarray([4.0, 5.0, jnp.inf], jnp.float32)
+OK = jnp.asarray([True, True, False])
+
+
+def tgaco_update(early, f_best, best_row):
+    """One node update as the colony composes it: evaporate, then ants + best-so-far deposit."""
+    tau = ph.evaporate(ph.init_tau("node", N_PH, jnp.float32(TAU0)), jnp.float32(RHO))
+    amt, best = ph.tgaco_amounts(jnp.asarray(early), jnp.float32(Q), F, OK, jnp.float32(f_best))
+    cells = jnp.concatenate([CELLS, CELLS[best_row][None]], 0)
+    depth = jnp.concatenate([DEPTH, DEPTH[best_row][None]], 0)
+    return np.asarray(ph.node_deposit(tau, cells, depth, jnp.concatenate([amt, best[None]])))
+
+
+def test_evaporation_is_one_minus_rho():
+    """evaporate: τ ← (1 − ρ)·τ exactly, on every cell (node) and every edge."""
+    tau = jnp.asarray(np.random.default_rng(0).uniform(0, 3, (N_PH, 26)).astype(np.float32))
+    np.testing.assert_allclose(
+        np.asarray(ph.evaporate(tau, jnp.float32(0.3))), 0.7 * np.asarray(tau), rtol=1e-6
+    )
+    np.testing.assert_array_equal(np.asarray(ph.init_tau("edge", 4, 2.5)), np.full((4, 26), 2.5))
+
+
+def test_early_phase_only_best_so_far_deposits_q_over_f_best():
+    """Early (Eq. 11): τ' = (1−ρ)τ + Q/f_best on the best-so-far path's cells only."""
+    got = tgaco_update(True, 4.0, 0)
+    want = np.full(N_PH, (1 - RHO) * TAU0)
+    want[[0, 1, 2, 5]] += Q / 4.0
+    np.testing.assert_allclose(got, want, rtol=1e-6)
+
+
+def test_early_phase_without_any_success_only_evaporates():
+    """Early with no best path yet (f_best = inf): nothing deposits, τ' = (1−ρ)τ."""
+    got = tgaco_update(True, math.inf, 0)
+    np.testing.assert_allclose(got, np.full(N_PH, (1 - RHO) * TAU0), rtol=1e-6)
+
+
+def test_late_phase_every_successful_ant_deposits_q_over_f_k():
+    """Late (Eq. 11): every successful ant k adds Q/f_k to each of its cells; failed ants add 0."""
+    got = tgaco_update(False, 4.0, 0)
+    want = np.full(N_PH, (1 - RHO) * TAU0)
+    want[[0, 1, 2, 5]] += Q / 4.0
+    want[[0, 3, 5, 9]] += Q / 5.0
+    np.testing.assert_allclose(got, want, rtol=1e-6)
+    # cells 4 and 6 (failed ant) and 7, 8 (junk past depth) only evaporated
+    assert np.all(got[[4, 6, 7, 8]] == np.float32((1 - RHO) * TAU0))
+
+
+def test_tgaco_amounts_by_phase():
+    """tgaco_amounts: early (0 for ants, Q/f_best), late (Q/f_k for successes, 0 for best)."""
+    amt, best = ph.tgaco_amounts(jnp.asarray(True), jnp.float32(Q), F, OK, jnp.float32(4.0))
+    np.testing.assert_allclose(np.asarray(amt), [0, 0, 0])
+    assert float(best) == pytest.approx(Q / 4.0)
+    amt, best = ph.tgaco_amounts(jnp.asarray(False), jnp.float32(Q), F, OK, jnp.float32(4.0))
+    np.testing.assert_allclose(np.asarray(amt), [Q / 4.0, Q / 5.0, 0.0], rtol=1e-6)
+    assert float(best) == 0.0
+    assert np.all(np.isfinite(np.asarray(amt)))
+
+
+def test_edge_deposit_puts_q_over_l_on_cell_move_pairs():
+    """edge_deposit adds amount_k to (cells[d], moves[d+1]) for d < depth, nowhere else."""
+    m1, m2, m3 = mi((1, 0, 0)), mi((0, 1, 1)), mi((-1, 1, 0))
+    cells = jnp.asarray([[0, 1, 2, 9], [0, 4, 4, 4]], jnp.int32)
+    moves = jnp.asarray([[NO_MOVE, m1, m2, m3], [NO_MOVE, m3, m1, m1]], jnp.int32)
+    depth = jnp.asarray([2, 1], jnp.int32)
+    amount = jnp.asarray([Q / 2.5, Q / 4.0], jnp.float32)
+    got = np.asarray(
+        ph.edge_deposit(jnp.ones((N_PH, 26), jnp.float32), cells, moves, depth, amount)
+    )
+    want = np.ones((N_PH, 26))
+    want[0, m1] += Q / 2.5
+    want[1, m2] += Q / 2.5
+    want[0, m3] += Q / 4.0
+    np.testing.assert_allclose(got, want, rtol=1e-6)
+    # a zero amount (failed ant) deposits nothing
+    got0 = ph.edge_deposit(jnp.ones((N_PH, 26)), cells, moves, depth, jnp.zeros(2, jnp.float32))
+    np.testing.assert_array_equal(np.asarray(got0), np.ones((N_PH, 26)))
+
+
+def test_clip_tau_bounds():
+    """clip_tau keeps τ in [τ_min, τ_max]; 0 and inf leave it unbounded."""
+    tau = jnp.asarray([0.0, 0.5, 2.0, 100.0], jnp.float32)
+    np.testing.assert_array_equal(np.asarray(ph.clip_tau(tau, 0.0, jnp.inf)), np.asarray(tau))
+    np.testing.assert_allclose(
+        np.asarray(ph.clip_tau(tau, 0.1, 10.0)), [0.1, 0.5, 2.0, 10.0], rtol=1e-6
+    )
+
+
+# --------------------------------------------------------------------------- 5. backtracking
+
+# A 7×4×1 map (z is one layer). Start (1,1); the goal (6,3) lies up and right. The +x
+# corridor y=1 is a closed pocket (x=6 blocked), so a greedy ant (β = 50) runs into it to
+# (5,1), backs out to (1,1), then goes −x, up the x=0 shaft and along y=3 to the goal.
+POCKET = np.ones((7, 4, 1), bool)
+POCKET[0:6, 1, 0] = False  # the pocket row y=1, x=0..5
+POCKET[0, 2, 0] = False  # the shaft
+POCKET[:, 3, 0] = False  # the row to the goal
+P_START, P_GOAL = (1, 1, 0), (6, 3, 0)
+P_PATH = [(1, 1, 0), (0, 1, 0), (0, 2, 0), (0, 3, 0)] + [(x, 3, 0) for x in range(1, 7)]
+P_STEPS = 4 * sum(POCKET.shape)
+
+
+@partial(jax.jit, static_argnames=("deadlock",))
+def _pocket_walk(key, legal, params, deadlock):
+    tab = make_tables(legal, jnp.asarray(P_GOAL, jnp.int32), params, heuristic="target")
+    ant0 = init_ant(jnp.asarray(P_START, jnp.int32), POCKET.shape, P_STEPS)
+    ants = jax.tree.map(lambda x: jnp.broadcast_to(x, (8,) + x.shape), ant0)
+    tau = jnp.ones((POCKET.size,), jnp.float32)
+    return walk_colony(
+        key,
+        ants,
+        tab,
+        tau,
+        heuristic="target",
+        pheromone="node",
+        deadlock=deadlock,
+        n_steps=P_STEPS,
+        chunk=8,
+    )
+
+
+def test_backtracking_ant_leaves_the_dead_end_pocket_and_reaches_the_goal():
+    """A greedy ant enters the closed pocket, backtracks out (4 backs) and still reaches the goal."""
+    w = make_world(POCKET, P_START, P_GOAL)
+    ants = _pocket_walk(
+        jax.random.key(3), jnp.asarray(w.legal), make_params(beta=50.0), "backtrack"
+    )
+    want = [flat(c, POCKET.shape) for c in P_PATH]
+    for a in range(8):
+        assert int(ants.status[a]) == REACHED
+        d = int(ants.depth[a])
+        assert d == len(P_PATH) - 1
+        assert list(np.asarray(ants.stack[a, : d + 1])) == want
+        # 4 moves into the pocket, 4 back out, 9 moves to the goal
+        assert int(ants.steps[a]) == 4 + 4 + 9 > d
+        cells = np.stack(np.unravel_index(np.asarray(ants.stack[a, : d + 1]), POCKET.shape), -1)
+        assert check_path(cells, POCKET, P_START, P_GOAL, max_turn_deg=90.0) is None
+
+
+def test_without_backtracking_the_same_ant_fails_in_the_pocket():
+    """deadlock="fail": the greedy ant that enters the pocket is stuck at its end and fails."""
+    w = make_world(POCKET, P_START, P_GOAL)
+    ants = _pocket_walk(jax.random.key(3), jnp.asarray(w.legal), make_params(beta=50.0), "fail")
+    assert np.all(np.asarray(ants.status) == FAILED)
+    assert np.all(np.asarray(ants.depth) == 4)  # stuck at (5,1)
+    assert np.all(np.asarray(ants.pos) == flat((5, 1, 0), POCKET.shape))
