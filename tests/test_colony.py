@@ -199,11 +199,6 @@ def test_limits_that_forbid_every_path_give_a_prompt_failure(goal, params):
 # --------------------------------------------------------------------------- objective edge case
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug: a zero-objective path (lambda1=0, straight path) deposits Q/0 = inf; "
-    "every later logit is +inf, isfinite(max) is False and every ant 'has no candidate'",
-)
 def test_zero_objective_path_does_not_poison_the_pheromone():
     """λ1 = 0 is allowed: a straight path (f = 0) must not stop later ants from succeeding."""
     occ = np.ones(SHAPE, bool)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from pathlib import Path
 
 __all__ = ["main", "build_parser"]
 
@@ -26,34 +27,101 @@ def _add_plan(sub) -> None:
     from .maps import DEFAULT_MAP
     from .world import CORNER_RULES
 
-    p = sub.add_parser("plan", help="plan a path and print its metrics", description="Plan a 3D path on a voxel map.")
-    p.add_argument("--map", default=DEFAULT_MAP, help=f"built-in map name or .npy/.npz/.3dmap file (default {DEFAULT_MAP})")
+    p = sub.add_parser(
+        "plan",
+        help="plan a path and print its metrics",
+        description="Plan a 3D path on a voxel map.",
+    )
+    p.add_argument(
+        "--map",
+        default=DEFAULT_MAP,
+        help=f"built-in map name or .npy/.npz/.3dmap file (default {DEFAULT_MAP})",
+    )
     p.add_argument("--start", help="start cell x,y,z (default: the map's own, else 0,0,0)")
-    p.add_argument("--goal", help="goal cell x,y,z (default: the map's own, else the opposite corner)")
-    p.add_argument("--algorithm", default="tgaco", choices=ALGORITHMS, help="planner (default tgaco)")
-    p.add_argument("--rule", choices=CORNER_RULES, help="corner rule (default strict, or the config's)")
+    p.add_argument(
+        "--goal", help="goal cell x,y,z (default: the map's own, else the opposite corner)"
+    )
+    p.add_argument(
+        "--algorithm", default="tgaco", choices=ALGORITHMS, help="planner (default tgaco)"
+    )
+    p.add_argument(
+        "--rule", choices=CORNER_RULES, help="corner rule (default strict, or the config's)"
+    )
     p.add_argument("--seed", type=int, default=0, help="random seed of the colonies (default 0)")
     p.add_argument("--config", help="TOML file with [config] and [params] tables")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a parameter or config key (repeatable)")
-    p.add_argument("--free-is-one", action="store_true", help="the map file uses the paper's convention 0 = obstacle, 1 = free")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a parameter or config key (repeatable)",
+    )
+    p.add_argument(
+        "--free-is-one",
+        action="store_true",
+        help="the map file uses the paper's convention 0 = obstacle, 1 = free",
+    )
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
     p.add_argument("--plot", metavar="FILE.png", help="write a 3D picture of the map and the path")
-    p.add_argument("--smooth", action="store_true", help="also smooth the path into a flyable trajectory")
+    p.add_argument(
+        "--smooth", action="store_true", help="also smooth the path into a flyable trajectory"
+    )
     p.add_argument("--csv", metavar="FILE.csv", help="with --smooth: write the trajectory as CSV")
     p.set_defaults(func=_cmd_plan)
 
 
 def _add_maps(sub) -> None:
-    p = sub.add_parser("maps", help="list the built-in maps or export one", description="List or export built-in maps.")
-    p.add_argument("--export", nargs=2, metavar=("NAME", "FILE"), help="write built-in map NAME to FILE (.npy, .npz or .3dmap)")
+    p = sub.add_parser(
+        "maps",
+        help="list the built-in maps or export one",
+        description="List or export built-in maps.",
+    )
+    p.add_argument(
+        "--export",
+        nargs=2,
+        metavar=("NAME", "FILE"),
+        help="write built-in map NAME to FILE (.npy, .npz or .3dmap)",
+    )
     p.set_defaults(func=_cmd_maps)
 
 
+def _add_sweep(sub) -> None:
+    from .batch import DEFAULT_BUDGET_MB
+
+    p = sub.add_parser(
+        "sweep",
+        help="run a batched parameter sweep from a TOML file",
+        description="Run every (parameter set x seed) of a sweep file in one compiled, sharded call.",
+    )
+    p.add_argument("--config", required=True, help="sweep TOML file (e.g. configs/table1.toml)")
+    p.add_argument(
+        "--out",
+        required=True,
+        metavar="DIR",
+        help="output folder (manifest, one JSON per chunk, summary)",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue an interrupted sweep in DIR, skipping finished chunks",
+    )
+    p.add_argument(
+        "--budget-mb",
+        type=float,
+        default=DEFAULT_BUDGET_MB,
+        help=f"memory budget of one chunk, MiB (default {DEFAULT_BUDGET_MB})",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_sweep)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="tgaco", description="3D UAV path planning on voxel grids with TGACO (JAX).")
+    parser = _Parser(
+        prog="tgaco", description="3D UAV path planning on voxel grids with TGACO (JAX)."
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     _add_plan(sub)
     _add_maps(sub)
+    _add_sweep(sub)
     return parser
 
 
@@ -73,11 +141,15 @@ def _load_settings(args):
         d = load_toml(args.config)
         unknown = set(d) - {"params", "config", "name", "description"}
         if unknown:
-            raise ValueError(f"{args.config}: unknown table {sorted(unknown)[0]!r}; allowed: [params], [config]")
+            raise ValueError(
+                f"{args.config}: unknown table {sorted(unknown)[0]!r}; allowed: [params], [config]"
+            )
         pt = dict(d.get("params", {}))
         for k in pt:
             if k not in PARAM_RANGES:
-                raise ValueError(f"{args.config}: unknown parameter {k!r} in [params]; allowed: {', '.join(PARAM_RANGES)}")
+                raise ValueError(
+                    f"{args.config}: unknown parameter {k!r} in [params]; allowed: {', '.join(PARAM_RANGES)}"
+                )
         check_params(pt, where=args.config)
         params.update(pt)
         config.update(dict(d.get("config", {})))
@@ -107,7 +179,9 @@ def _cmd_plan(args) -> int:
     else:
         map_spec = args.map
     md, world = prepare_world(map_spec, args.start, args.goal, cfg.rule)
-    res = plan(md, world.start, world.goal, algorithm=args.algorithm, params=p, config=cfg, seed=args.seed)
+    res = plan(
+        md, world.start, world.goal, algorithm=args.algorithm, params=p, config=cfg, seed=args.seed
+    )
     smooth_res = None
     if args.smooth:
         if not res.success:
@@ -125,7 +199,10 @@ def _cmd_plan(args) -> int:
     rows = [
         ("algorithm", res.algorithm),
         ("map", f"{md.name} {tuple(world.occupancy.shape)}"),
-        ("start -> goal", f"{tuple(int(v) for v in world.start)} -> {tuple(int(v) for v in world.goal)}"),
+        (
+            "start -> goal",
+            f"{tuple(int(v) for v in world.start)} -> {tuple(int(v) for v in world.goal)}",
+        ),
         ("rule", cfg.rule),
         ("success", res.success),
     ]
@@ -148,8 +225,14 @@ def _cmd_plan(args) -> int:
         rows += [
             ("smoothed", f"{smooth_res.smoothed} (collision-free: {smooth_res.collision_free})"),
             ("length before/after", f"{_fmt(b['length'])} / {_fmt(a['length'])}"),
-            ("max curvature before/after", f"{_fmt(b['max_curvature'])} / {_fmt(a['max_curvature'])}"),
-            ("total turning (deg) before/after", f"{_fmt(b['total_turning_deg'], 1)} / {_fmt(a['total_turning_deg'], 1)}"),
+            (
+                "max curvature before/after",
+                f"{_fmt(b['max_curvature'])} / {_fmt(a['max_curvature'])}",
+            ),
+            (
+                "total turning (deg) before/after",
+                f"{_fmt(b['total_turning_deg'], 1)} / {_fmt(a['total_turning_deg'], 1)}",
+            ),
             ("smoothing", smooth_res.message),
         ]
     w = max(len(k) for k, _ in rows)
@@ -159,7 +242,12 @@ def _cmd_plan(args) -> int:
     if args.json:
         d = res.to_dict()
         if m is not None:  # figures from the path, by the metrics module
-            d.update(distance=m.distance, total_angle_deg=m.total_angle_deg, turns=m.turns, objective=m.objective)
+            d.update(
+                distance=m.distance,
+                total_angle_deg=m.total_angle_deg,
+                turns=m.turns,
+                objective=m.objective,
+            )
         out = {
             "algorithm": res.algorithm,
             "map": md.name,
@@ -182,7 +270,15 @@ def _cmd_plan(args) -> int:
         paths = {res.algorithm: res.path} if res.success else {}
         traj = {"smoothed": smooth_res.trajectory} if smooth_res is not None else None
         title = f"{res.algorithm} on {md.name}" + ("" if res.success else " (no path)")
-        plot_paths(world.occupancy, paths, args.plot, trajectories=traj, start=world.start, goal=world.goal, title=title)
+        plot_paths(
+            world.occupancy,
+            paths,
+            args.plot,
+            trajectories=traj,
+            start=world.start,
+            goal=world.goal,
+            title=title,
+        )
     return 0
 
 
@@ -199,6 +295,34 @@ def _cmd_maps(args) -> int:
     print(f"{'name':<11} {'shape':<15} {'blocked':>7}  description")
     for name, shape, fill, desc in rows:
         print(f"{name:<11} {'x'.join(map(str, shape)):<15} {100 * fill:6.1f}%  {desc}")
+    return 0
+
+
+def _cmd_sweep(args) -> int:
+    from .batch import load_sweep_config, summary_markdown, sweep
+    from .provenance import write_text_atomic
+
+    spec = load_sweep_config(args.config)
+    if args.budget_mb <= 0:
+        raise ValueError(f"--budget-mb must be positive, got {args.budget_mb:g}")
+    res = sweep(
+        spec.map,
+        params_batch=spec,
+        budget_mb=args.budget_mb,
+        out_dir=args.out,
+        resume=args.resume,
+        progress=not args.no_progress,
+    )
+    table = summary_markdown(res)
+    head = (
+        f"# sweep {spec.name}\n\n{spec.meta.get('description', '')}\n\n"
+        f"map {spec.map}, {spec.algorithm}, {spec.config.n_ants} ants x {spec.config.n_iters} iterations, "
+        f"{len(spec.param_sets)} parameter sets x {len(spec.seeds)} seeds = {spec.n_runs} runs; "
+        f"{res.n_chunks} chunk(s) of {res.chunk_size} on {res.n_devices} device(s); "
+        f"compile {res.compile_s:.2f} s, run {res.runtime_s:.2f} s\n\n"
+    )
+    write_text_atomic(Path(args.out) / "summary.md", head + table)
+    print(head + table, end="")
     return 0
 
 
@@ -225,4 +349,3 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
-

@@ -16,7 +16,17 @@ import numpy as np
 
 from ..params import Config, Params
 from . import pheromone as ph
-from .walk import REACHED, init_ant, make_tables, path_angle, path_distance, walk_colony
+from .walk import (
+    REACHED,
+    WALKING,
+    AntState,
+    chunk_uniforms,
+    init_ant,
+    make_tables,
+    path_angle,
+    path_distance,
+    walk_chunk,
+)
 
 __all__ = ["ColonyWorld", "ColonyOutput", "run", "device_world", "TRACE_COUNT"]
 
@@ -67,6 +77,12 @@ def _score(ants, params):
 def run(key, world: ColonyWorld, params: Params, config: Config) -> ColonyOutput:
     """Run a colony for ``config.n_iters`` iterations. Pure and jittable (``config`` static).
 
+    One ``lax.while_loop`` drives everything: each pass walks the colony one chunk of
+    steps (:func:`~tgaco_jax.engine.walk.walk_chunk`); when no ant is walking any more the
+    iteration ends (score, best-so-far, evaporation and deposit, history) and the next
+    one starts. Under ``vmap`` (a sweep) every run thus moves through its own iterations
+    at its own pace: a run whose ants finish early never waits for another run's stragglers.
+
     Args:
       key: a ``jax.random.key``; iteration t uses ``fold_in(key, t)``, chunk i of its walk
         ``fold_in(·, i)``.
@@ -78,47 +94,39 @@ def run(key, world: ColonyWorld, params: Params, config: Config) -> ColonyOutput
     shape = world.legal.shape
     n_cells = int(np.prod(shape))
     n_steps = config.steps_for(shape)
-    n_early = int(round(config.early_fraction * config.n_iters))
+    n_iters = config.n_iters
+    n_early = int(round(config.early_fraction * n_iters))
     tab = make_tables(world.legal, world.goal, params, heuristic=config.heuristic, geo=world.geo)
     ant0 = init_ant(world.start, shape, n_steps)
     ants0 = jax.tree.map(lambda x: jnp.broadcast_to(x, (config.n_ants,) + x.shape), ant0)
-    tau = ph.init_tau(config.pheromone, n_cells, params.tau0)
+    walk_kw = dict(
+        heuristic=config.heuristic,
+        pheromone=config.pheromone,
+        deadlock=config.deadlock,
+        n_steps=n_steps,
+    )
 
-    best0 = (jnp.float32(jnp.inf), ant0.stack, ant0.moves, jnp.int32(0))
-
-    def iteration(carry, t):
-        tau, (best_f, best_cells, best_moves, best_depth) = carry
-        ants = walk_colony(
-            jax.random.fold_in(key, t),
-            ants0,
-            tab,
-            tau,
-            heuristic=config.heuristic,
-            pheromone=config.pheromone,
-            deadlock=config.deadlock,
-            n_steps=n_steps,
-            chunk=config.chunk,
-        )
+    def end_iteration(s: _LoopState) -> _LoopState:
+        ants, t = s.ants, s.t
         f, ok = _score(ants, params)
         k = jnp.argmin(f)
         it_best = f[k]
-        better = it_best < best_f
-        best_f = jnp.where(better, it_best, best_f)
-        best_cells = jnp.where(better, ants.stack[k], best_cells)
-        best_moves = jnp.where(better, ants.moves[k], best_moves)
-        best_depth = jnp.where(better, ants.depth[k], best_depth)
+        better = it_best < s.best_f
+        best_f = jnp.where(better, it_best, s.best_f)
+        best_cells = jnp.where(better, ants.stack[k], s.best_cells)
+        best_moves = jnp.where(better, ants.moves[k], s.best_moves)
+        best_depth = jnp.where(better, ants.depth[k], s.best_depth)
 
-        tau = ph.evaporate(tau, params.rho)
+        tau = ph.evaporate(s.tau, params.rho)
         if config.deposit == "tgaco":
-            early = t < n_early
-            amt, amt_best = ph.tgaco_amounts(early, params.q, f, ok, best_f)
+            amt, amt_best = ph.tgaco_amounts(t < n_early, params.q, f, ok, best_f)
             cells = jnp.concatenate([ants.stack, best_cells[None]], 0)
             moves = jnp.concatenate([ants.moves, best_moves[None]], 0)
             depth = jnp.concatenate([ants.depth, best_depth[None]], 0)
             amount = jnp.concatenate([amt, amt_best[None]], 0)
         else:  # ant_system, Eq. (7): every successful ant deposits Q / L_k
             cells, moves, depth = ants.stack, ants.moves, ants.depth
-            amount = jnp.where(ok, params.q / jnp.where(ok, f, 1.0), 0.0).astype(jnp.float32)
+            amount = ph.deposit_amount(params.q, f, ok)
         if config.pheromone == "node":
             tau = ph.node_deposit(tau, cells, depth, amount)
         else:
@@ -127,22 +135,61 @@ def run(key, world: ColonyWorld, params: Params, config: Config) -> ColonyOutput
 
         n_ok = jnp.sum(ok)
         mean_f = jnp.where(n_ok > 0, jnp.sum(jnp.where(ok, f, 0.0)) / jnp.maximum(n_ok, 1), jnp.inf)
-        hist = {
+        row = {
             "best_objective": best_f,
             "iter_best_objective": it_best,
-            "mean_objective": mean_f.astype(jnp.float32),
-            "success_rate": (n_ok / config.n_ants).astype(jnp.float32),
-            "ant_steps": jnp.sum(ants.steps).astype(jnp.float32),
+            "mean_objective": mean_f,
+            "success_rate": n_ok / config.n_ants,
+            "ant_steps": jnp.sum(ants.steps),
         }
-        return (tau, (best_f, best_cells, best_moves, best_depth)), hist
+        hist = {k2: s.hist[k2].at[t].set(jnp.asarray(v, jnp.float32)) for k2, v in row.items()}
+        return _LoopState(
+            t + 1, jnp.int32(0), ants0, tau, best_f, best_cells, best_moves, best_depth, hist
+        )
 
-    (_, (best_f, best_cells, _, best_depth)), hist = jax.lax.scan(
-        iteration, (tau, best0), jnp.arange(config.n_iters, dtype=jnp.int32)
+    def body(s: _LoopState) -> _LoopState:
+        us = chunk_uniforms(jax.random.fold_in(key, s.t), s.i, config.n_ants, config.chunk)
+        ants = walk_chunk(s.ants, us, tab, s.tau, **walk_kw)
+        s = s._replace(ants=ants, i=s.i + 1)
+        return jax.lax.cond(jnp.any(ants.status == WALKING), lambda x: x, end_iteration, s)
+
+    init = _LoopState(
+        t=jnp.int32(0),
+        i=jnp.int32(0),
+        ants=ants0,
+        tau=ph.init_tau(config.pheromone, n_cells, params.tau0),
+        best_f=jnp.float32(jnp.inf),
+        best_cells=ant0.stack,
+        best_moves=ant0.moves,
+        best_depth=jnp.int32(0),
+        hist={k2: jnp.zeros((n_iters,), jnp.float32) for k2 in _HIST_KEYS},
     )
+    s = jax.lax.while_loop(lambda s: s.t < n_iters, body, init)
     return ColonyOutput(
-        best_cells=best_cells,
-        best_depth=best_depth,
-        best_objective=best_f,
-        history=hist,
-        useful_steps=jnp.sum(hist["ant_steps"]),
+        best_cells=s.best_cells,
+        best_depth=s.best_depth,
+        best_objective=s.best_f,
+        history=s.hist,
+        useful_steps=jnp.sum(s.hist["ant_steps"]),
     )
+
+
+_HIST_KEYS = (
+    "best_objective",
+    "iter_best_objective",
+    "mean_objective",
+    "success_rate",
+    "ant_steps",
+)
+
+
+class _LoopState(NamedTuple):
+    t: jax.Array  # int32[], the current iteration
+    i: jax.Array  # int32[], the current chunk of its walk
+    ants: AntState  # [A, ...]
+    tau: jax.Array  # float32[N] (node) or float32[N, 26] (edge)
+    best_f: jax.Array  # float32[], best-so-far objective
+    best_cells: jax.Array  # int32[S+1]
+    best_moves: jax.Array  # int32[S+1]
+    best_depth: jax.Array  # int32[]
+    hist: dict  # str -> float32[n_iters]

@@ -10,7 +10,19 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
-__all__ = ["init_tau", "evaporate", "node_deposit", "edge_deposit", "clip_tau", "tgaco_amounts"]
+__all__ = [
+    "F_FLOOR",
+    "init_tau",
+    "evaporate",
+    "node_deposit",
+    "edge_deposit",
+    "clip_tau",
+    "deposit_amount",
+    "tgaco_amounts",
+]
+
+#: The smallest objective a deposit divides by.
+F_FLOOR = 1e-3
 
 
 def init_tau(layout: str, n_cells: int, tau0):
@@ -59,14 +71,18 @@ def edge_deposit(tau, cells, moves, depth, amount):
     return flat.reshape(tau.shape)
 
 
+def deposit_amount(q, f, ok):
+    """``Q / f`` for the ants with ``ok``, else 0. ``f`` is floored at :data:`F_FLOOR`, so that
+    a path of objective 0 (λ1 = 0 on a straight path) deposits a large but finite amount."""
+    return jnp.where(ok, q / jnp.maximum(jnp.where(ok, f, 1.0), F_FLOOR), 0.0).astype(jnp.float32)
+
+
 def tgaco_amounts(early, q, f_ants, success, f_best):
     """Eq. (11): who deposits how much.
 
     Early iterations: only the best-so-far path, ``Q / f_best``. Middle and late: every
     successful ant k, ``Q / f_k``. Returns ``(ant_amounts float32[A], best_amount float32[])``.
     """
-    ants = jnp.where(success & ~early, q / jnp.where(success, f_ants, 1.0), 0.0)
-    best = jnp.where(
-        early & jnp.isfinite(f_best), q / jnp.where(jnp.isfinite(f_best), f_best, 1.0), 0.0
-    )
-    return ants.astype(jnp.float32), best.astype(jnp.float32)
+    ants = deposit_amount(q, f_ants, success & ~early)
+    best = deposit_amount(q, f_best, early & jnp.isfinite(f_best))
+    return ants, best

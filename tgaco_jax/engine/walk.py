@@ -36,6 +36,8 @@ __all__ = [
     "choice_logits",
     "move_probabilities",
     "walk_step",
+    "walk_chunk",
+    "chunk_uniforms",
     "walk_colony",
     "path_angle",
     "path_distance",
@@ -53,6 +55,8 @@ _TURN_EXT[:26, :26] = TURN_DEG
 _LEN3 = np.array([1.0, np.sqrt(2.0), np.sqrt(3.0)], np.float32)
 _SQ2M1 = np.float32(np.sqrt(2.0) - 1.0)
 _SQ3MSQ2 = np.float32(np.sqrt(3.0) - np.sqrt(2.0))
+_TRIU = np.triu(np.ones((26, 26), np.float32))  # (26, 26) c = w @ _TRIU is cumsum(w)
+_MX, _MY, _MZ = (np.ascontiguousarray(MOVES[:, a]) for a in range(3))  # (26,) each
 
 
 class AntState(NamedTuple):
@@ -137,12 +141,19 @@ def init_ant(start, shape, n_steps: int) -> AntState:
     )
 
 
-def _octile(r):
-    """The 3D octile distance of offsets ``r int[..., 3]``: an exact lower bound of Σ l_i."""
-    a = jnp.abs(r).astype(jnp.float32)
-    hi = a.max(-1)
-    lo = a.min(-1)
-    mid = a.sum(-1) - hi - lo
+def _octile_after_moves(r):
+    """The 3D octile distance to the goal after each of the 26 moves, ``float32[26]``.
+
+    ``r = goal − current``. With the sorted offsets a ≥ b ≥ c the octile distance is
+    ``a + (√2−1)·b + (√3−√2)·c``, an exact lower bound of the remaining Σ l_i. Written per
+    axis on ``[26]`` vectors (no reductions over a size-3 axis), which XLA fuses well.
+    """
+    ax = jnp.abs(r[0] - _MX).astype(jnp.float32)
+    ay = jnp.abs(r[1] - _MY).astype(jnp.float32)
+    az = jnp.abs(r[2] - _MZ).astype(jnp.float32)
+    hi = jnp.maximum(ax, jnp.maximum(ay, az))
+    lo = jnp.minimum(ax, jnp.minimum(ay, az))
+    mid = ax + ay + az - hi - lo
     return hi + _SQ2M1 * mid + _SQ3MSQ2 * lo
 
 
@@ -162,9 +173,7 @@ def candidate_mask(ant: AntState, tab: WalkTables):
     prev = ant.moves[ant.depth]
     dist = jnp.dot(ant.counts.astype(jnp.float32), _LEN3)
     reach = (
-        dist
-        + jnp.asarray(MOVE_LENGTHS, jnp.float32)
-        + _octile(tab.goal_xyz - ant.xyz - jnp.asarray(MOVES))
+        dist + jnp.asarray(MOVE_LENGTHS, jnp.float32) + _octile_after_moves(tab.goal_xyz - ant.xyz)
     )
     length_ok = reach <= tab.l_max + LENGTH_TOL
     mask = legal & free & tab.turn_ok[prev] & tab.pitch_ok & length_ok
@@ -223,7 +232,9 @@ def walk_step(
     m = jnp.max(logits)
     has = jnp.isfinite(m)
     w = jnp.where(mask, jnp.exp(logits - jnp.where(has, m, 0.0)), 0.0)
-    c = jnp.cumsum(w)
+    c = (
+        w @ _TRIU
+    )  # the cumulative sum as one small matmul (XLA CPU lowers cumsum to a slow reduce-window)
     pick = jnp.sum(c <= u * c[-1])
     last = 25 - jnp.argmax(mask[::-1])
     move = jnp.where(pick > 25, last, pick).astype(jnp.int32)
@@ -268,6 +279,38 @@ def walk_step(
     return AntState(pos, xyz, depth, stack, moves, visited, counts, status.astype(jnp.int32), steps)
 
 
+def walk_chunk(
+    ants: AntState, us, tab: WalkTables, tau, *, heuristic, pheromone, deadlock, n_steps: int
+):
+    """``us.shape[1]`` steps of a colony: a ``lax.scan`` over steps for one ant, vmapped over ants.
+
+    ``us float32[A, chunk]`` holds one uniform draw per ant and step.
+    """
+
+    def one_ant(ant, u_row):
+        def body(a, u):
+            a = walk_step(
+                a,
+                u,
+                tab,
+                tau,
+                heuristic=heuristic,
+                pheromone=pheromone,
+                deadlock=deadlock,
+                n_steps=n_steps,
+            )
+            return a, None
+
+        return jax.lax.scan(body, ant, u_row)[0]
+
+    return jax.vmap(one_ant)(ants, us)
+
+
+def chunk_uniforms(key, chunk_index, n_ants: int, chunk: int):
+    """The draws of chunk ``chunk_index`` of a walk: ``float32[n_ants, chunk]`` from ``fold_in``."""
+    return jax.random.uniform(jax.random.fold_in(key, chunk_index), (n_ants, chunk), jnp.float32)
+
+
 def walk_colony(
     key,
     ants: AntState,
@@ -282,28 +325,12 @@ def walk_colony(
 ):
     """Walk a colony (a leading ant axis on ``ants``) until every ant finished or the budget.
 
-    The steps run in chunks: an inner ``lax.scan`` of ``chunk`` steps for one ant, vmapped
-    over ants; an outer ``lax.while_loop`` stops as soon as no ant is walking.
+    Chunks of :func:`walk_chunk` in a ``lax.while_loop`` that stops as soon as no ant is
+    walking. (The colony of :func:`~tgaco_jax.engine.colony.run` drives the same chunks from
+    its own loop.)
     """
     n_ants = ants.pos.shape[0]
     n_chunks = -(-n_steps // chunk)
-
-    def one_ant(ant, us):
-        def body(a, u):
-            return walk_step(
-                a,
-                u,
-                tab,
-                tau,
-                heuristic=heuristic,
-                pheromone=pheromone,
-                deadlock=deadlock,
-                n_steps=n_steps,
-            ), None
-
-        return jax.lax.scan(body, ant, us)[0]
-
-    chunk_fn = jax.vmap(one_ant)
 
     def cond(carry):
         i, a = carry
@@ -311,8 +338,18 @@ def walk_colony(
 
     def body(carry):
         i, a = carry
-        us = jax.random.uniform(jax.random.fold_in(key, i), (n_ants, chunk), jnp.float32)
-        return i + 1, chunk_fn(a, us)
+        us = chunk_uniforms(key, i, n_ants, chunk)
+        a = walk_chunk(
+            a,
+            us,
+            tab,
+            tau,
+            heuristic=heuristic,
+            pheromone=pheromone,
+            deadlock=deadlock,
+            n_steps=n_steps,
+        )
+        return i + 1, a
 
     return jax.lax.while_loop(cond, body, (jnp.int32(0), ants))[1]
 

@@ -1,0 +1,570 @@
+"""Batched parameter sweeps: every (parameter set × seed) run in one compiled, vmapped call.
+
+``sweep`` compiles ``vmap(run)`` once per (map shape, config, chunk size), shards the batch
+axis over ``jax.devices()`` (the CPU devices that ``--xla_force_host_platform_device_count``
+makes, or GPUs), splits the batch into chunks that fit a memory budget, shows a progress
+bar, writes each chunk's results atomically as soon as it finishes, and with
+``resume=True`` skips the chunks already written.
+
+Several hosts: start every host with ``jax.distributed.initialize(coordinator, n_hosts,
+host_id)`` before anything else; ``jax.devices()`` then lists the devices of all hosts and
+the same ``sweep`` call shards over them (each host must run the same call; the results
+gathered on host 0 are written there).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .engine.colony import ColonyOutput, device_world, run
+from .params import (
+    PAPER_DEFAULTS,
+    PARAM_RANGES,
+    Config,
+    Params,
+    check_params,
+    config_from_dict,
+    load_toml,
+    make_params,
+    preset,
+)
+from .planners.colony import COLONY_ALGORITHMS, colony_result
+from .provenance import environment, write_json_atomic
+from .result import PlanResult
+
+__all__ = [
+    "SweepSpec",
+    "SweepResult",
+    "sweep",
+    "run_batch",
+    "load_sweep_config",
+    "run_memory_bytes",
+    "DEFAULT_BUDGET_MB",
+    "TRACE_COUNT",
+]
+
+#: Default memory budget of one chunk, MiB (all devices together).
+DEFAULT_BUDGET_MB = 2048
+TRACE_COUNT = {"sweep": 0}
+
+
+def run_memory_bytes(shape, config: Config) -> int:
+    """An upper estimate of the device memory of one run (one parameter set × one seed).
+
+    Counts the colony's carried state (blocked bitsets, path stacks), the pheromone, the
+    best path and the history, each twice (a while loop keeps an input and an output copy).
+    """
+    n = int(np.prod(shape))
+    s = config.steps_for(shape)
+    words = (n + 31) // 32
+    ant = 4 * (words + 2 * (s + 1) + 16)
+    tau = 4 * n * (26 if config.pheromone == "edge" else 1)
+    best = 4 * 2 * (s + 1)
+    hist = 4 * 8 * config.n_iters
+    return 2 * (config.n_ants * ant + tau + best + hist)
+
+
+@dataclass
+class SweepSpec:
+    """A sweep: one map, one static config, a list of parameter sets, a list of seeds."""
+
+    name: str
+    map: str
+    config: Config
+    param_sets: list[dict[str, float]]  # full parameter dicts, one per set
+    labels: list[str]  # one per set, e.g. "alpha=2"
+    seeds: list[int]
+    algorithm: str = "tgaco"
+    start: list[int] | None = None
+    goal: list[int] | None = None
+    meta: dict[str, Any] = field(default_factory=dict)  # axis of each set, description, ...
+
+    @property
+    def n_runs(self) -> int:
+        return len(self.param_sets) * len(self.seeds)
+
+    def fingerprint(self) -> str:
+        d = {
+            "map": self.map,
+            "start": self.start,
+            "goal": self.goal,
+            "algorithm": self.algorithm,
+            "config": self.config.__dict__,
+            "param_sets": self.param_sets,
+            "seeds": self.seeds,
+        }
+        return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+@dataclass
+class SweepResult:
+    """Every run of a sweep, in order (parameter set major, seed minor)."""
+
+    spec: SweepSpec
+    results: list[PlanResult]  # one per run
+    set_index: np.ndarray  # int[B], which parameter set
+    seeds: np.ndarray  # int[B]
+    compile_s: float
+    runtime_s: float
+    n_chunks: int
+    chunk_size: int
+    n_devices: int
+
+    def column(self, name: str) -> np.ndarray:
+        """``float[B]`` of a result field (``objective``, ``distance``, ``turns``, ...)."""
+        return np.array([float(getattr(r, name)) for r in self.results])
+
+    def summary(self) -> list[dict[str, Any]]:
+        """Per parameter set: mean ± std over seeds of the metrics of successful runs."""
+        out = []
+        for i, label in enumerate(self.spec.labels):
+            rs = [r for r, k in zip(self.results, self.set_index, strict=True) if k == i]
+            ok = [r for r in rs if r.success]
+            row: dict[str, Any] = {
+                "set": i,
+                "label": label,
+                "runs": len(rs),
+                "success_rate": len(ok) / len(rs),
+            }
+            for name in ("distance", "total_angle_deg", "turns", "objective"):
+                v = np.array([float(getattr(r, name)) for r in ok])
+                row[name + "_mean"] = float(v.mean()) if len(v) else math.inf
+                row[name + "_std"] = float(v.std(ddof=1)) if len(v) > 1 else 0.0
+            row.update(self.spec.meta.get("set_meta", [{}] * len(self.spec.labels))[i])
+            out.append(row)
+        return out
+
+
+# ---------------------------------------------------------------- sweep configs
+
+
+def _axis_values(name: str, vals, where: str) -> list[float]:
+    if name not in PARAM_RANGES:
+        raise ValueError(
+            f"{where}: axis {name!r} is not a parameter; allowed: {', '.join(PARAM_RANGES)}"
+        )
+    if not isinstance(vals, list | tuple) or len(vals) == 0:
+        raise ValueError(f"{where}: axis {name!r} is empty; give a non-empty list of values")
+    check_params({name: list(vals)}, where=f"{where}: axis {name!r}")
+    return [float(v) for v in vals]
+
+
+def build_param_sets(
+    base: Mapping[str, float],
+    axes: Mapping[str, Sequence[float]],
+    mode: str,
+    *,
+    where: str = "sweep",
+):
+    """Parameter sets from a base and axes: ``one-at-a-time`` (like Table 1) or ``grid``.
+
+    Returns ``(param_sets, labels, set_meta)``.
+    """
+    check_params(base, where=f"{where}: base")
+    if not axes:
+        raise ValueError(f"{where}: no axes; give at least one axis, e.g. alpha = [1, 2]")
+    ax = {k: _axis_values(k, v, where) for k, v in axes.items()}
+    sets, labels, meta = [], [], []
+    if mode == "one-at-a-time":
+        for k, vals in ax.items():
+            for v in vals:
+                sets.append({**base, k: v})
+                labels.append(f"{k}={v:g}")
+                meta.append({"axis": k, "value": v})
+    elif mode == "grid":
+        keys = list(ax)
+        for combo in itertools.product(*(ax[k] for k in keys)):
+            sets.append({**base, **dict(zip(keys, combo, strict=True))})
+            labels.append(",".join(f"{k}={v:g}" for k, v in zip(keys, combo, strict=True)))
+            meta.append(dict(zip(keys, combo, strict=True)))
+    else:
+        raise ValueError(
+            f"{where}: mode {mode!r} is not allowed; allowed: one-at-a-time, grid, cases"
+        )
+    return sets, labels, meta
+
+
+def load_sweep_config(path: str | Path) -> SweepSpec:
+    """Read a sweep TOML file (see ``configs/table1.toml``); every error names the file."""
+    where = str(path)
+    d = load_toml(path)
+    allowed = {
+        "name",
+        "description",
+        "map",
+        "start",
+        "goal",
+        "algorithm",
+        "mode",
+        "seeds",
+        "config",
+        "base",
+        "axes",
+        "cases",
+    }
+    for k in d:
+        if k not in allowed:
+            raise ValueError(f"{where}: unknown key {k!r}; allowed: {', '.join(sorted(allowed))}")
+    algorithm = d.get("algorithm", "tgaco")
+    if algorithm not in COLONY_ALGORITHMS:
+        raise ValueError(
+            f"{where}: algorithm {algorithm!r} cannot be swept; allowed: {', '.join(COLONY_ALGORITHMS)}"
+        )
+    cfg0, par0 = preset(algorithm)
+    cfg = config_from_dict(d.get("config", {}), where=f"{where} [config]", base=cfg0)
+    base = {**PAPER_DEFAULTS, **par0}
+    b = dict(d.get("base", {}))
+    check_params(b, where=f"{where} [base]")
+    base.update({k: float(v) for k, v in b.items()})
+    mode = d.get("mode", "cases" if "cases" in d else "one-at-a-time")
+    if mode == "cases":
+        cases = d.get("cases")
+        if not isinstance(cases, list) or not cases:
+            raise ValueError(f"{where}: mode 'cases' needs a non-empty [[cases]] list")
+        sets, labels, meta = [], [], []
+        for i, c in enumerate(cases):
+            c = dict(c)
+            label = str(c.pop("name", f"case {i}"))
+            check_params(c, where=f"{where} [[cases]] {label!r}")
+            sets.append({**base, **{k: float(v) for k, v in c.items()}})
+            labels.append(label)
+            meta.append({"case": label})
+    else:
+        sets, labels, meta = build_param_sets(base, d.get("axes", {}), mode, where=where)
+    seeds = d.get("seeds", 10)
+    if isinstance(seeds, int) and not isinstance(seeds, bool):
+        if seeds < 1:
+            raise ValueError(
+                f"{where}: seeds must be a positive count or a non-empty list, got {seeds}"
+            )
+        seeds = list(range(seeds))
+    if (
+        not isinstance(seeds, list)
+        or not seeds
+        or not all(isinstance(s, int) and s >= 0 for s in seeds)
+    ):
+        raise ValueError(
+            f"{where}: seeds must be a positive count or a non-empty list of non-negative integers"
+        )
+    return SweepSpec(
+        name=str(d.get("name", Path(path).stem)),
+        map=str(d.get("map", "paper-20")),
+        config=cfg,
+        param_sets=sets,
+        labels=labels,
+        seeds=seeds,
+        algorithm=algorithm,
+        start=d.get("start"),
+        goal=d.get("goal"),
+        meta={"description": d.get("description", ""), "mode": mode, "set_meta": meta},
+    )
+
+
+# ---------------------------------------------------------------- the batched call
+
+
+def _batched_run(keys, world, params: Params, config: Config) -> ColonyOutput:
+    TRACE_COUNT["sweep"] += 1
+    return jax.vmap(run, in_axes=(0, None, 0, None))(keys, world, params, config)
+
+
+_COMPILED: dict[tuple, Any] = {}
+
+
+def run_batch(world_dev, keys, params: Params, config: Config, *, devices=None):
+    """Run a batch of (key, params) pairs, sharded over ``devices``: ``(output, compile_s)``.
+
+    The batch size must be a multiple of the number of devices.
+    """
+    devices = list(devices or jax.devices())
+    b = keys.shape[0]
+    if b % len(devices):
+        raise ValueError(f"batch of {b} runs is not a multiple of {len(devices)} devices")
+    mesh = jax.sharding.Mesh(np.array(devices), ("batch",))
+    shard = jax.sharding.NamedSharding(mesh, jax.sharding.PartitionSpec("batch"))
+    repl = jax.sharding.NamedSharding(mesh, jax.sharding.PartitionSpec())
+    keys = jax.device_put(keys, shard)
+    params = jax.device_put(params, shard)
+    world_dev = jax.device_put(world_dev, repl)
+    ck = (
+        config,
+        tuple(world_dev.legal.shape),
+        tuple(world_dev.geo.shape),
+        b,
+        tuple(d.id for d in devices),
+    )
+    exe = _COMPILED.get(ck)
+    compile_s = 0.0
+    if exe is None:
+        t0 = time.perf_counter()
+        exe = (
+            jax.jit(_batched_run, static_argnums=3).lower(keys, world_dev, params, config).compile()
+        )
+        compile_s = time.perf_counter() - t0
+        _COMPILED[ck] = exe
+    return jax.block_until_ready(exe(keys, world_dev, params)), compile_s
+
+
+def _stack_params(sets: Sequence[Mapping[str, float]]) -> Params:
+    cols = {k: np.array([s[k] for s in sets], np.float32) for k in Params._fields}
+    return make_params(cols)
+
+
+def _take(out: ColonyOutput, i: int) -> ColonyOutput:
+    return jax.tree.map(lambda x: x[i], out)
+
+
+def _run_record(r: PlanResult, set_i: int, seed: int) -> dict[str, Any]:
+    d = r.to_dict()
+    d.update(set=set_i, seed=seed)
+    return d
+
+
+def _record_result(d: Mapping[str, Any]) -> PlanResult:
+    def num(v):
+        return math.inf if v is None else float(v)
+
+    return PlanResult(
+        algorithm=d["algorithm"],
+        success=bool(d["success"]),
+        path=np.asarray(d["path"], dtype=np.int64).reshape(-1, 3),
+        distance=num(d["distance"]),
+        total_angle_deg=num(d["total_angle_deg"]),
+        turns=int(d["turns"]),
+        objective=num(d["objective"]),
+        runtime_s=float(d["runtime_s"]),
+        compile_s=float(d["compile_s"]),
+        message=d["message"],
+        history={k: np.array([num(x) for x in v]) for k, v in (d.get("history") or {}).items()},
+        extras=d.get("extras", {}),
+    )
+
+
+def sweep(
+    map_spec,
+    start=None,
+    goal=None,
+    params_batch: Sequence[Mapping[str, float]] | SweepSpec | None = None,
+    seeds: Sequence[int] = (0,),
+    config: Config | None = None,
+    *,
+    algorithm: str = "tgaco",
+    budget_mb: float = DEFAULT_BUDGET_MB,
+    devices=None,
+    out_dir: str | Path | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    labels: Sequence[str] | None = None,
+) -> SweepResult:
+    """Run every (parameter set × seed) pair as one vmapped, jitted, sharded computation.
+
+    Args:
+      map_spec: as for :func:`tgaco_jax.plan` (name, file, ``MapData`` or array).
+      start, goal: endpoints (default: the map's own).
+      params_batch: a list of parameter dicts (missing keys take the algorithm's
+        defaults), or a :class:`SweepSpec` (then ``seeds``/``config``/``algorithm``/map
+        come from the spec).
+      seeds: the seeds; every parameter set runs with every seed.
+      config: the static config (default: the algorithm's).
+      budget_mb: memory budget of one chunk (all devices together), MiB.
+      devices: the devices to shard over (default ``jax.devices()``).
+      out_dir: write ``manifest.json`` and one ``chunk_NNNNN.json`` per chunk there.
+      resume: skip the chunks already in ``out_dir`` (the sweep must be the same).
+      progress: show a progress bar (runs done, runs/s, ETA).
+
+    Each run's result equals ``plan(map, start, goal, params=set, config=config, seed=seed)``.
+    """
+    from .api import prepare_world
+
+    if isinstance(params_batch, SweepSpec):
+        spec = params_batch
+    else:
+        if algorithm not in COLONY_ALGORITHMS:
+            raise ValueError(
+                f"unknown colony algorithm {algorithm!r}; allowed: {', '.join(COLONY_ALGORITHMS)}"
+            )
+        cfg0, par0 = preset(algorithm)
+        if not params_batch:
+            raise ValueError("params_batch is empty; give at least one parameter set")
+        sets = []
+        for i, s in enumerate(params_batch):
+            if isinstance(s, Params):
+                s = {k: float(v) for k, v in s._asdict().items()}
+            check_params(s, where=f"params_batch[{i}]")
+            sets.append({**PAPER_DEFAULTS, **par0, **{k: float(v) for k, v in s.items()}})
+        seeds = [int(s) for s in seeds]
+        if not seeds or any(s < 0 for s in seeds):
+            raise ValueError("seeds must be a non-empty list of non-negative integers")
+        spec = SweepSpec(
+            name="sweep",
+            map=str(map_spec) if isinstance(map_spec, str | Path) else "array",
+            config=config or cfg0,
+            param_sets=sets,
+            labels=list(labels) if labels else [f"set {i}" for i in range(len(sets))],
+            seeds=list(seeds),
+            algorithm=algorithm,
+            start=None if start is None else [int(v) for v in np.asarray(start)],
+            goal=None if goal is None else [int(v) for v in np.asarray(goal)],
+        )
+    cfg = spec.config
+    md, world = prepare_world(
+        map_spec if not isinstance(params_batch, SweepSpec) else spec.map,
+        spec.start if start is None else start,
+        spec.goal if goal is None else goal,
+        cfg.rule,
+    )
+    geo = None
+    if any(s.get("geodesic", 0.0) != 0.0 for s in spec.param_sets):
+        from .engine.geodesic import geodesic_field
+
+        geo = geodesic_field(world.legal, world.goal)
+    dev_world = device_world(world, geo)
+
+    devices = list(devices or jax.devices())
+    nd = len(devices)
+    per_run = run_memory_bytes(world.occupancy.shape, cfg)
+    budget = float(budget_mb) * 2**20
+    if per_run * nd > budget:
+        raise ValueError(
+            f"one run needs about {per_run / 2**20:.0f} MiB ({nd} device(s) run one each), more than the "
+            f"budget of {budget_mb:g} MiB; raise the budget or lower n_ants"
+        )
+    n_runs = spec.n_runs
+    fit = int(budget // per_run) // nd * nd
+    padded_total = -(-n_runs // nd) * nd
+    chunk = max(nd, min(fit, padded_total))
+    n_chunks = -(-n_runs // chunk)
+
+    set_idx = np.repeat(np.arange(len(spec.param_sets)), len(spec.seeds))
+    run_seeds = np.tile(np.asarray(spec.seeds, np.int64), len(spec.param_sets))
+
+    out_path = Path(out_dir) if out_dir is not None else None
+    done: dict[int, list[dict[str, Any]]] = {}
+    if out_path is not None:
+        manifest = out_path / "manifest.json"
+        fp = spec.fingerprint()
+        if manifest.exists():
+            old = json.loads(manifest.read_text())
+            if old.get("fingerprint") != fp:
+                raise ValueError(
+                    f"{out_path}: holds a different sweep (fingerprint {old.get('fingerprint')}); choose another --out"
+                )
+            if not resume:
+                raise ValueError(
+                    f"{out_path}: already holds this sweep; pass --resume to continue it, or choose another --out"
+                )
+            for c in range(n_chunks):
+                f = out_path / f"chunk_{c:05d}.json"
+                if f.exists():
+                    done[c] = json.loads(f.read_text())["runs"]
+        else:
+            write_json_atomic(
+                manifest,
+                {
+                    "fingerprint": fp,
+                    "name": spec.name,
+                    "map": md.name,
+                    "shape": list(world.occupancy.shape),
+                    "start": [int(v) for v in world.start],
+                    "goal": [int(v) for v in world.goal],
+                    "algorithm": spec.algorithm,
+                    "config": cfg.__dict__,
+                    "param_sets": spec.param_sets,
+                    "labels": spec.labels,
+                    "seeds": spec.seeds,
+                    "n_runs": n_runs,
+                    "chunk_size": chunk,
+                    "n_chunks": n_chunks,
+                    "environment": environment(),
+                },
+            )
+
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=n_runs, unit="run", desc=f"sweep {spec.name}", dynamic_ncols=True)
+        bar.update(sum(len(v) for v in done.values()))
+
+    records: list[dict[str, Any] | None] = [None] * n_runs
+    for c, runs in done.items():
+        for j, rec in enumerate(runs):
+            records[c * chunk + j] = rec
+    compile_s = 0.0
+    t_run = 0.0
+    try:
+        for c in range(n_chunks):
+            if c in done:
+                continue
+            lo, hi = c * chunk, min((c + 1) * chunk, n_runs)
+            idx = np.arange(lo, lo + chunk)
+            idx = np.minimum(idx, n_runs - 1)  # pad the last chunk with copies of its last run
+            params = _stack_params([spec.param_sets[set_idx[i]] for i in idx])
+            keys = jax.vmap(jax.random.key)(jnp.asarray(run_seeds[idx]))
+            t0 = time.perf_counter()
+            out, cs = run_batch(dev_world, keys, params, cfg, devices=devices)
+            dt = time.perf_counter() - t0 - cs
+            compile_s += cs
+            t_run += dt
+            host = jax.device_get(out)
+            recs = []
+            for j in range(hi - lo):
+                i = lo + j
+                p_i = jax.tree.map(lambda x, j=j: x[j], params)
+                r = colony_result(
+                    spec.algorithm, _take(host, j), world, p_i, cfg, runtime_s=dt / (hi - lo)
+                )
+                rec = _run_record(r, int(set_idx[i]), int(run_seeds[i]))
+                records[i] = rec
+                recs.append(rec)
+            if out_path is not None:
+                write_json_atomic(
+                    out_path / f"chunk_{c:05d}.json", {"chunk": c, "lo": lo, "hi": hi, "runs": recs}
+                )
+            if bar is not None:
+                bar.update(hi - lo)
+    finally:
+        if bar is not None:
+            bar.close()
+
+    results = [_record_result(r) for r in records]  # type: ignore[arg-type]
+    return SweepResult(
+        spec=spec,
+        results=results,
+        set_index=set_idx,
+        seeds=run_seeds,
+        compile_s=compile_s,
+        runtime_s=t_run,
+        n_chunks=n_chunks,
+        chunk_size=chunk,
+        n_devices=nd,
+    )
+
+
+def summary_markdown(res: SweepResult) -> str:
+    """A markdown table of :meth:`SweepResult.summary`."""
+    lines = [
+        "| set | runs | success | distance | total angle (deg) | turns | objective |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for row in res.summary():
+        lines.append(
+            f"| {row['label']} | {row['runs']} | {100 * row['success_rate']:.0f}% "
+            f"| {row['distance_mean']:.2f} ± {row['distance_std']:.2f} "
+            f"| {row['total_angle_deg_mean']:.1f} ± {row['total_angle_deg_std']:.1f} "
+            f"| {row['turns_mean']:.1f} ± {row['turns_std']:.1f} "
+            f"| {row['objective_mean']:.2f} ± {row['objective_std']:.2f} |"
+        )
+    return "\n".join(lines) + "\n"
