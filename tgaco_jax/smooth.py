@@ -1,8 +1,9 @@
 """Flyable trajectories: smooth a grid path into a continuous polyline, then verify it.
 
 A grid path (``int[K, 3]``, DESIGN §2) turns in 35–90° steps at cells. :func:`smooth`
-optimises a continuous polyline initialised from it with ``optax.adam`` and returns it only
-if it is **verified collision-free**; otherwise it returns the grid path itself.
+optimises a continuous polyline initialised from it with optax (L-BFGS by default, Adam as
+an option) and returns it only if it is **verified collision-free** and turns no more than
+the grid path; otherwise it returns the grid path itself.
 
 The continuous world (the continuous form of the ``strict`` corner rule): a blocked cell is
 the *closed* unit cube ``[c − 0.5, c + 0.5]³`` around its integer centre ``c``; every cell
@@ -11,27 +12,33 @@ cube. Under the ``strict`` rule every grid path is clear (each step stays in the
 2×2×2 box of its two cells, at least 0.5 from every other cube); under ``sides`` and
 ``none`` a diagonal step may graze a blocked cube.
 
-The optimisation (one jitted ``lax.scan``, compiled once per path-length bucket, map shape
-and iteration count). The grid path is resampled to ``N = (K − 1)·n + 1`` points
-``p_0 … p_{N−1}`` (``n = samples_per_step`` points per step, spacing ``h``); ``p_0`` and
-``p_{N−1}`` are fixed at start and goal, the others minimise
+The optimisation (one jitted ``lax.scan``, compiled once per method, path-length bucket,
+map shape and iteration count). The grid path is resampled to ``N = (K − 1)·n + 1`` points
+``p_0 … p_{N−1}`` (``n = samples_per_step`` points per step, mean spacing ``h``); ``p_0``
+and ``p_{N−1}`` are fixed at start and goal, the others minimise, with the segments
+``s_i = p_{i+1} − p_i`` and ``θ_i`` the turning angle between ``s_{i−1}`` and ``s_i``,
 
-    L(p) = w_length · Σ_i |p_{i+1} − p_i|                                  (length)
-         + w_curvature · Σ_i |p_{i+1} − 2 p_i + p_{i−1}|² / h³              (≈ ∫ κ² ds)
-         + w_clearance · Σ_s Σ_{b blocked, near s} max(0, margin − sd_b(s))²  (clearance)
+    L(p) = w_length    · Σ_i |s_i|                                            (length)
+         + w_curvature · Σ_i 2(1 − cos θ_i) / ((|s_{i−1}| + |s_i|)/2)          (bending)
+         + w_spacing   · Σ_i (|s_i| − |s_{i−1}|)² / h                        (even spacing)
+         + w_clearance · Σ_s Σ_{b blocked, near s} max(0, margin − sd_b(s))²   (clearance)
 
-where ``s`` runs over the points and the segment midpoints, ``b`` over the blocked cells
-``floor(s) + {0, 1}³`` (the only ones that can be nearer than ``margin ≤ 0.5``) and ``sd_b`` is the exact
-signed distance from ``s`` to the cube of ``b`` (negative inside, so the gradient pushes out
-of a cube too). The points are padded to a power-of-two bucket (masked), so paths of similar
-length share one compilation; every weight, the margin and the learning rate are data, so
-changing them never recompiles.
+The bending term is the discrete ``∫ κ² ds`` (``2(1 − cos θ) ≈ θ²``, smooth at θ = 0);
+dividing by the actual segment lengths makes a cusp (points bunched at a sharp turn)
+expensive, unlike ``|Δ²p|²``. ``s`` runs over the points and the segment midpoints, ``b``
+over the blocked cells ``floor(s) + {0, 1}³`` (the only ones that can be nearer than
+``margin ≤ 0.5``) and ``sd_b`` is the exact signed distance from ``s`` to the cube of ``b``
+(negative inside, so the gradient pushes out of a cube too). The points are padded to a
+bucket of 64, 96, 128, 192, 256, 384, ... points (masked), so paths of similar length share
+one compilation; every weight, the margin and Adam's step size are data, so changing them
+never recompiles.
 
 Verification (:func:`check_trajectory`): every segment of the returned polyline is tested
 *exactly* against the closed cubes of the cells it can reach (slab method), and the polyline
 is also sampled densely (spacing ≤ 0.02 cell) with an exact point-in-closed-cube test. The
-optimiser keeps a few checkpoints; the latest one that is collision-free and does not
-increase the total turning is returned, else the grid path (``smoothed=False``).
+optimiser keeps 4 checkpoints; the latest one that is collision-free and does not increase
+the total turning is returned (after a Ramer–Douglas–Peucker pass with a tiny tolerance that
+removes float32 noise from straight stretches), else the grid path (``smoothed=False``).
 
 Metrics of a polyline (:func:`trajectory_metrics`):
 
@@ -204,8 +211,12 @@ def _split_long_segments(
 
 
 def _exact_segment_hits(occ: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Index of every segment of ``p`` that meets a closed blocked cube (slab method)."""
-    starts, ends, seg_of_piece = _split_long_segments(p, 1.0)  # every piece extent ≤ 1
+    """Index of every segment of ``p`` that meets a closed blocked cube (slab method).
+
+    Candidate cubes are gathered along pieces of length ≤ 1 (each reaches ≤ 3 cells per
+    axis); each candidate is then intersected with the whole original segment.
+    """
+    starts, ends, seg_of_piece = _split_long_segments(p, 1.0)
     lo_pt = np.minimum(starts, ends)
     hi_pt = np.maximum(starts, ends)
     base = np.ceil(lo_pt - 0.5).astype(np.int64)  # (P, 3) first cell whose cube may touch
@@ -215,9 +226,10 @@ def _exact_segment_hits(occ: np.ndarray, p: np.ndarray) -> np.ndarray:
     if not cand.any():
         return np.zeros(0, np.int64)
     pi, ci = np.nonzero(cand)
-    c = cells[pi, ci].astype(np.float64)  # (H, 3)
-    s = starts[pi]
-    d = ends[pi] - s
+    c = cells[pi, ci].astype(np.float64)  # (H, 3) candidate cubes
+    seg = seg_of_piece[pi]
+    s = p[seg]  # (H, 3) test the original segment itself, not its float pieces
+    d = p[seg + 1] - s
     box_lo, box_hi = c - 0.5, c + 0.5
     with np.errstate(divide="ignore", invalid="ignore"):
         t1 = (box_lo - s) / d
@@ -229,7 +241,7 @@ def _exact_segment_hits(occ: np.ndarray, p: np.ndarray) -> np.ndarray:
     enter = np.maximum(tmin.max(axis=1), 0.0)
     leave = np.minimum(tmax.min(axis=1), 1.0)
     hit = enter <= leave  # closed cubes: touching counts
-    return np.unique(seg_of_piece[pi[hit]])
+    return np.unique(seg[hit])
 
 
 def _dense_sample_hits(occ: np.ndarray, p: np.ndarray, spacing: float) -> np.ndarray:
@@ -326,8 +338,11 @@ def _simplify(points: np.ndarray, tol: float) -> np.ndarray:
 
 
 def _bucket(n: int) -> int:
-    """Padded point count: the next power of two (at least ``_MIN_BUCKET``)."""
-    return max(_MIN_BUCKET, 1 << (int(n) - 1).bit_length())
+    """Padded point count: the next of 64, 96, 128, 192, 256, 384, ... (≤ 1/3 padding)."""
+    b = _MIN_BUCKET
+    while b < n:
+        b = b * 3 // 2 if b & (b - 1) == 0 else b * 4 // 3
+    return b
 
 
 def _safe_norm(v: jax.Array) -> jax.Array:
@@ -374,20 +389,24 @@ def _loss(
     vert_mask: jax.Array,  # f32[B] 1 for the real points
     inner_mask: jax.Array,  # f32[B] 1 for the real interior points
     occ_pad: jax.Array,  # bool[X+2, Y+2, Z+2]
-    w: jax.Array,  # f32[5] (w_length, w_curvature, w_clearance, margin, h)
+    w: jax.Array,  # f32[6] (w_length, w_curvature, w_spacing, w_clearance, margin, h)
 ) -> jax.Array:
     """The objective ``L(p)`` of the module docstring."""
-    w_len, w_curv, w_clear, margin, h = w[0], w[1], w[2], w[3], w[4]
+    w_len, w_curv, w_space, w_clear, margin, h = w[0], w[1], w[2], w[3], w[4], w[5]
     seg = p[1:] - p[:-1]  # (B-1, 3)
-    length = jnp.sum(_safe_norm(seg) * seg_mask)
-    d2 = p[2:] - 2.0 * p[1:-1] + p[:-2]  # (B-2, 3)
-    curv = jnp.sum(jnp.sum(d2 * d2, axis=-1) * inner_mask[1:-1]) / (h**3)
+    ln = _safe_norm(seg)  # (B-1,)
+    length = jnp.sum(ln * seg_mask)
+    inner = inner_mask[1:-1]  # (B-2,) vertices 1..B-2 that have two real segments
+    la, lb = ln[:-1], ln[1:]  # (B-2,) the segments before and after each vertex
+    cos = jnp.sum(seg[:-1] * seg[1:], axis=-1) / (la * lb + 1e-12)
+    bend = jnp.sum(inner * 2.0 * (1.0 - cos) / (0.5 * (la + lb) + 1e-6))
+    spacing = jnp.sum(inner * jnp.square(lb - la)) / h
     mids = 0.5 * (p[1:] + p[:-1])  # (B-1, 3)
     samples = jnp.concatenate([p, mids]).T  # (3, 2B-1)
     clear = jnp.sum(
         _clearance_penalty(samples, occ_pad, margin) * jnp.concatenate([vert_mask, seg_mask])
     )
-    return w_len * length + w_curv * curv + w_clear * clear
+    return w_len * length + w_curv * bend + w_space * spacing + w_clear * clear
 
 
 METHODS: tuple[str, ...] = ("lbfgs", "adam")
@@ -400,7 +419,7 @@ def _optimise(
     vert_mask: jax.Array,  # f32[B]
     inner_mask: jax.Array,  # f32[B]
     occ_pad: jax.Array,  # bool[X+2, Y+2, Z+2]
-    w: jax.Array,  # f32[5]
+    w: jax.Array,  # f32[6]
     lr: jax.Array,  # f32[] Adam's peak step size (cells); unused by L-BFGS
     eps: jax.Array,  # f32[] Adam's ε (a noise floor); unused by L-BFGS
     slots: jax.Array,  # int32[iterations] checkpoint slot of each iteration, -1 for none
@@ -520,6 +539,7 @@ def smooth(
     learning_rate: float = 0.05,
     w_length: float = 1.0,
     w_curvature: float = 1.0,
+    w_spacing: float = 1.0,
     w_clearance: float = 20.0,
     margin: float = 0.45,
     adam_eps: float = 1e-3,
@@ -533,17 +553,21 @@ def smooth(
         inside the map and free, no corner cut under ``rule``).
       occupancy: ``bool[X, Y, Z]``, True = blocked.
       rule: the corner rule the path was planned under (``strict``, ``sides``, ``none``).
-      iterations: Adam iterations (static: a new value compiles once).
+      method: ``"lbfgs"`` (``optax.lbfgs`` with its zoom line search; default, converges in
+        far fewer iterations) or ``"adam"`` (``optax.adam``, cosine-decayed step size).
+      iterations: optimiser iterations (static: a new value compiles once more).
       samples_per_step: points per grid step in the initial polyline (static).
-      learning_rate: peak Adam step size in cells, cosine-decayed to 1% of it.
+      learning_rate: Adam's peak step size in cells, decayed to 1% of it (L-BFGS: unused).
       w_length: weight of the length term ``Σ |p_{i+1} − p_i|``.
-      w_curvature: weight of ``Σ |Δ²p_i|² / h³`` (≈ ``∫ κ² ds``, units cell²).
+      w_curvature: weight of the bending term ``Σ 2(1 − cos θ_i) / mean(|s_{i−1}|, |s_i|)``
+        (≈ ``∫ κ² ds``; units cell²).
+      w_spacing: weight of the even-spacing term ``Σ (|s_i| − |s_{i−1}|)² / h``.
       w_clearance: weight of the clearance penalty ``Σ max(0, margin − sd)²``.
       margin: the wanted distance (cells) from every blocked cube, in ``[0, 0.5]``. A
         ``strict`` grid path keeps at least 0.5 everywhere, so straight stretches feel no
         push; for more clearance, plan on an inflated map.
       adam_eps: Adam's ε, a noise floor that keeps float32 round-off from jittering
-        straight stretches.
+        straight stretches (L-BFGS: unused).
       simplify_tol: Ramer–Douglas–Peucker tolerance (cells) applied to the result.
       check_spacing: dense-sampling spacing of the verification (cells, ≤ 0.5).
 
@@ -569,6 +593,7 @@ def smooth(
         raise ValueError(f"margin must be in [0, 0.5], got {margin}")
     for name, v in (
         ("w_length", w_length),
+        ("w_spacing", w_spacing),
         ("w_curvature", w_curvature),
         ("w_clearance", w_clearance),
     ):
@@ -606,7 +631,7 @@ def smooth(
     seg_mask = (np.arange(b - 1) < n - 1).astype(np.float32)  # (B-1,)
     h = before["length"] / (n - 1)
     occ_pad = np.pad(occ, 1, constant_values=True)
-    w = np.array([w_length, w_curvature, w_clearance, margin, h], np.float32)
+    w = np.array([w_length, w_curvature, w_spacing, w_clearance, margin, h], np.float32)
     slots, ck_iters = _checkpoint_slots(int(iterations))
     args = (
         jnp.asarray(p0),
