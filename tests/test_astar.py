@@ -172,7 +172,7 @@ def _read_3dscen(path: Path) -> list[tuple[tuple[int, ...], tuple[int, ...], flo
 
 
 def test_movingai_warframe_simple_reproduces_published_costs():
-    """Every 40th of the 10 000 Warframe 'Simple' scenarios: A* (strict) gives the published cost."""
+    """Every 10th of the 10 000 Warframe 'Simple' scenarios: A* (strict) gives the published cost."""
     map_file, scen_file = DATA / "Simple.3dmap", DATA / "Simple.3dmap.3dscen"
     if not (map_file.exists() and scen_file.exists()):
         pytest.skip(f"MovingAI benchmark files not found under {DATA}")
@@ -180,8 +180,8 @@ def test_movingai_warframe_simple_reproduces_published_costs():
     scen = _read_3dscen(scen_file)
     assert len(scen) == 10_000
     legal = legal_move_mask(occ, "strict")
-    chosen = scen[::40]
-    assert len(chosen) >= 200
+    chosen = scen[::10]
+    assert len(chosen) >= 1000
     for s, g, cost in chosen:
         res = astar(occ, s, g, rule="strict", legal=legal)
         assert res.success, res.message

@@ -9,12 +9,13 @@ every figure of Eq. (1) (angles, turns, objective), recomputed from the path by
 
 Implementation: a binary heap (``heapq``) over flat cell indices, with per-move flat
 offsets, the legal-move mask read through a ``memoryview`` and turned into a tuple of
-(offset, length) pairs once per distinct mask value, a closed ``bytearray``, the 3D octile
+(offset, length) pairs once per distinct mask value, a closed ``bytearray``, distances and
+parents in dicts (a query costs what it touches, not the map size), the 3D octile
 heuristic computed when a cell is first reached, and an early exit when the goal is taken
-from the heap. A query costs what it expands: on a 100³ map with 25 % random boxes, corner
-to corner, it takes about 0.1–0.3 s on a 2-core machine (``experiments/bench_exact.py``). Ties in ``f`` are broken by
-the smaller heuristic (the deeper node), then by the smaller flat index, so the result is
-deterministic and open maps expand few nodes.
+from the heap. Ties in ``f`` are broken by the smaller heuristic (the deeper node), then by
+the smaller flat index, so the result is deterministic and open maps expand few nodes.
+A query costs what it expands: on a 100³ map with 25 % random boxes, corner to corner, it
+takes about 0.1–0.3 s on a 2-core machine (``experiments/bench_exact.py``).
 """
 
 from __future__ import annotations
@@ -118,13 +119,12 @@ def _search(
     goal_i = (gx * Y + gy) * Z + gz
     inf = math.inf
     sqrt2, sqrt3 = _SQRT2, _SQRT3
-    dist = [inf] * n_cells
-    hval = [0.0] * n_cells
-    parent = [-1] * n_cells
+    # Sparse per-query state (dicts): a query costs what it touches, not the map size.
+    dist: dict[int, float] = {start_i: 0.0}
+    hval: dict[int, float] = {}
+    parent: dict[int, int] = {}
     closed = bytearray(n_cells)
     h0 = float(octile_distance(start, goal))
-    dist[start_i] = 0.0
-    hval[start_i] = h0
     heap = [(h0, h0, start_i)]
     push, pop = heapq.heappush, heapq.heappop
     expanded = 0
@@ -149,7 +149,7 @@ def _search(
             if closed[nb]:
                 continue
             ng = gc + step
-            dn = dist[nb]
+            dn = dist.get(nb, inf)
             if ng < dn:
                 if dn == inf:  # first reached: its octile distance to the goal
                     x, r = divmod(nb, YZ)

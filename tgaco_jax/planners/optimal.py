@@ -44,7 +44,7 @@ from ..metrics import ANGLE_TOL_DEG
 from ..params import check_params
 from ..result import PlanResult, failed_result, result_from_path
 from ..world import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVES, N_MOVES, TURN_DEG
-from .astar import _flat_offsets, _prepare, _search, _unflatten, octile_distance
+from .astar import _flat_offsets, _prepare, _search, _unflatten
 
 __all__ = ["optimal"]
 
@@ -73,6 +73,111 @@ def _move_costs(lambda1: float, lambda2: float) -> list[list[float]]:
         turn = np.zeros(N_MOVES) if d == _NO_DIR else TURN_DEG[d]
         out.append((lambda1 * MOVE_LENGTHS + lambda2 * turn).tolist())
     return out
+
+
+def _state_search(
+    lg: np.ndarray,
+    start: np.ndarray,
+    goal: np.ndarray,
+    lambda1: float,
+    lambda2: float,
+    allowed: list[int],
+) -> tuple[int, dict[int, int], int]:
+    """A* over states ``cell·27 + d`` (``d`` the incoming move, 26 for the start).
+
+    Returns the goal state reached (``-1`` if none), the parent links and the number of
+    expanded states. Ties in ``f`` go to the smaller ``h``, then to the smaller state index.
+    """
+    shape = lg.shape
+    _, Y, Z = shape
+    YZ = Y * Z
+    gx, gy, gz = (int(v) for v in goal)
+    sx, sy, sz = (int(v) for v in start)
+    mask = memoryview(np.ascontiguousarray(lg).reshape(-1))
+    offsets = _flat_offsets(shape)
+    costs = _move_costs(lambda1, lambda2)
+    mv = MOVES.tolist()  # (26, 3) integer move vectors
+    # (legal & allowed) * 27 + d -> ((state offset, cell offset, cost, move), ...), lazily
+    moves_of: dict[int, tuple[tuple[int, int, float, int], ...]] = {}
+
+    start_c = (sx * Y + sy) * Z + sz
+    goal_c = (gx * Y + gy) * Z + gz
+    start_s = start_c * _N_DIRS + _NO_DIR
+    inf = math.inf
+    sqrt2, sqrt3 = math.sqrt(2.0), math.sqrt(3.0)
+    degrees, atan2, sqrt = math.degrees, math.atan2, math.sqrt
+    shrink = 1.0 - 1e-12  # a hair below the angle bound keeps rounding from breaking consistency
+
+    def cell_info(c: int) -> tuple[float, int, int, int]:
+        """λ1·octile(c, goal) and the vector from c to the goal."""
+        x, r = divmod(c, YZ)
+        y, z = divmod(r, Z)
+        vx, vy, vz = gx - x, gy - y, gz - z
+        a, b, e = abs(vx), abs(vy), abs(vz)
+        if a < b:
+            a, b = b, a
+        if b < e:
+            b, e = e, b
+        if a < b:
+            a, b = b, a
+        return lambda1 * (sqrt3 * e + sqrt2 * (b - e) + (a - b)), vx, vy, vz
+
+    # Sparse per-query state (dicts): memory grows with the states touched, not 27·X·Y·Z.
+    cinfo: dict[int, tuple[float, int, int, int]] = {}
+    dist: dict[int, float] = {start_s: 0.0}
+    hval: dict[int, float] = {}
+    parent: dict[int, int] = {}
+    closed = bytearray(lg.size * _N_DIRS)
+    h0 = cell_info(start_c)[0]
+    heap = [(h0, h0, start_s)]
+    push, pop = heapq.heappush, heapq.heappop
+    expanded = 0
+    while heap:
+        _, _, cur = pop(heap)
+        if closed[cur]:
+            continue
+        cell, d = divmod(cur, _N_DIRS)
+        if cell == goal_c:
+            return cur, parent, expanded
+        closed[cur] = 1
+        expanded += 1
+        gc = dist[cur]
+        key = (mask[cell] & allowed[d]) * _N_DIRS + d
+        nbrs = moves_of.get(key)
+        if nbrs is None:
+            bits, cd = key // _N_DIRS, costs[d]
+            nbrs = tuple(
+                (offsets[m] * _N_DIRS + m - d, offsets[m], cd[m], m)
+                for m in range(N_MOVES)
+                if bits >> m & 1
+            )
+            moves_of[key] = nbrs
+        for soff, coff, step, m in nbrs:
+            nb = cur + soff
+            if closed[nb]:
+                continue
+            ng = gc + step
+            dn = dist.get(nb, inf)
+            if ng < dn:
+                if dn == inf:  # first reached: h = λ1·octile + λ2·min(angle to goal, 90°)
+                    c = cell + coff
+                    ci = cinfo.get(c)
+                    if ci is None:
+                        ci = cinfo[c] = cell_info(c)
+                    hn, vx, vy, vz = ci
+                    dx, dy, dz = mv[m]
+                    cx, cy, cz = dy * vz - dz * vy, dz * vx - dx * vz, dx * vy - dy * vx
+                    dot = dx * vx + dy * vy + dz * vz
+                    if cx or cy or cz or dot < 0:  # a turn is needed
+                        ang = degrees(atan2(sqrt(cx * cx + cy * cy + cz * cz), dot))
+                        hn += lambda2 * (ang if ang < 90.0 else 90.0) * shrink
+                    hval[nb] = hn
+                else:
+                    hn = hval[nb]
+                dist[nb] = ng
+                parent[nb] = cur
+                push(heap, (ng + hn, hn, nb))
+    return -1, parent, expanded
 
 
 def optimal(
@@ -143,88 +248,7 @@ def optimal(
             extras={"expanded": 0},
         )
     shape = occ.shape
-    X, Y, Z = shape
-    YZ = Y * Z
-    gx, gy, gz = (int(v) for v in g)
-    n_states = occ.size * _N_DIRS
-
-    mask = memoryview(np.ascontiguousarray(lg).reshape(-1))
-    offsets = _flat_offsets(shape)
-    costs = _move_costs(lambda1, lambda2)
-    mv = MOVES.tolist()  # (26, 3) integer move vectors
-    # (legal & allowed) * 27 + d -> tuple of (state offset, move cost), filled lazily
-    moves_of: dict[int, tuple[tuple[int, float], ...]] = {}
-
-    start_c = int((s[0] * Y + s[1]) * Z + s[2])
-    goal_c = int((gx * Y + gy) * Z + gz)
-    start_s = start_c * _N_DIRS + _NO_DIR
-    inf = math.inf
-    sqrt2, sqrt3 = math.sqrt(2.0), math.sqrt(3.0)
-    degrees, atan2, sqrt = math.degrees, math.atan2, math.sqrt
-    dist = [inf] * n_states
-    hval = [0.0] * n_states
-    parent = [-1] * n_states
-    closed = bytearray(n_states)
-    h0 = lambda1 * float(octile_distance(s, g))
-    dist[start_s] = 0.0
-    hval[start_s] = h0
-    heap = [(h0, h0, start_s)]
-    push, pop = heapq.heappush, heapq.heappop
-    expanded = 0
-    found = -1
-    while heap:
-        _, _, cur = pop(heap)
-        if closed[cur]:
-            continue
-        cell, d = divmod(cur, _N_DIRS)
-        if cell == goal_c:
-            found = cur
-            break
-        closed[cur] = 1
-        expanded += 1
-        gc = dist[cur]
-        key = (mask[cell] & allowed[d]) * _N_DIRS + d
-        nbrs = moves_of.get(key)
-        if nbrs is None:
-            em, cd = key // _N_DIRS, costs[d]
-            nbrs = tuple(
-                (offsets[m] * _N_DIRS + m - d, cd[m]) for m in range(N_MOVES) if em >> m & 1
-            )
-            moves_of[key] = nbrs
-        for off, step in nbrs:
-            nb = cur + off
-            if closed[nb]:
-                continue
-            ng = gc + step
-            dn = dist[nb]
-            if ng < dn:
-                if dn == inf:  # first reached: h = λ1·octile + λ2·min(angle to goal, 90°)
-                    c, m = divmod(nb, _N_DIRS)
-                    x, r = divmod(c, YZ)
-                    y, z = divmod(r, Z)
-                    vx, vy, vz = gx - x, gy - y, gz - z
-                    a, b, e = abs(vx), abs(vy), abs(vz)
-                    if a < b:
-                        a, b = b, a
-                    if b < e:
-                        b, e = e, b
-                    if a < b:
-                        a, b = b, a
-                    hn = lambda1 * (sqrt3 * e + sqrt2 * (b - e) + (a - b))
-                    dx, dy, dz = mv[m]
-                    cx, cy, cz = dy * vz - dz * vy, dz * vx - dx * vz, dx * vy - dy * vx
-                    if cx or cy or cz or dx * vx + dy * vy + dz * vz < 0:  # a turn is needed
-                        ang = degrees(
-                            atan2(sqrt(cx * cx + cy * cy + cz * cz), dx * vx + dy * vy + dz * vz)
-                        )
-                        # a hair below the bound keeps rounding from breaking consistency
-                        hn += lambda2 * (ang if ang < 90.0 else 90.0) * (1.0 - 1e-12)
-                    hval[nb] = hn
-                else:
-                    hn = hval[nb]
-                dist[nb] = ng
-                parent[nb] = cur
-                push(heap, (ng + hn, hn, nb))
+    found, parent, expanded = _state_search(lg, s, g, lambda1, lambda2, allowed)
     runtime = time.perf_counter() - t0
     extras = {"expanded": expanded}
     if found < 0:
@@ -237,7 +261,7 @@ def optimal(
             extras=extras,
         )
     states = [found]
-    while states[-1] != start_s:
+    while states[-1] in parent:
         states.append(parent[states[-1]])
     path = _unflatten([st // _N_DIRS for st in states[::-1]], shape)
     return result_from_path(
