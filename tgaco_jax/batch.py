@@ -275,46 +275,100 @@ def load_sweep_config(path: str | Path) -> SweepSpec:
 # ---------------------------------------------------------------- the batched call
 
 
-def _batched_run(keys, world, params: Params, config: Config) -> ColonyOutput:
+def default_width(devices) -> int:
+    """How many runs one device advances in lockstep (``vmap`` width) by default.
+
+    On a CPU a wider ``vmap`` buys nothing (a lane-step costs the same at 50 lanes as at
+    5000) and lockstep makes every run wait for the batch's slowest walk, so each CPU
+    device runs its runs one after the other (width 1). An accelerator wants all of them
+    at once (width 0 = the whole chunk).
+    """
+    return 1 if all(d.platform == "cpu" for d in devices) else 0
+
+
+def _device_runs(keys, params, valid, world, config: Config, width: int):
+    """The runs of one device: ``lax.map`` over them, ``width`` at a time in a ``vmap``.
+
+    ``valid bool[n]`` marks the padding of the last chunk; with width 1 a padded slot is
+    skipped by a ``lax.cond`` and costs nothing.
+    """
     TRACE_COUNT["sweep"] += 1
-    return jax.vmap(run, in_axes=(0, None, 0, None))(keys, world, params, config)
+    n = keys.shape[0]
+
+    def one(kpv):
+        k, p, v = kpv
+        out_shape = jax.eval_shape(run, k, world, p, config)
+        zeros = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), out_shape)
+        return jax.lax.cond(v, lambda: run(k, world, p, config), lambda: zeros)
+
+    if width == 0 or width >= n:
+        return jax.vmap(lambda k, p: run(k, world, p, config))(keys, params)
+    return jax.lax.map(one, (keys, params, valid), batch_size=width if width > 1 else None)
 
 
 _COMPILED: dict[tuple, Any] = {}
 
 
-def run_batch(world_dev, keys, params: Params, config: Config, *, devices=None):
-    """Run a batch of (key, params) pairs, sharded over ``devices``: ``(output, compile_s)``.
+def run_batch(
+    world_dev,
+    keys,
+    params: Params,
+    config: Config,
+    *,
+    devices=None,
+    width: int | None = None,
+    valid=None,
+):
+    """Run a batch of (key, params) pairs sharded over ``devices``: ``(output, compile_s)``.
 
-    The batch size must be a multiple of the number of devices.
+    The batch axis is split over the devices with ``shard_map``; each device runs its share
+    with :func:`_device_runs` (``width`` runs at a time, see :func:`default_width`). The
+    batch size must be a multiple of the number of devices. One compilation per (map
+    shape, config, batch size, devices, width).
     """
     devices = list(devices or jax.devices())
+    width = default_width(devices) if width is None else int(width)
     b = keys.shape[0]
     if b % len(devices):
         raise ValueError(f"batch of {b} runs is not a multiple of {len(devices)} devices")
     mesh = jax.sharding.Mesh(np.array(devices), ("batch",))
-    shard = jax.sharding.NamedSharding(mesh, jax.sharding.PartitionSpec("batch"))
-    repl = jax.sharding.NamedSharding(mesh, jax.sharding.PartitionSpec())
-    keys = jax.device_put(keys, shard)
-    params = jax.device_put(params, shard)
-    world_dev = jax.device_put(world_dev, repl)
+    spec_b = jax.sharding.PartitionSpec("batch")
+    spec_r = jax.sharding.PartitionSpec()
+    valid = jnp.ones((b,), bool) if valid is None else jnp.asarray(valid, bool)
+    valid = jax.device_put(valid, jax.sharding.NamedSharding(mesh, spec_b))
+    keys = jax.device_put(keys, jax.sharding.NamedSharding(mesh, spec_b))
+    params = jax.device_put(params, jax.sharding.NamedSharding(mesh, spec_b))
+    world_dev = jax.device_put(world_dev, jax.sharding.NamedSharding(mesh, spec_r))
     ck = (
         config,
         tuple(world_dev.legal.shape),
         tuple(world_dev.geo.shape),
         b,
         tuple(d.id for d in devices),
+        width,
     )
     exe = _COMPILED.get(ck)
     compile_s = 0.0
     if exe is None:
         t0 = time.perf_counter()
-        exe = (
-            jax.jit(_batched_run, static_argnums=3).lower(keys, world_dev, params, config).compile()
+        fn = jax.shard_map(
+            lambda k, p, v, w: _device_runs(k, p, v, w, config, width),
+            mesh=mesh,
+            in_specs=(spec_b, spec_b, spec_b, spec_r),
+            out_specs=spec_b,
+            check_vma=False,  # the world is replicated; the colony mixes it with per-run data
         )
+        exe = jax.jit(fn).lower(keys, params, valid, world_dev).compile()
         compile_s = time.perf_counter() - t0
         _COMPILED[ck] = exe
-    return jax.block_until_ready(exe(keys, world_dev, params)), compile_s
+    return jax.block_until_ready(exe(keys, params, valid, world_dev)), compile_s
+
+
+def _chunk_per_device(per_dev_total: int, width: int, target_chunks: int = 10) -> int:
+    """Runs per device and chunk: about ``target_chunks`` chunks (progress and partial
+    results), a multiple of ``width``."""
+    c = max(1, -(-per_dev_total // target_chunks))
+    return -(-c // width) * width
 
 
 def _stack_params(sets: Sequence[Mapping[str, float]]) -> Params:
@@ -363,6 +417,7 @@ def sweep(
     algorithm: str = "tgaco",
     budget_mb: float = DEFAULT_BUDGET_MB,
     devices=None,
+    width: int | None = None,
     out_dir: str | Path | None = None,
     resume: bool = False,
     progress: bool = True,
@@ -380,6 +435,8 @@ def sweep(
       config: the static config (default: the algorithm's).
       budget_mb: memory budget of one chunk (all devices together), MiB.
       devices: the devices to shard over (default ``jax.devices()``).
+      width: runs one device advances in lockstep (a ``vmap``); 0 = the whole chunk;
+        default :func:`default_width` (1 on CPUs, 0 on accelerators).
       out_dir: write ``manifest.json`` and one ``chunk_NNNNN.json`` per chunk there.
       resume: skip the chunks already in ``out_dir`` (the sweep must be the same).
       progress: show a progress bar (runs done, runs/s, ETA).
@@ -442,9 +499,20 @@ def sweep(
             f"budget of {budget_mb:g} MiB; raise the budget or lower n_ants"
         )
     n_runs = spec.n_runs
-    fit = int(budget // per_run) // nd * nd
-    padded_total = -(-n_runs // nd) * nd
-    chunk = max(nd, min(fit, padded_total))
+    width = default_width(devices) if width is None else int(width)
+    if width < 0:
+        raise ValueError(f"width must be >= 0 (0 = the whole chunk), got {width}")
+    fit_per_dev = int(budget // (per_run * nd))  # runs that may be in flight on one device
+    per_dev_total = -(-n_runs // nd)
+    if width == 0:
+        chunk = nd * min(fit_per_dev, per_dev_total)
+    else:
+        if width > fit_per_dev:
+            raise ValueError(
+                f"width {width} needs about {width * per_run * nd / 2**20:.0f} MiB, more than the budget of "
+                f"{budget_mb:g} MiB; lower the width or raise the budget"
+            )
+        chunk = nd * _chunk_per_device(per_dev_total, width)
     n_chunks = -(-n_runs // chunk)
 
     set_idx = np.repeat(np.arange(len(spec.param_sets)), len(spec.seeds))
@@ -510,11 +578,14 @@ def sweep(
                 continue
             lo, hi = c * chunk, min((c + 1) * chunk, n_runs)
             idx = np.arange(lo, lo + chunk)
-            idx = np.minimum(idx, n_runs - 1)  # pad the last chunk with copies of its last run
+            valid = idx < n_runs
+            idx = np.minimum(idx, n_runs - 1)  # pad the last chunk (skipped, see _device_runs)
             params = _stack_params([spec.param_sets[set_idx[i]] for i in idx])
             keys = jax.vmap(jax.random.key)(jnp.asarray(run_seeds[idx]))
             t0 = time.perf_counter()
-            out, cs = run_batch(dev_world, keys, params, cfg, devices=devices)
+            out, cs = run_batch(
+                dev_world, keys, params, cfg, devices=devices, width=width, valid=valid
+            )
             dt = time.perf_counter() - t0 - cs
             compile_s += cs
             t_run += dt

@@ -110,6 +110,11 @@ def _add_sweep(sub) -> None:
         default=DEFAULT_BUDGET_MB,
         help=f"memory budget of one chunk, MiB (default {DEFAULT_BUDGET_MB})",
     )
+    p.add_argument(
+        "--width",
+        type=int,
+        help="runs a device advances in lockstep (vmap width); 0 = all; default 1 on CPU, 0 on GPU",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_sweep)
 
@@ -309,6 +314,7 @@ def _cmd_sweep(args) -> int:
         spec.map,
         params_batch=spec,
         budget_mb=args.budget_mb,
+        width=args.width,
         out_dir=args.out,
         resume=args.resume,
         progress=not args.no_progress,
