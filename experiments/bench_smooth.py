@@ -10,6 +10,7 @@ median is reported).
 Run from the repository root:
 
     python experiments/bench_smooth.py [--repeat 5] [--method lbfgs] [--iterations 200]
+                                       [--plot bench_smooth.png]
 
 Prints a markdown table and the machine it ran on.
 """
@@ -70,16 +71,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=5, help="steady runs per path (median)")
     ap.add_argument("--method", default="lbfgs", choices=("lbfgs", "adam"))
     ap.add_argument("--iterations", type=int, default=200)
+    ap.add_argument("--plot", metavar="PNG", help="also draw the map, the paths and trajectories")
     args = ap.parse_args(argv)
 
     n = 100
     t0 = time.perf_counter()
     occ = boxes_map(n, 0.25, seed=1)
     corner0, corner1 = (0, 0, 0), (n - 1, n - 1, n - 1)
+    near = free_near(occ, (70, 20, 30))
     mid = free_near(occ, (n - 1, 0, n // 2))
     far = free_near(occ, (0, n - 1, n - 1))
     paths = {
         "corner to corner": tour(occ, [corner0, corner1]),
+        "2 legs via (70,20,30)": tour(occ, [corner0, near, corner1]),
         "2 legs via (99,0,50)": tour(occ, [corner0, mid, corner1]),
         "3 legs via (99,0,50), (0,99,99)": tour(occ, [corner0, mid, far, corner1]),
     }
@@ -122,6 +126,19 @@ def main(argv: list[str] | None = None) -> int:
             f"| {b['total_turning_deg']:.0f} → {a['total_turning_deg']:.0f} "
             f"| {b['max_curvature']:.2f} → {a['max_curvature']:.2f} | {r.smoothed} |"
         )
+    if args.plot:
+        from tgaco_jax.viz import plot_paths
+
+        plot_paths(
+            occ,
+            {name: path for name, path, *_ in rows},
+            args.plot,
+            trajectories={name: r.trajectory for name, _, _, r, _ in rows},
+            start=corner0,
+            goal=corner1,
+            title="A* paths (thin) and their smoothed trajectories (thick)",
+        )
+        print(f"\npicture: {args.plot}")
     return 0
 
 

@@ -89,7 +89,8 @@ def plot_paths(
         listed in the legend as "no path").
       file: where to write the PNG.
       trajectories: name → ``float[M, 3]`` smoothed trajectory. A name that is also in
-        ``paths`` gets that path's colour (the grid path is then drawn thinner and paler).
+        ``paths`` gets that path's colour; the grid path is then drawn thinner and paler, and
+        the legend names the pair once.
       start, goal: cells to mark (green, red); by default the ends of the first path.
       title: the figure title.
       max_obstacle_points: at most this many obstacle surface voxels are drawn (a fixed
@@ -160,7 +161,7 @@ def plot_paths(
             alpha=0.55 if paired else 0.95,
             marker="o" if len(p) <= 60 else None,
             ms=3.0,
-            label=f"{name} (grid)" if paired else name,
+            label="_nolegend_" if paired else name,
             zorder=3,
             path_effects=None if paired else halo(3.0),
             solid_capstyle="round",
@@ -175,10 +176,18 @@ def plot_paths(
             color=color[name],
             lw=3.2,
             alpha=1.0,
-            label=f"{name} (smoothed)" if name in paths else name,
+            label=name,
             zorder=4,
             path_effects=halo(3.2),
             solid_capstyle="round",
+        )
+
+    if any(name in trajectories and len(p) for name, p in paths.items()):
+        proxies.insert(
+            0,
+            Line2D(
+                [], [], color="0.45", lw=1.6, alpha=0.7, label="thin: grid path, thick: smoothed"
+            ),
         )
 
     first = next((p for p in paths.values() if len(p)), None)
