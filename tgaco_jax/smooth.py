@@ -101,6 +101,8 @@ class SmoothResult:
       runtime_s: wall time of the call without compilation, seconds.
       compile_s: tracing + XLA compilation time, seconds (0 when the program was cached).
       iterations: the optimiser iterations behind ``trajectory`` (0 for the grid path).
+      extras: ``n_points`` (optimised points), ``bucket`` (padded size), ``final_loss``,
+        ``rejected_checkpoints`` (why later checkpoints were not used).
     """
 
     trajectory: np.ndarray  # float64[M, 3]
@@ -128,6 +130,10 @@ class SmoothResult:
             "runtime_s": float(self.runtime_s),
             "compile_s": float(self.compile_s),
             "iterations": int(self.iterations),
+            "extras": {
+                k: (v if isinstance(v, str | int | list) else float(v))
+                for k, v in self.extras.items()
+            },
         }
 
 
@@ -691,9 +697,10 @@ def smooth(
     else:
         traj, it = grid_f, 0
         smoothed, free = False, grid_why is None
-        message = f"smoothing rejected ({reasons[0]}); returned the grid path" + (
-            ", which is collision-free" if free else grid_note
-        )
+        message = (
+            f"smoothing rejected at all {len(reasons)} checkpoints (latest, {reasons[0]}); "
+            "returned the grid path"
+        ) + (", which is collision-free" if free else grid_note)
 
     total = time.perf_counter() - t_start
     return SmoothResult(
@@ -707,7 +714,12 @@ def smooth(
         runtime_s=max(0.0, total - compile_s),
         compile_s=compile_s,
         iterations=it,
-        extras={"n_points": n, "bucket": b, "final_loss": float(losses[-1])},
+        extras={
+            "n_points": n,
+            "bucket": b,
+            "final_loss": float(losses[-1]),
+            "rejected_checkpoints": reasons,
+        },
     )
 
 
