@@ -14,8 +14,10 @@ parents in dicts (a query costs what it touches, not the map size), the 3D octil
 heuristic computed when a cell is first reached, and an early exit when the goal is taken
 from the heap. Ties in ``f`` are broken by the smaller heuristic (the deeper node), then by
 the smaller flat index, so the result is deterministic and open maps expand few nodes.
-A query costs what it expands: on a 100³ map with 25 % random boxes, corner to corner, it
-takes about 0.1–0.3 s on a 2-core machine (``experiments/bench_exact.py``).
+A query costs what it expands: on 100³ maps with 25 % random boxes, corner to corner, it
+takes about 0.15–0.4 s on a 2-core Xeon including the legal-move mask (``paper-100``:
+3.4·10⁴ expanded cells; ``experiments/bench_exact.py``), and it reproduces the published
+optimal costs of the MovingAI Warframe ``Simple`` scenarios (``tests/test_astar.py``).
 """
 
 from __future__ import annotations

@@ -24,12 +24,18 @@ cone of half-angle ``α`` around ``d``, so ``∠(d, goal − c) ≤ α ≤ Σθ`
 first term by at most ``λ1·l_m`` and the second by at most ``λ2·∠(d, m)``
 (``∠(d, v) ≤ ∠(d, m) + ∠(m, v) ≤ ∠(d, m) + ∠(m, v − m)``).
 
-Practical size limit: it is pure Python (``heapq``), with per-state arrays of
-``27·X·Y·Z`` entries. On the 2-core development machine, 20³ and 30³ maps with 25 % random
-boxes corner to corner take well under a second to about two seconds (see
-``experiments/bench_exact.py``); maps up to about 50³ (3.4 M states) are practical, beyond
-that the state arrays (≈ 30 bytes per state) and the number of expanded states make it
-slow. Larger λ2 (turns dominate) expands more states than small λ2.
+Implementation: pure Python (``heapq``) over flat state indices ``cell·27 + d``, the
+legal-move mask read through a ``memoryview``, successor tables cached per (mask, d), a
+closed ``bytearray`` of ``27·X·Y·Z`` bytes and dicts for everything else, so memory grows
+with the states touched (about 300 bytes each), not with the map. A cell-level A* first
+checks reachability under the pitch limit, so an unreachable goal fails at once.
+
+Practical size limit (measured with ``experiments/bench_exact.py`` on a 2-core Xeon, λ2 =
+0.2, max_turn_deg = 90): 20³ and 30³ maps take 0.04–0.9 s with random boxes and 0.5–2.6 s
+on the maze-like ``walls`` maps (up to about 3·10⁵ expanded states); 50³ boxes about 3 s;
+``paper-100`` (10⁶ cells) about 12 s and 0.8 GB (3.3·10⁵ expanded, 2·10⁶ generated states).
+Beyond about 10⁶ expanded states (tens of seconds, gigabytes) it is no longer practical.
+The effort grows with how much turning the map forces, which the heuristic cannot see.
 """
 
 from __future__ import annotations
@@ -200,8 +206,8 @@ def optimal(
     module docstring for the heuristic and why it is exact. With ``lambda2 = 0`` (and no
     binding limit) the distance equals :func:`~tgaco_jax.planners.astar.astar`'s.
 
-    Practical size limit: maps up to about 50³ cells (27 states per cell, pure Python);
-    20³ and 30³ take seconds at most.
+    Practical size limit: about 10⁶ expanded states (tens of seconds, ~1 GB): 20³ and 30³
+    maps take 0.04–2.6 s, the 100³ ``paper-100`` map about 12 s (module docstring).
 
     Args:
       occupancy: ``bool[X, Y, Z]``, True = blocked.
