@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from .maps import MapData, default_endpoints, load_map
-from .params import Config, Params
+from .params import PAPER_DEFAULTS, Config, Params
 from .planners.colony import COLONY_ALGORITHMS, plan_colony, resolve
 from .result import PlanResult
 from .world import World, as_occupancy, check_rule, make_world
@@ -81,6 +81,15 @@ def plan(
     if rule is not None:
         cfg = cfg.replace(rule=check_rule(rule))
     md, world = prepare_world(map_spec, start, goal, cfg.rule)
+
+    def exact(name: str) -> float:
+        # the exact planners score in float64 with the caller's own numbers, not float32 ones
+        if isinstance(params, Mapping) and name in params:
+            return float(params[name])
+        return (
+            float(getattr(p, name)) if isinstance(params, Params) else float(PAPER_DEFAULTS[name])
+        )
+
     if colony:
         res = plan_colony(world, algorithm=algorithm, params=p, config=cfg, seed=int(seed))
     elif algorithm == "astar":
@@ -88,7 +97,7 @@ def plan(
 
         res = astar(world.occupancy, world.start, world.goal, rule=cfg.rule, legal=world.legal)
         if res.success:  # score the shortest path with the caller's weights of Eq. (1)
-            res.objective = float(p.lambda1) * res.distance + float(p.lambda2) * res.total_angle_deg
+            res.objective = exact("lambda1") * res.distance + exact("lambda2") * res.total_angle_deg
     else:
         from .planners.optimal import optimal
 
@@ -97,10 +106,10 @@ def plan(
             world.start,
             world.goal,
             rule=cfg.rule,
-            lambda1=float(p.lambda1),
-            lambda2=float(p.lambda2),
-            max_turn_deg=float(p.max_turn_deg),
-            max_pitch_deg=float(p.max_pitch_deg),
+            lambda1=exact("lambda1"),
+            lambda2=exact("lambda2"),
+            max_turn_deg=exact("max_turn_deg"),
+            max_pitch_deg=exact("max_pitch_deg"),
             legal=world.legal,
         )
     res.extras.setdefault("map", md.name)

@@ -40,7 +40,7 @@ from .params import (
     make_params,
     preset,
 )
-from .planners.colony import COLONY_ALGORITHMS, colony_result
+from .planners.colony import COLONY_ALGORITHMS, colony_result, world_geo
 from .provenance import environment, write_json_atomic
 from .result import PlanResult
 
@@ -482,11 +482,7 @@ def sweep(
         spec.goal if goal is None else goal,
         cfg.rule,
     )
-    geo = None
-    if any(s.get("geodesic", 0.0) != 0.0 for s in spec.param_sets):
-        from .engine.geodesic import geodesic_field
-
-        geo = geodesic_field(world.legal, world.goal)
+    geo = world_geo(world, cfg, [s["geodesic"] for s in spec.param_sets])
     dev_world = device_world(world, geo)
 
     devices = list(devices or jax.devices())

@@ -128,7 +128,11 @@ class Config:
         (Eq. 7: every successful ant, Q/L_k).
       chunk: steps per inner ``lax.scan``; the walk stops early between chunks once every
         ant has finished.
-      postopt: TGACO-plus: shortcut loops and detours of every returned path.
+      postopt: TGACO-plus: shortcut loops and detours of every returned path before it is
+        scored and deposits (never makes f worse; see ``engine/postopt.py``).
+      geo_field: TGACO-plus: compute the geodesic distance-to-goal field of the map once, so
+        that the dynamic weight ``geodesic`` can pull the ants along it. Off, ``geodesic``
+        must be 0.
     """
 
     n_ants: int = 50
@@ -142,6 +146,7 @@ class Config:
     deposit: str = "tgaco"
     chunk: int = 16
     postopt: bool = False
+    geo_field: bool = False
 
     def __post_init__(self):
         for name in ("n_ants", "n_iters", "chunk"):
@@ -172,8 +177,11 @@ class Config:
                 raise ValueError(
                     f"config.{name} = {v!r} is not allowed; allowed: {', '.join(allowed)}"
                 )
-        if not isinstance(self.postopt, bool):
-            raise ValueError(f"config.postopt must be true or false, got {self.postopt!r}")
+        for name in ("postopt", "geo_field"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(
+                    f"config.{name} must be true or false, got {getattr(self, name)!r}"
+                )
 
     def replace(self, **changes) -> Config:
         return dataclasses.replace(self, **changes)
@@ -189,6 +197,13 @@ ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
     "aco": (
         {"pheromone": "edge", "heuristic": "goal", "deadlock": "fail", "deposit": "ant_system"},
         {"lambda1": 1.0, "lambda2": 0.0},
+    ),
+    # TGACO-plus (issue 8, the project's own): the faithful engine plus a straightness
+    # reward, the geodesic pull, direction-aware (edge) pheromone and path post-optimisation.
+    # The weights come from experiments/ablation.py.
+    "tgaco-plus": (
+        {"pheromone": "edge", "postopt": True, "geo_field": True},
+        {"straightness": 12.0, "geodesic": 8.0},
     ),
 }
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..params import Config, Params
 from . import pheromone as ph
+from .postopt import shortcut_colony
 from .walk import (
     REACHED,
     WALKING,
@@ -108,6 +109,8 @@ def run(key, world: ColonyWorld, params: Params, config: Config) -> ColonyOutput
 
     def end_iteration(s: _LoopState) -> _LoopState:
         ants, t = s.ants, s.t
+        if config.postopt:
+            ants = shortcut_colony(ants, tab, params, shape)
         f, ok = _score(ants, params)
         k = jnp.argmin(f)
         it_best = f[k]

@@ -21,7 +21,14 @@ from ..params import Config, Params, config_from_dict, make_params, preset
 from ..result import PlanResult, failed_result, result_from_path
 from ..world import World
 
-__all__ = ["COLONY_ALGORITHMS", "resolve", "compiled_run", "plan_colony", "output_path"]
+__all__ = [
+    "COLONY_ALGORITHMS",
+    "resolve",
+    "compiled_run",
+    "plan_colony",
+    "output_path",
+    "world_geo",
+]
 
 COLONY_ALGORITHMS = ("tgaco", "aco", "tgaco-plus")
 
@@ -69,6 +76,19 @@ def compiled_run(world_dev, params: Params, config: Config):
     return exe, time.perf_counter() - t0
 
 
+def world_geo(world: World, cfg: Config, geodesic_weights):
+    """The geodesic field when ``cfg.geo_field`` (else None); a nonzero weight needs it."""
+    if cfg.geo_field:
+        from ..engine.geodesic import geodesic_field
+
+        return geodesic_field(world.legal, world.goal)
+    if any(float(w) != 0.0 for w in np.ravel(geodesic_weights)):
+        raise ValueError(
+            "parameter 'geodesic' is nonzero but config.geo_field is false; set geo_field = true"
+        )
+    return None
+
+
 def output_path(out: ColonyOutput, shape) -> np.ndarray:
     """The best path of an engine output as ``int[K, 3]`` (empty when none was found)."""
     if not np.isfinite(float(out.best_objective)):
@@ -89,10 +109,7 @@ def plan_colony(
 ) -> PlanResult:
     """Plan with a colony algorithm on a prepared :class:`~tgaco_jax.world.World`."""
     cfg, p = resolve(algorithm, params, config)
-    if algorithm == "tgaco-plus" and geo is None and float(p.geodesic) != 0.0:
-        from ..engine.geodesic import geodesic_field
-
-        geo = geodesic_field(world.legal, world.goal)
+    geo = world_geo(world, cfg, [float(p.geodesic)]) if geo is None else geo
     dev = device_world(world, geo)
     exe, compile_s = compiled_run(dev, p, cfg)
     key = jax.random.key(int(seed))
