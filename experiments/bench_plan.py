@@ -1,0 +1,134 @@
+"""Planning speed of the JAX colony against A* and a plain NumPy TGACO, measured in one run.
+
+Usage (from the repository root)::
+
+    python experiments/bench_plan.py                 # prints a markdown section
+    python experiments/bench_plan.py --out bench.md  # and writes it to a file
+
+For paper-20, paper-30 and paper-100 with the paper's 50 ants x 50 iterations it reports
+compile seconds, steady run seconds (median over seeds, after compilation), useful
+ant-steps per second (steps of ants still walking), TGACO-plus beside faithful TGACO, A*
+on the same maps, the plain NumPy implementation of the same algorithm on paper-20
+(``experiments/numpy_tgaco.py``: Python loops over iterations, ants and steps, NumPy over
+the 26 candidates) and the speed ratio, smoothing a paper-100 path as a share of planning
+time, and the peak memory of ``tgaco plan --map paper-100`` (a separate process).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+
+def _load(name: str):
+    spec = importlib.util.spec_from_file_location(name, HERE / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def peak_rss_mb(cmd: list[str]) -> tuple[float, int]:
+    """Peak resident memory (MiB) of a child process, and its exit code."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    if p.returncode != 0:
+        print(p.stderr[-2000:], file=sys.stderr)
+    return max(after, before) / 1024.0, p.returncode
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=3, help="steady runs per map (median)")
+    ap.add_argument("--maps", default="paper-20,paper-30,paper-100")
+    ap.add_argument("--no-numpy", action="store_true", help="skip the NumPy reference")
+    ap.add_argument("--out", help="also write the markdown here")
+    args = ap.parse_args(argv)
+
+    from tgaco_jax.api import plan, prepare_world
+    from tgaco_jax.planners.colony import plan_colony
+    from tgaco_jax.provenance import environment
+
+    env = environment()
+    lines = [
+        "## Planning: TGACO (JAX) vs A* vs plain NumPy",
+        "",
+        f"Command: `python experiments/bench_plan.py --seeds {args.seeds}`. Machine: {env['processor']}, "
+        f"{env['cpu_count']} cores, {env['platform']}; jax {env['jax']}, numpy {env['numpy']}, devices {env['devices']}.",
+        "Colonies: the paper's 50 ants x 50 iterations, default parameters; steady = median over seeds "
+        "after the compile; useful ant-steps = steps of ants still walking.",
+        "",
+        "| map | planner | compile s | steady s | useful ant-steps/s | best f | distance | vs A* time |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    steady = {}
+    for name in args.maps.split(","):
+        md, world = prepare_world(name)
+        t0 = time.perf_counter()
+        a = plan(name, algorithm="astar")
+        a_s = time.perf_counter() - t0
+        rows = []
+        for alg in ("tgaco", "tgaco-plus"):
+            runs = [plan_colony(world, algorithm=alg, seed=s) for s in range(args.seeds + 1)]
+            comp = runs[0].compile_s
+            times = [r.runtime_s for r in runs[1:]]
+            rates = [r.extras["useful_ant_steps"] / r.runtime_s for r in runs[1:]]
+            best = [r.objective for r in runs[1:]]
+            dist = [r.distance for r in runs[1:]]
+            st = statistics.median(times)
+            steady[(name, alg)] = st
+            rows.append(
+                f"| {name} | {alg} | {comp:.2f} | {st:.3f} | {statistics.median(rates) / 1e6:.2f} M "
+                f"| {statistics.mean(best):.1f} | {statistics.mean(dist):.1f} | {st / a_s:.2f}x |"
+            )
+        rows.append(f"| {name} | astar | 0 | {a_s:.3f} | | {a.objective:.1f} | {a.distance:.1f} | 1.00x |")
+        lines += rows
+        print("\n".join(rows), flush=True)
+
+    if not args.no_numpy and "paper-20" in args.maps.split(","):
+        ref = _load("numpy_tgaco")
+        md, world = prepare_world("paper-20")
+        r = ref.run(world, seed=0)
+        ratio = r.runtime_s / steady[("paper-20", "tgaco")]
+        lines += [
+            "",
+            f"Plain NumPy TGACO on paper-20 (`experiments/numpy_tgaco.py`, same algorithm, 50 x 50): "
+            f"{r.runtime_s:.2f} s, {r.ant_steps / r.runtime_s / 1e3:.0f} k ant-steps/s. "
+            f"**JAX is {ratio:.0f}x faster** (steady, same run).",
+        ]
+
+    # smoothing a paper-100 path as a share of planning it
+    from tgaco_jax.smooth import smooth
+
+    md, world = prepare_world("paper-100")
+    res = plan_colony(world, algorithm="tgaco", seed=0)
+    smooth(res.path, world.occupancy)  # compile
+    sm = [smooth(res.path, world.occupancy) for _ in range(3)]
+    sm_s = statistics.median(s.runtime_s for s in sm)
+    lines += [
+        "",
+        f"Smoothing the paper-100 TGACO path ({len(res.path)} cells, `tgaco_jax.smooth`, steady median of 3): "
+        f"{sm_s:.3f} s = **{100 * sm_s / steady[('paper-100', 'tgaco')]:.1f} %** of its planning time "
+        f"({'collision-free' if all(s.collision_free for s in sm) else 'NOT collision-free'}).",
+    ]
+
+    rss, rc = peak_rss_mb([sys.executable, "-m", "tgaco_jax.cli", "plan", "--map", "paper-100"])
+    lines += ["", f"Peak RSS of `tgaco plan --map paper-100` (whole process): **{rss:.0f} MiB** (exit {rc})."]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.out:
+        Path(args.out).write_text(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
