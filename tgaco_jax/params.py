@@ -199,11 +199,12 @@ ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
         {"lambda1": 1.0, "lambda2": 0.0},
     ),
     # TGACO-plus (issue 8, the project's own): the faithful engine plus a straightness
-    # reward, the geodesic pull, direction-aware (edge) pheromone and path post-optimisation.
-    # The weights come from experiments/ablation.py.
+    # reward and the geodesic pull (experiments/ablation.py measures every switch; the
+    # edge pheromone and path post-optimisation switches exist but did not pay for their
+    # time in that ablation, so the preset leaves them off).
     "tgaco-plus": (
-        {"pheromone": "edge", "postopt": True, "geo_field": True},
-        {"straightness": 12.0, "geodesic": 8.0},
+        {"geo_field": True},
+        {"straightness": 8.0, "geodesic": 6.0},
     ),
 }
 
