@@ -40,18 +40,30 @@ def _assert_same(a, b):
         np.testing.assert_allclose(a.history[k], b.history[k], rtol=1e-6)
 
 
-@pytest.mark.parametrize("width", [1, 2, 0])
-def test_every_sweep_run_equals_a_single_plan(width):
-    """Run i of a sweep (any vmap width) gives plan()'s path with its parameters and seed."""
+@pytest.mark.parametrize("width, budget_mb", [(1, 2048), (2, 2048), (0, 2048), (1, 0.2)])
+def test_every_sweep_run_equals_a_single_plan(width, budget_mb):
+    """Run i of a sweep (any vmap width, one or several runs a chunk) gives plan()'s path."""
     occ = _occ()
-    res = sweep(occ, (0, 0, 0), (7, 7, 5), SETS, SEEDS, CFG, width=width, progress=False)
-    assert len(res.results) == len(SETS) * len(SEEDS)
+    many = SETS * 4  # 24 runs: chunks of several runs per device (the lax.map path)
+    res = sweep(
+        occ,
+        (0, 0, 0),
+        (7, 7, 5),
+        many,
+        SEEDS,
+        CFG,
+        width=width,
+        budget_mb=budget_mb,
+        progress=False,
+    )
+    assert res.chunk_size > 1 or budget_mb < 1
+    assert len(res.results) == len(many) * len(SEEDS)
     for i, r in enumerate(res.results):
         single = plan(
             occ,
             (0, 0, 0),
             (7, 7, 5),
-            params=SETS[res.set_index[i]],
+            params=many[res.set_index[i]],
             config=CFG,
             seed=int(res.seeds[i]),
         )

@@ -297,7 +297,7 @@ def _device_runs(keys, params, valid, world, config: Config, width: int):
 
     def one(kpv):
         k, p, v = kpv
-        out_shape = jax.eval_shape(run, k, world, p, config)
+        out_shape = jax.eval_shape(lambda k_, p_: run(k_, world, p_, config), k, p)
         zeros = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), out_shape)
         return jax.lax.cond(v, lambda: run(k, world, p, config), lambda: zeros)
 

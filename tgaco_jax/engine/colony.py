@@ -19,14 +19,12 @@ from . import pheromone as ph
 from .postopt import shortcut_colony
 from .walk import (
     REACHED,
-    WALKING,
     AntState,
-    chunk_uniforms,
     init_ant,
     make_tables,
     path_angle,
     path_distance,
-    walk_chunk,
+    walk_colony,
 )
 
 __all__ = ["ColonyWorld", "ColonyOutput", "run", "device_world", "TRACE_COUNT"]
@@ -78,11 +76,9 @@ def _score(ants, params):
 def run(key, world: ColonyWorld, params: Params, config: Config) -> ColonyOutput:
     """Run a colony for ``config.n_iters`` iterations. Pure and jittable (``config`` static).
 
-    One ``lax.while_loop`` drives everything: each pass walks the colony one chunk of
-    steps (:func:`~tgaco_jax.engine.walk.walk_chunk`); when no ant is walking any more the
-    iteration ends (score, best-so-far, evaporation and deposit, history) and the next
-    one starts. Under ``vmap`` (a sweep) every run thus moves through its own iterations
-    at its own pace: a run whose ants finish early never waits for another run's stragglers.
+    A ``lax.scan`` over iterations; each walks the colony (``walk_colony``: chunks of
+    steps in a ``lax.while_loop`` that stops as soon as no ant is walking), then ends the
+    iteration: score, best-so-far, evaporation and deposit, history.
 
     Args:
       key: a ``jax.random.key``; iteration t uses ``fold_in(key, t)``, chunk i of its walk
@@ -107,8 +103,7 @@ def run(key, world: ColonyWorld, params: Params, config: Config) -> ColonyOutput
         n_steps=n_steps,
     )
 
-    def end_iteration(s: _LoopState) -> _LoopState:
-        ants, t = s.ants, s.t
+    def end_iteration(s: _LoopState, ants: AntState, t) -> _LoopState:
         if config.postopt:
             ants = shortcut_colony(ants, tab, params, shape)
         f, ok = _score(ants, params)
@@ -146,20 +141,15 @@ def run(key, world: ColonyWorld, params: Params, config: Config) -> ColonyOutput
             "ant_steps": jnp.sum(ants.steps),
         }
         hist = {k2: s.hist[k2].at[t].set(jnp.asarray(v, jnp.float32)) for k2, v in row.items()}
-        return _LoopState(
-            t + 1, jnp.int32(0), ants0, tau, best_f, best_cells, best_moves, best_depth, hist
-        )
+        return _LoopState(tau, best_f, best_cells, best_moves, best_depth, hist)
 
-    def body(s: _LoopState) -> _LoopState:
-        us = chunk_uniforms(jax.random.fold_in(key, s.t), s.i, config.n_ants, config.chunk)
-        ants = walk_chunk(s.ants, us, tab, s.tau, **walk_kw)
-        s = s._replace(ants=ants, i=s.i + 1)
-        return jax.lax.cond(jnp.any(ants.status == WALKING), lambda x: x, end_iteration, s)
+    def iteration(s: _LoopState, t) -> tuple[_LoopState, None]:
+        ants = walk_colony(
+            jax.random.fold_in(key, t), ants0, tab, s.tau, chunk=config.chunk, **walk_kw
+        )
+        return end_iteration(s, ants, t), None
 
     init = _LoopState(
-        t=jnp.int32(0),
-        i=jnp.int32(0),
-        ants=ants0,
         tau=ph.init_tau(config.pheromone, n_cells, params.tau0),
         best_f=jnp.float32(jnp.inf),
         best_cells=ant0.stack,
@@ -167,7 +157,7 @@ def run(key, world: ColonyWorld, params: Params, config: Config) -> ColonyOutput
         best_depth=jnp.int32(0),
         hist={k2: jnp.zeros((n_iters,), jnp.float32) for k2 in _HIST_KEYS},
     )
-    s = jax.lax.while_loop(lambda s: s.t < n_iters, body, init)
+    s, _ = jax.lax.scan(iteration, init, jnp.arange(n_iters, dtype=jnp.int32))
     return ColonyOutput(
         best_cells=s.best_cells,
         best_depth=s.best_depth,
@@ -187,9 +177,6 @@ _HIST_KEYS = (
 
 
 class _LoopState(NamedTuple):
-    t: jax.Array  # int32[], the current iteration
-    i: jax.Array  # int32[], the current chunk of its walk
-    ants: AntState  # [A, ...]
     tau: jax.Array  # float32[N] (node) or float32[N, 26] (edge)
     best_f: jax.Array  # float32[], best-so-far objective
     best_cells: jax.Array  # int32[S+1]
