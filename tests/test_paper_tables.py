@@ -17,9 +17,6 @@ SCRIPT = ROOT / "experiments" / "paper_tables.py"
 def quick_out(tmp_path_factory) -> Path:
     """The output folder of one ``--quick`` run (6 ants, 3 iterations, 2 seeds)."""
     out = tmp_path_factory.mktemp("paper_tables")
-    # --width 0: at this commit the sweep's default CPU path (width 1, lax.map) fails to
-    # trace when a chunk holds more than one run per device (batch._device_runs passes the
-    # Config to jax.eval_shape); the results do not depend on the width.
     proc = subprocess.run(
         [
             sys.executable,
@@ -27,8 +24,6 @@ def quick_out(tmp_path_factory) -> Path:
             "--quick",
             "--out",
             str(out),
-            "--width",
-            "0",
             "--no-progress",
         ],
         cwd=ROOT,
