@@ -31,10 +31,11 @@ def make_map(seed: int = 0):
 
     rng = np.random.default_rng(seed)
     occ = np.zeros(SHAPE, bool)
-    while occ.mean() < 0.10:
-        size = rng.integers(4, 41, 3)
-        x, y, z = (rng.integers(0, s - 4) for s in SHAPE)
-        occ[x : x + size[0], y : y + size[1], z : z + size[2]] = True
+    while occ.mean() < 0.10:  # the mean of 65 M cells is slow: add boxes in batches
+        for _ in range(200):
+            size = rng.integers(4, 41, 3)
+            x, y, z = (rng.integers(0, s - 4) for s in SHAPE)
+            occ[x : x + size[0], y : y + size[1], z : z + size[2]] = True
     for c in (START, GOAL):
         occ[c[0] - 2 : c[0] + 3, c[1] - 2 : c[1] + 3, c[2] - 2 : c[2] + 3] = False
     return occ
