@@ -14,6 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from tgaco_jax import batch as B
 from tgaco_jax import tune as T
 from tgaco_jax.api import plan
 from tgaco_jax.params import PARAM_RANGES, check_params, make_params
@@ -227,10 +228,10 @@ def test_a_few_steps_improve_the_training_objective(tiny_spec, tiny_family, monk
         return real(spec, family, sets, *a, **k)
 
     monkeypatch.setattr(T, "evaluate", spy)
-    T._COMPILED.clear()
-    n0 = T.TRACE_COUNT["family"]
+    B._COMPILED.clear()
+    n0 = B.TRACE_COUNT["sweep"]
     res = T.tune(tiny_spec, progress=False, evaluate_report=True, plot=False)
-    assert T.TRACE_COUNT["family"] - n0 == 1  # steps, grid and test: one program
+    assert B.TRACE_COUNT["sweep"] - n0 == 1  # steps, grid and test: one program
     assert len(res.history) == 4 and res.completed
     assert len(seen) == 4 * 7 + (5 + 2) + 3  # 4 steps x (2·3 + 1), grid (5 unique) + 2, test 3
     for p in seen:

@@ -286,24 +286,31 @@ def default_width(devices) -> int:
     return 1 if all(d.platform == "cpu" for d in devices) else 0
 
 
-def _device_runs(keys, params, valid, world, config: Config, width: int):
+def _device_runs(keys, params, map_idx, valid, worlds, config: Config, width: int):
     """The runs of one device: ``lax.map`` over them, ``width`` at a time in a ``vmap``.
 
+    ``worlds`` is a stack of maps of one shape (``legal uint32[M, X, Y, Z]``); run ``i``
+    plans on map ``map_idx[i]`` (a single map is used as it is, never copied per run).
     ``valid bool[n]`` marks the padding of the last chunk; with width 1 a padded slot is
     skipped by a ``lax.cond`` and costs nothing.
     """
     TRACE_COUNT["sweep"] += 1
     n = keys.shape[0]
+    single = worlds.legal.shape[0] == 1
 
-    def one(kpv):
-        k, p, v = kpv
-        out_shape = jax.eval_shape(lambda k_, p_: run(k_, world, p_, config), k, p)
+    def one_run(k, p, m):
+        w = jax.tree.map(lambda a: a[0] if single else a[m], worlds)
+        return run(k, w, p, config)
+
+    def one(kpmv):
+        k, p, m, v = kpmv
+        out_shape = jax.eval_shape(one_run, k, p, m)
         zeros = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), out_shape)
-        return jax.lax.cond(v, lambda: run(k, world, p, config), lambda: zeros)
+        return jax.lax.cond(v, lambda: one_run(k, p, m), lambda: zeros)
 
     if width == 0 or width >= n:
-        return jax.vmap(lambda k, p: run(k, world, p, config))(keys, params)
-    return jax.lax.map(one, (keys, params, valid), batch_size=width if width > 1 else None)
+        return jax.vmap(one_run)(keys, params, map_idx)
+    return jax.lax.map(one, (keys, params, map_idx, valid), batch_size=width if width > 1 else None)
 
 
 _COMPILED: dict[tuple, Any] = {}
@@ -318,26 +325,34 @@ def run_batch(
     devices=None,
     width: int | None = None,
     valid=None,
+    map_idx=None,
 ):
     """Run a batch of (key, params) pairs sharded over ``devices``: ``(output, compile_s)``.
 
     The batch axis is split over the devices with ``shard_map``; each device runs its share
     with :func:`_device_runs` (``width`` runs at a time, see :func:`default_width`). The
-    batch size must be a multiple of the number of devices. One compilation per (map
-    shape, config, batch size, devices, width).
+    batch size must be a multiple of the number of devices. With ``map_idx`` (``int[B]``)
+    ``world_dev`` is a stack of maps of one shape (a leading map axis on every field) and
+    run ``i`` plans on map ``map_idx[i]`` — several maps in one call, as a tune needs. One
+    compilation per (map stack shape, config, batch size, devices, width).
     """
     devices = list(devices or jax.devices())
     width = default_width(devices) if width is None else int(width)
     b = keys.shape[0]
     if b % len(devices):
         raise ValueError(f"batch of {b} runs is not a multiple of {len(devices)} devices")
+    if map_idx is None:
+        world_dev = jax.tree.map(lambda a: a[None], world_dev)
+        map_idx = np.zeros((b,), np.int32)
     mesh = jax.sharding.Mesh(np.array(devices), ("batch",))
     spec_b = jax.sharding.PartitionSpec("batch")
     spec_r = jax.sharding.PartitionSpec()
+    shard_b = jax.sharding.NamedSharding(mesh, spec_b)
     valid = jnp.ones((b,), bool) if valid is None else jnp.asarray(valid, bool)
-    valid = jax.device_put(valid, jax.sharding.NamedSharding(mesh, spec_b))
-    keys = jax.device_put(keys, jax.sharding.NamedSharding(mesh, spec_b))
-    params = jax.device_put(params, jax.sharding.NamedSharding(mesh, spec_b))
+    valid = jax.device_put(valid, shard_b)
+    keys = jax.device_put(keys, shard_b)
+    params = jax.device_put(params, shard_b)
+    map_idx = jax.device_put(jnp.asarray(map_idx, jnp.int32), shard_b)
     world_dev = jax.device_put(world_dev, jax.sharding.NamedSharding(mesh, spec_r))
     ck = (
         config,
@@ -352,16 +367,16 @@ def run_batch(
     if exe is None:
         t0 = time.perf_counter()
         fn = jax.shard_map(
-            lambda k, p, v, w: _device_runs(k, p, v, w, config, width),
+            lambda k, p, m, v, w: _device_runs(k, p, m, v, w, config, width),
             mesh=mesh,
-            in_specs=(spec_b, spec_b, spec_b, spec_r),
+            in_specs=(spec_b, spec_b, spec_b, spec_b, spec_r),
             out_specs=spec_b,
-            check_vma=False,  # the world is replicated; the colony mixes it with per-run data
+            check_vma=False,  # the worlds are replicated; the colony mixes them with per-run data
         )
-        exe = jax.jit(fn).lower(keys, params, valid, world_dev).compile()
+        exe = jax.jit(fn).lower(keys, params, map_idx, valid, world_dev).compile()
         compile_s = time.perf_counter() - t0
         _COMPILED[ck] = exe
-    return jax.block_until_ready(exe(keys, params, valid, world_dev)), compile_s
+    return jax.block_until_ready(exe(keys, params, map_idx, valid, world_dev)), compile_s
 
 
 def _chunk_per_device(per_dev_total: int, width: int, target_chunks: int = 10) -> int:

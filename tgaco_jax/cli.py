@@ -127,6 +127,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_plan(sub)
     _add_maps(sub)
     _add_sweep(sub)
+    from .tune import add_cli as _add_tune
+
+    _add_tune(sub)
     return parser
 
 

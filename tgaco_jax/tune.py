@@ -71,8 +71,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .batch import DEFAULT_BUDGET_MB, build_param_sets, default_width, run_memory_bytes
-from .engine.colony import ColonyOutput, ColonyWorld, device_world, run
+from .batch import DEFAULT_BUDGET_MB, build_param_sets, default_width, run_batch, run_memory_bytes
+from .engine.colony import ColonyOutput, ColonyWorld, device_world
 from .params import (
     PAPER_DEFAULTS,
     PARAM_RANGES,
@@ -89,7 +89,6 @@ __all__ = [
     "TUNABLE",
     "OBJECTIVE_WEIGHTS",
     "Z_MAX",
-    "TRACE_COUNT",
     "ParamSpace",
     "TuneSpec",
     "TuneResult",
@@ -132,7 +131,6 @@ OBJECTIVE_WEIGHTS: dict[str, float] = {"lambda1": 0.8, "lambda2": 0.2}
 Z_MAX = 20.0
 
 #: Incremented each time the batched family program is traced (tests: "compile once").
-TRACE_COUNT = {"family": 0}
 
 #: Training colony seeds of block ``b`` are ``train_seed_offset + b·SEED_BLOCK + i``.
 SEED_BLOCK = 100_000
@@ -784,34 +782,6 @@ def prepare_family(spec: TuneSpec) -> Family:
 # ============================================================== the batched call
 
 
-def _family_runs(keys, params, map_idx, valid, worlds: ColonyWorld, config: Config, width: int):
-    """The runs of one device: run ``i`` plans on map ``map_idx[i]`` of the stacked worlds.
-
-    As :func:`tgaco_jax.batch._device_runs`, with the world picked per run: ``lax.map``
-    over the runs, ``width`` at a time in a ``vmap`` (0 = all at once); with width 1 a
-    padded slot (``valid`` False) is skipped by a ``lax.cond``.
-    """
-    TRACE_COUNT["family"] += 1
-
-    def one_run(k, p, m):
-        w = jax.tree.map(lambda a: a[m], worlds)
-        return run(k, w, p, config)
-
-    def one(x):
-        k, p, m, v = x
-        out_shape = jax.eval_shape(one_run, k, p, m)
-        zeros = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), out_shape)
-        return jax.lax.cond(v, lambda: one_run(k, p, m), lambda: zeros)
-
-    n = keys.shape[0]
-    if width == 0 or width >= n:
-        return jax.vmap(one_run)(keys, params, map_idx)
-    return jax.lax.map(one, (keys, params, map_idx, valid), batch_size=width if width > 1 else None)
-
-
-_COMPILED: dict[tuple, Any] = {}
-
-
 def family_batch(
     worlds: ColonyWorld,
     keys,
@@ -825,51 +795,12 @@ def family_batch(
 ) -> tuple[ColonyOutput, float]:
     """Run a batch of (key, params, map) triples in one compiled call: ``(output, compile_s)``.
 
-    :func:`tgaco_jax.batch.run_batch` runs every run of a batch on *one* (replicated) map;
-    a tune needs runs on several maps of one shape in the same call, so here the worlds are
-    stacked (``legal uint32[W, X, Y, Z]``, replicated on every device) and run ``i`` uses
-    map ``map_idx[i]``. The batch axis is sharded over ``devices`` with ``shard_map`` (its
-    size must be a multiple of their number). One compilation per (config, stacked
-    shapes, batch size, devices, width).
+    The worlds are stacked (``legal uint32[W, X, Y, Z]``) and run ``i`` uses map
+    ``map_idx[i]``: :func:`tgaco_jax.batch.run_batch` with ``map_idx``.
     """
-    devices = list(devices or jax.devices())
-    width = default_width(devices) if width is None else int(width)
-    b = keys.shape[0]
-    if b % len(devices):
-        raise ValueError(f"batch of {b} runs is not a multiple of {len(devices)} devices")
-    mesh = jax.sharding.Mesh(np.array(devices), ("batch",))
-    spec_b = jax.sharding.PartitionSpec("batch")
-    spec_r = jax.sharding.PartitionSpec()
-    shard_b = jax.sharding.NamedSharding(mesh, spec_b)
-    valid = jnp.ones((b,), bool) if valid is None else jnp.asarray(valid, bool)
-    valid = jax.device_put(valid, shard_b)
-    keys = jax.device_put(keys, shard_b)
-    params = jax.device_put(params, shard_b)
-    map_idx = jax.device_put(jnp.asarray(map_idx, jnp.int32), shard_b)
-    worlds = jax.device_put(worlds, jax.sharding.NamedSharding(mesh, spec_r))
-    ck = (
-        config,
-        tuple(worlds.legal.shape),
-        tuple(worlds.geo.shape),
-        b,
-        tuple(d.id for d in devices),
-        width,
+    return run_batch(
+        worlds, keys, params, config, devices=devices, width=width, valid=valid, map_idx=map_idx
     )
-    exe = _COMPILED.get(ck)
-    compile_s = 0.0
-    if exe is None:
-        t0 = time.perf_counter()
-        fn = jax.shard_map(
-            lambda k, p, m, v, w: _family_runs(k, p, m, v, w, config, width),
-            mesh=mesh,
-            in_specs=(spec_b, spec_b, spec_b, spec_b, spec_r),
-            out_specs=spec_b,
-            check_vma=False,  # the worlds are replicated; the colony mixes them with per-run data
-        )
-        exe = jax.jit(fn).lower(keys, params, map_idx, valid, worlds).compile()
-        compile_s = time.perf_counter() - t0
-        _COMPILED[ck] = exe
-    return jax.block_until_ready(exe(keys, params, map_idx, valid, worlds)), compile_s
 
 
 class _Evaluator:
