@@ -297,3 +297,13 @@ def test_make_world_validates_and_precomputes_the_mask():
         make_world(occ, (0, 0, 0), (0, 0, 0))
     with pytest.raises(ValueError, match="goal"):
         make_world(occ, (0, 0, 0), (1, 0, 0))
+
+
+def test_cells_reject_booleans_and_huge_coordinates():
+    """A start/goal of booleans or beyond int32 is one ValueError, never an OverflowError."""
+    from tgaco_jax.world import parse_cell
+
+    with pytest.raises(ValueError, match="booleans"):
+        parse_cell((True, 0, 0))
+    with pytest.raises(ValueError, match="too large"):
+        parse_cell("1,2,99999999999")

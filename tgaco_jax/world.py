@@ -136,6 +136,8 @@ def parse_cell(value, *, what: str = "cell") -> np.ndarray:
         except ValueError:
             raise ValueError(f"{what}: expected three integers 'x,y,z', got {value!r}") from None
     else:
+        if any(isinstance(v, bool | np.bool_) for v in np.ravel(np.asarray(value, dtype=object))):
+            raise ValueError(f"{what}: coordinates must be integers, not booleans, got {value!r}")
         arr = np.asarray(value)
         if arr.shape != (3,):
             raise ValueError(f"{what}: expected three integers (x, y, z), got {value!r}")
@@ -145,6 +147,8 @@ def parse_cell(value, *, what: str = "cell") -> np.ndarray:
         vals = [int(v) for v in arr]
     if len(vals) != 3:
         raise ValueError(f"{what}: expected three integers 'x,y,z', got {value!r}")
+    if any(abs(v) > 2**31 - 1 for v in vals):
+        raise ValueError(f"{what}: coordinates {tuple(vals)} are too large for any map")
     return np.array(vals, dtype=np.int32)
 
 
