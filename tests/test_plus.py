@@ -1,0 +1,308 @@
+"""TGACO-plus: valid paths under every switch, post-optimisation never worse, weight 0 = faithful.
+
+The colony tests share one fixed map (``paper-20``) and ``Config(n_ants=8, n_iters=4)``
+so that each static config compiles once; the
+post-optimisation property test jits :func:`~tgaco_jax.engine.postopt.shortcut_path` once
+for one map shape and stack size and feeds it hand-made valid paths.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import itertools
+import json
+import math
+import sys
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+import tgaco_jax
+from tgaco_jax.cli import main as cli_main
+from tgaco_jax.engine.postopt import shortcut_path
+from tgaco_jax.engine.walk import NO_MOVE, make_tables, path_angle, path_distance
+from tgaco_jax.metrics import check_path, move_indices, objective
+from tgaco_jax.params import Config, make_params
+from tgaco_jax.world import MOVE_PITCH_DEG, MOVES, TURN_DEG, legal_move_mask
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# ----------------------------------------------------------------- the colony map
+
+# One fixed map and colony size for every colony test here. It is the --quick setting of
+# experiments/ablation.py (paper-20, 8 ants x 4 iterations) and of the CLI test below, so
+# that the eight static configs of the grid are compiled once for the whole file (the
+# ablation and the CLI reuse them): compilation, not planning, is what costs time here.
+MAP = tgaco_jax.load_map("paper-20")
+OCC, START, GOAL = MAP.occupancy, tuple(MAP.start), tuple(MAP.goal)
+CFG = Config(n_ants=8, n_iters=4)
+LIMITS = {"max_turn_deg": 90.0, "max_pitch_deg": 60.0}
+
+GRID = list(
+    itertools.product(
+        (0.0, 3.0),  # straightness
+        (0.0, 3.0),  # geodesic (with geo_field)
+        ("node", "edge"),  # pheromone
+        (False, True),  # postopt
+    )
+)
+
+
+@pytest.mark.parametrize(("straightness", "geodesic", "pheromone", "postopt"), GRID)
+def test_every_switch_combination_returns_a_valid_path(straightness, geodesic, pheromone, postopt):
+    """Each of the 2^4 switch combinations finds a path that passes check_path with the limits."""
+    cfg = CFG.replace(pheromone=pheromone, postopt=postopt, geo_field=geodesic > 0)
+    res = tgaco_jax.plan(
+        OCC,
+        START,
+        GOAL,
+        algorithm="tgaco",
+        params={"straightness": straightness, "geodesic": geodesic, **LIMITS},
+        config=cfg,
+        seed=1,
+    )
+    assert res.success, res.message
+    assert check_path(res.path, OCC, START, GOAL, rule="strict", **LIMITS) is None
+    # the engine's own score (float32, from its moves and counts — after postopt too) is
+    # the objective of the path it returned
+    assert res.history["best_objective"][-1] == pytest.approx(res.objective, rel=1e-5)
+
+
+# ----------------------------------------------------------------- weight 0 = faithful
+
+
+def _same_run(a, b) -> None:
+    np.testing.assert_array_equal(a.path, b.path)
+    assert a.objective == b.objective
+    for k in a.history:
+        np.testing.assert_array_equal(a.history[k], b.history[k], err_msg=k)
+
+
+def test_straightness_zero_is_exactly_faithful_tgaco():
+    """straightness = 0 (on tgaco; on tgaco-plus with geodesic = 0) = plain TGACO, bit for bit."""
+    plain = tgaco_jax.plan(OCC, START, GOAL, config=CFG, seed=4)
+    zero = tgaco_jax.plan(OCC, START, GOAL, params={"straightness": 0.0}, config=CFG, seed=4)
+    _same_run(plain, zero)
+    plus0 = tgaco_jax.plan(
+        OCC,
+        START,
+        GOAL,
+        algorithm="tgaco-plus",
+        params={"straightness": 0.0, "geodesic": 0.0},
+        config=CFG.replace(geo_field=False),
+        seed=4,
+    )
+    _same_run(plain, plus0)
+    # both weights 0 with the field on: the pull term is exactly 0 · (D_j − D_i) = 0
+    plus0_field = tgaco_jax.plan(
+        OCC,
+        START,
+        GOAL,
+        algorithm="tgaco-plus",
+        params={"straightness": 0.0, "geodesic": 0.0},
+        config=CFG.replace(geo_field=True),
+        seed=4,
+    )
+    _same_run(plain, plus0_field)
+
+
+def test_straightness_changes_the_run():
+    """A nonzero straightness weight is not a no-op (the same seed gives other choices)."""
+    plain = tgaco_jax.plan(OCC, START, GOAL, config=CFG, seed=4)
+    straight = tgaco_jax.plan(OCC, START, GOAL, params={"straightness": 3.0}, config=CFG, seed=4)
+    assert not np.array_equal(plain.history["mean_objective"], straight.history["mean_objective"])
+
+
+def test_geodesic_without_geo_field_is_a_clear_error():
+    """geodesic ≠ 0 with geo_field off: a ValueError that names the missing switch."""
+    with pytest.raises(ValueError, match="geo_field"):
+        tgaco_jax.plan(OCC, START, GOAL, params={"geodesic": 3.0}, config=CFG)
+
+
+def test_cli_plans_with_tgaco_plus(tmp_path, capsys):
+    """`tgaco plan --algorithm tgaco-plus` exits 0 and its JSON holds a valid path."""
+    f = tmp_path / "plus.json"
+    rc = cli_main(
+        [
+            "plan",
+            "--algorithm",
+            "tgaco-plus",
+            "--set",
+            "n_ants=8",
+            "--set",
+            "n_iters=4",
+            "--json",
+            str(f),
+        ]
+    )
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    assert "tgaco-plus" in out
+    d = json.loads(f.read_text())
+    assert d["success"] and d["algorithm"] == "tgaco-plus"
+    md = tgaco_jax.load_map(d["map"])
+    assert check_path(np.array(d["path"]), md.occupancy, md.start, md.goal) is None
+
+
+# ----------------------------------------------------------------- post-optimisation
+
+PO_SHAPE = (6, 6, 5)
+PO_S1 = 61  # stack entries (S + 1): room for the longest random walk below
+PO_WINDOW = 32  # the engine's window (shortcut_colony's default)
+PO_N = PO_SHAPE[0] * PO_SHAPE[1] * PO_SHAPE[2]
+
+_shortcut = jax.jit(
+    lambda cells, moves, depth, tab, l1, l2: shortcut_path(
+        cells, moves, depth, tab, l1, l2, PO_SHAPE, window=PO_WINDOW
+    )
+)
+
+
+def random_walk(occ, rng, start, *, max_turn, max_pitch, n_steps):
+    """A self-avoiding random walk of legal moves within the limits (loops, detours, dead ends)."""
+    legal = legal_move_mask(occ, "strict")
+    cur, prev, path, seen = np.array(start), None, [tuple(start)], {tuple(start)}
+    for _ in range(n_steps):
+        bits = int(legal[tuple(cur)])
+        cand = []
+        for m in range(26):
+            nxt = tuple(int(v) for v in cur + MOVES[m])
+            if not (bits >> m) & 1 or nxt in seen or MOVE_PITCH_DEG[m] > max_pitch + 1e-4:
+                continue
+            if prev is not None and TURN_DEG[prev, m] > max_turn + 1e-4:
+                continue
+            cand.append(m)
+        if not cand:
+            break
+        m = int(rng.choice(cand))
+        cur, prev = cur + MOVES[m], m
+        path.append(tuple(int(v) for v in cur))
+        seen.add(path[-1])
+    return np.array(path, np.int64)
+
+
+def engine_stacks(path, rng):
+    """A path as the walk's stacks: flat ``cells``/``moves int32[S+1]``, ``moves[0] = NO_MOVE``,
+    and stale entries past ``depth`` (as a walk that backtracked leaves them)."""
+    depth = len(path) - 1
+    flat = np.ravel_multi_index(tuple(path.T), PO_SHAPE).astype(np.int32)
+    cells = rng.integers(0, PO_N, PO_S1).astype(np.int32)
+    moves = rng.integers(0, NO_MOVE + 1, PO_S1).astype(np.int32)
+    cells[: depth + 1] = flat
+    moves[0] = NO_MOVE
+    moves[1 : depth + 1] = move_indices(path)
+    return cells, moves, depth
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    density=st.sampled_from([0.0, 0.1, 0.2, 0.3]),
+    max_turn=st.sampled_from([45.0, 90.0, 135.0, 180.0]),
+    max_pitch=st.sampled_from([35.3, 60.0, 90.0]),
+    lambdas=st.sampled_from([(0.8, 0.2), (1.0, 0.0), (0.5, 0.5), (0.1, 0.9), (0.95, 0.05)]),
+    n_steps=st.integers(1, PO_S1 - 1),
+)
+def test_postopt_never_worsens_f_nor_breaks_the_path(
+    seed, density, max_turn, max_pitch, lambdas, n_steps
+):
+    """shortcut_path keeps start, goal, validity and a subsequence of the cells, with f_after ≤ f_before."""
+    rng = np.random.default_rng(seed)
+    occ = rng.random(PO_SHAPE) < density
+    start = tuple(int(v) for v in rng.integers(0, PO_SHAPE))
+    occ[start] = False
+    path = random_walk(occ, rng, start, max_turn=max_turn, max_pitch=max_pitch, n_steps=n_steps)
+    assume(len(path) >= 2)
+    goal = tuple(path[-1])
+    limits = {"rule": "strict", "max_turn_deg": max_turn, "max_pitch_deg": max_pitch}
+    assert check_path(path, occ, start, goal, **limits) is None  # a valid input
+    lam1, lam2 = lambdas
+    tab = make_tables(
+        jnp.asarray(legal_move_mask(occ, "strict")),
+        jnp.asarray(goal),
+        make_params(max_turn_deg=max_turn, max_pitch_deg=max_pitch, lambda1=lam1, lambda2=lam2),
+        heuristic="target",
+    )
+    cells, moves, depth = engine_stacks(path, rng)
+    oc, om, od, cnt = _shortcut(
+        jnp.asarray(cells), jnp.asarray(moves), jnp.int32(depth), tab, lam1, lam2
+    )
+    od = int(od)
+    oc, om, cnt = np.asarray(oc), np.asarray(om), np.asarray(cnt)
+    new = np.stack(np.unravel_index(oc[: od + 1], PO_SHAPE), -1)
+
+    assert check_path(new, occ, start, goal, **limits) is None
+    assert objective(new, lam1, lam2) <= objective(path, lam1, lam2) + 1e-6
+    # a subsequence of the input's cells (every jump skips forward along the path)
+    it = iter(map(tuple, path))
+    assert all(c in it for c in map(tuple, new))
+    # the stacks stay consistent: moves[d] enters cell d, the counts are the move lengths
+    assert om[0] == NO_MOVE
+    np.testing.assert_array_equal(om[1 : od + 1], move_indices(new))
+    lengths = np.abs(MOVES[move_indices(new)]).sum(1) - 1
+    np.testing.assert_array_equal(cnt, np.bincount(lengths, minlength=3))
+    f_engine = lam1 * float(path_distance(jnp.asarray(cnt))) + lam2 * float(
+        path_angle(jnp.asarray(om), jnp.int32(od))
+    )
+    assert math.isclose(f_engine, objective(new, lam1, lam2), rel_tol=1e-5, abs_tol=1e-4)
+
+
+def test_postopt_shortcuts_a_detour():
+    """A hand-made loop back next to the start is cut: the result is the straight line."""
+    occ = np.zeros(PO_SHAPE, bool)
+    path = np.array(
+        [(0, 0, 0), (0, 1, 0), (1, 2, 0), (2, 1, 0), (1, 0, 0), (2, 0, 0), (3, 0, 0), (4, 0, 0)]
+    )
+    assert check_path(path, occ, max_turn_deg=180.0) is None
+    tab = make_tables(
+        jnp.asarray(legal_move_mask(occ, "strict")),
+        jnp.asarray(path[-1]),
+        make_params(max_turn_deg=180.0),
+        heuristic="target",
+    )
+    cells, moves, depth = engine_stacks(path, np.random.default_rng(0))
+    oc, _, od, _ = _shortcut(
+        jnp.asarray(cells), jnp.asarray(moves), jnp.int32(depth), tab, 0.8, 0.2
+    )
+    new = np.stack(np.unravel_index(np.asarray(oc)[: int(od) + 1], PO_SHAPE), -1)
+    np.testing.assert_array_equal(new, [(0, 0, 0), (1, 0, 0), (2, 0, 0), (3, 0, 0), (4, 0, 0)])
+    assert objective(new) == pytest.approx(0.8 * 4)
+
+
+# ----------------------------------------------------------------- the ablation script
+
+
+def test_ablation_quick_writes_tables_json_and_figure(tmp_path):
+    """experiments/ablation.py --quick: ablation.md with every variant and target, JSON, PNG."""
+    spec = importlib.util.spec_from_file_location("ablation", ROOT / "experiments" / "ablation.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["ablation"] = mod
+    spec.loader.exec_module(mod)
+    assert mod.main(["--quick", "--out", str(tmp_path), "--no-progress"]) == 0
+    md = (tmp_path / "ablation.md").read_text()
+    assert "python experiments/ablation.py --quick" in md
+    doc = json.loads((tmp_path / "ablation.json").read_text())
+    names = [v["name"] for v in doc["spec"]["variants"]]
+    assert {"tgaco", "+straightness", "+geodesic", "+edge", "+postopt", "all", "tgaco-plus"} <= set(
+        names
+    )
+    for n in names + ["optimal", "astar"]:
+        assert f"| {n} |" in md or f"| **{n}** |" in md, n
+    s = doc["summary"]["paper-20"]
+    assert len(doc["maps"]["paper-20"]["runs"]["tgaco"]) == 2
+    assert s["tgaco"]["time_ratio"] == pytest.approx(1.0)
+    for n in names:  # no colony beats the exact optimum of its own objective
+        if s[n]["n_success"]:
+            assert s[n]["f_ratio"] >= 1.0 - 1e-6, n
+    assert {t["target"] for t in doc["targets"]} == {"a", "c"}  # quick: paper-20 only
+    png = tmp_path / "figures" / "ablation_ratios.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # --render rebuilds the same markdown from the JSON alone (no runs)
+    again = tmp_path / "again"
+    assert mod.main(["--render", str(tmp_path / "ablation.json"), "--out", str(again)]) == 0
+    assert (again / "ablation.md").read_text() == md
