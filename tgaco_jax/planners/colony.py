@@ -81,7 +81,7 @@ def world_geo(world: World, cfg: Config, geodesic_weights):
     if cfg.geo_field:
         from ..engine.geodesic import geodesic_field
 
-        return geodesic_field(world.legal, world.goal)
+        return jax.block_until_ready(geodesic_field(world.legal, world.goal))  # not in runtime_s
     if any(float(w) != 0.0 for w in np.ravel(geodesic_weights)):
         raise ValueError(
             "parameter 'geodesic' is nonzero but config.geo_field is false; set geo_field = true"
