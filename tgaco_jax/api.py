@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from .maps import MapData, default_endpoints, load_map
-from .params import PAPER_DEFAULTS, Config, Params
+from .params import PAPER_DEFAULTS, Config, Params, preset
 from .planners.colony import COLONY_ALGORITHMS, plan_colony, resolve
 from .result import PlanResult
 from .world import World, as_occupancy, check_rule, make_world
@@ -65,7 +65,9 @@ def plan(
       algorithm: one of :data:`ALGORITHMS`.
       params: dynamic parameters (a dict of overrides or :class:`Params`); for the exact
         planners only ``lambda1``, ``lambda2``, ``max_turn_deg`` and ``max_pitch_deg`` matter.
-      config: the static :class:`Config` of a colony (or a dict of overrides).
+      config: the static :class:`Config` of a colony, used as it is, or a dict of changes to
+        the algorithm's preset (``aco``: edge pheromone, goal heuristic, no anti-deadlock,
+        Ant System deposit; ``tgaco-plus``: the geodesic field).
       seed: the colony's random seed (the same seed gives the same path).
       rule: the corner rule; default ``config.rule`` (``strict``).
 
@@ -83,15 +85,23 @@ def plan(
     md, world = prepare_world(map_spec, start, goal, cfg.rule)
 
     def exact(name: str) -> float:
-        # the exact planners score in float64 with the caller's own numbers, not float32 ones
+        # results are scored in float64 with the caller's own numbers, not float32 ones
         if isinstance(params, Mapping) and name in params:
             return float(params[name])
-        return (
-            float(getattr(p, name)) if isinstance(params, Params) else float(PAPER_DEFAULTS[name])
-        )
+        if isinstance(params, Params):
+            return float(getattr(p, name))
+        preset_value = preset(algorithm)[1].get(name) if colony else None
+        return float(PAPER_DEFAULTS[name] if preset_value is None else preset_value)
 
     if colony:
-        res = plan_colony(world, algorithm=algorithm, params=p, config=cfg, seed=int(seed))
+        res = plan_colony(
+            world,
+            algorithm=algorithm,
+            params=p,
+            config=cfg,
+            seed=int(seed),
+            weights=(exact("lambda1"), exact("lambda2")),
+        )
     elif algorithm == "astar":
         from .planners.astar import astar
 

@@ -605,8 +605,15 @@ def sweep(
             for j in range(hi - lo):
                 i = lo + j
                 p_i = jax.tree.map(lambda x, j=j: x[j], params)
+                ps = spec.param_sets[set_idx[i]]
                 r = colony_result(
-                    spec.algorithm, _take(host, j), world, p_i, cfg, runtime_s=dt / (hi - lo)
+                    spec.algorithm,
+                    _take(host, j),
+                    world,
+                    p_i,
+                    cfg,
+                    runtime_s=dt / (hi - lo),
+                    weights=(ps["lambda1"], ps["lambda2"]),
                 )
                 rec = _run_record(r, int(set_idx[i]), int(run_seeds[i]))
                 records[i] = rec

@@ -10,8 +10,8 @@ the current cell ``j`` it jumps to the farthest later path cell ``k`` (within a 
 * keeps every turn within the turn limit — the turn into the new move from the move that
   entered ``j`` *in the new path*, and the turn from the new move into the path's
   original next move out of ``k`` (so the original continuation always stays available),
-* does not make Eq. (1) worse: the new move's ``λ1·l + λ2·(turns at j and k)`` is at most
-  what the replaced stretch ``j → … → k`` cost.
+* makes Eq. (1) strictly better: the new move's ``λ1·l + λ2·(turns at j and k)`` is below
+  what the replaced stretch ``j → … → k`` cost, by more than float32 noise.
 
 Every jump replaces a stretch by a subset of its own cells, so the result is still a
 simple path from start to goal, never longer (Eq. 4 holds), and its f never exceeds the
@@ -77,7 +77,7 @@ def shortcut_path(cells, moves, depth, tab, lambda1, lambda2, shape, *, window: 
         new = lambda1 * jnp.asarray(_LEN_EXT)[m] + lambda2 * (
             turn_ext[m_in, m] + turn_ext[m, out_k]
         )
-        ok &= new <= old + 1e-4
+        ok &= new <= old - 1e-5 * (1.0 + jnp.abs(old))  # strictly better, beyond float32 noise
         ok = ok.at[0].set(True)  # the path's own next cell is always a way on
         far = window - 1 - jnp.argmax(ok[::-1])
         k = ks[far]

@@ -8,6 +8,7 @@ dynamic parameters neither retraces nor recompiles — and turns the engine's ou
 
 from __future__ import annotations
 
+import hashlib
 import time
 from collections.abc import Mapping
 from typing import Any
@@ -33,6 +34,7 @@ __all__ = [
 COLONY_ALGORITHMS = ("tgaco", "aco", "tgaco-plus")
 
 _COMPILED: dict[tuple, Any] = {}
+_GEO_CACHE: dict[tuple, Any] = {}  # (legal-mask digest, goal) -> geodesic field, a few maps
 
 
 def resolve(
@@ -81,7 +83,16 @@ def world_geo(world: World, cfg: Config, geodesic_weights):
     if cfg.geo_field:
         from ..engine.geodesic import geodesic_field
 
-        return jax.block_until_ready(geodesic_field(world.legal, world.goal))  # not in runtime_s
+        key = (
+            hashlib.sha1(np.ascontiguousarray(world.legal).view(np.uint8)).hexdigest(),
+            tuple(world.goal),
+        )
+        if key not in _GEO_CACHE:
+            if len(_GEO_CACHE) >= 8:
+                _GEO_CACHE.pop(next(iter(_GEO_CACHE)))
+            # wait for it here, so that it is never part of a run's runtime_s
+            _GEO_CACHE[key] = jax.block_until_ready(geodesic_field(world.legal, world.goal))
+        return _GEO_CACHE[key]
     if any(float(w) != 0.0 for w in np.ravel(geodesic_weights)):
         raise ValueError(
             "parameter 'geodesic' is nonzero but config.geo_field is false; set geo_field = true"
@@ -106,8 +117,14 @@ def plan_colony(
     config: Config | Mapping[str, Any] | None = None,
     seed: int = 0,
     geo=None,
+    weights: tuple[float, float] | None = None,
 ) -> PlanResult:
-    """Plan with a colony algorithm on a prepared :class:`~tgaco_jax.world.World`."""
+    """Plan with a colony algorithm on a prepared :class:`~tgaco_jax.world.World`.
+
+    ``config``: a :class:`Config` is used as it is; a dict is merged into the algorithm's
+    preset. ``weights``: the caller's exact (λ1, λ2) to score the returned path with (the
+    engine runs in float32; by default the float32 values are used).
+    """
     cfg, p = resolve(algorithm, params, config)
     geo = world_geo(world, cfg, [float(p.geodesic)]) if geo is None else geo
     dev = device_world(world, geo)
@@ -116,7 +133,9 @@ def plan_colony(
     t0 = time.perf_counter()
     out = jax.block_until_ready(exe(key, dev, p))
     runtime_s = time.perf_counter() - t0
-    return colony_result(algorithm, out, world, p, cfg, runtime_s=runtime_s, compile_s=compile_s)
+    return colony_result(
+        algorithm, out, world, p, cfg, runtime_s=runtime_s, compile_s=compile_s, weights=weights
+    )
 
 
 def colony_result(
@@ -128,6 +147,7 @@ def colony_result(
     *,
     runtime_s=0.0,
     compile_s=0.0,
+    weights: tuple[float, float] | None = None,
 ) -> PlanResult:
     """Turn one engine output into a checked :class:`PlanResult`."""
     hist = {k: np.asarray(v, dtype=np.float64) for k, v in out.history.items()}
@@ -140,7 +160,7 @@ def colony_result(
         "max_steps": cfg.steps_for(world.occupancy.shape),
     }
     path = output_path(out, world.occupancy.shape)
-    lam1, lam2 = float(p.lambda1), float(p.lambda2)
+    lam1, lam2 = weights if weights is not None else (float(p.lambda1), float(p.lambda2))
     if len(path) == 0:
         from ..maps.generators import reachable
 
