@@ -22,7 +22,6 @@ import resource
 import statistics
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -65,7 +64,8 @@ def main(argv: list[str] | None = None) -> int:
         f"Command: `python experiments/bench_plan.py --seeds {args.seeds}`. Machine: {env['processor']}, "
         f"{env['cpu_count']} cores, {env['platform']}; jax {env['jax']}, numpy {env['numpy']}, devices {env['devices']}.",
         "Colonies: the paper's 50 ants x 50 iterations, default parameters; steady = median over seeds "
-        "after the compile; useful ant-steps = steps of ants still walking.",
+        "after the compile; useful ant-steps = steps of ants still walking. A*: its own search time "
+        "(`PlanResult.runtime_s`); every planner gets the precomputed legal-move mask.",
         "",
         "| map | planner | compile s | steady s | useful ant-steps/s | best f | distance | vs A* time |",
         "|---|---|---:|---:|---:|---:|---:|---:|",
@@ -73,9 +73,8 @@ def main(argv: list[str] | None = None) -> int:
     steady = {}
     for name in args.maps.split(","):
         md, world = prepare_world(name)
-        t0 = time.perf_counter()
         a = plan(name, algorithm="astar")
-        a_s = time.perf_counter() - t0
+        a_s = a.runtime_s  # A*'s own search time (the legal-move mask is given, as to the colonies)
         rows = []
         for alg in ("tgaco", "tgaco-plus"):
             runs = [plan_colony(world, algorithm=alg, seed=s) for s in range(args.seeds + 1)]

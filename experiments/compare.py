@@ -1045,6 +1045,11 @@ def main(argv: list[str] | None = None) -> int:
         "--configs", nargs="+", default=None, help="experiment TOML files (default: the three)"
     )
     ap.add_argument(
+        "--rows",
+        help="run only these rows (comma-separated, e.g. tgaco-plus) and merge them into "
+        "OUT/compare.json, keeping every other row as it was measured",
+    )
+    ap.add_argument(
         "--render-only",
         action="store_true",
         help="re-render compare.md and the figures from OUT/compare.json without running",
@@ -1064,6 +1069,31 @@ def main(argv: list[str] | None = None) -> int:
             "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
             "git": _git_commit(),
         }
+        finish(exps, results, meta, out)
+        return 0
+
+    if args.rows:
+        wanted = set(args.rows.split(","))
+        exps_old, results, meta = _restore(json.loads((out / "compare.json").read_text()))
+        files = args.configs or DEFAULT_CONFIGS
+        exps = [load_experiment(f) for f in files]
+        shown = sys.argv[1:] if argv is None else list(argv)
+        meta.setdefault("merged", []).append(
+            {
+                "command": shlex.join(["python", "experiments/compare.py", *shown]),
+                "rows": sorted(wanted),
+                "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+                "git": _git_commit(),
+                "load_at_start": [round(x, 2) for x in os.getloadavg()],
+            }
+        )
+        for exp, res in zip(exps, results, strict=True):
+            new = {n: r for n, r in exp["rows"].items() if n in wanted}
+            part = run_experiment({**exp, "rows": new}, False, log)
+            merged = {}
+            for n in exp["rows"]:  # the config's row order
+                merged[n] = part["rows"][n] if n in new else res["rows"][n]
+            res["rows"] = merged
         finish(exps, results, meta, out)
         return 0
 
