@@ -828,6 +828,13 @@ def render_markdown(
             f"by `{r['command']}` at commit `{r['git']}`, {r['date']}.",
             "",
         ]
+    for m in meta.get("merged", []):
+        L += [
+            f"Rows {', '.join(m['rows'])} (re-)run and merged into `compare.json` by `{m['command']}` "
+            f"at commit `{m['git']}`, {m['date']} (load average {m['load_at_start'][0]:.1f}); "
+            "every other row is as first measured.",
+            "",
+        ]
     if meta.get("quick"):
         L += [
             f"**Quick mode**: {QUICK['n_ants']} ants × {QUICK['n_iters']} iterations, at most "
@@ -846,6 +853,14 @@ def render_markdown(
         f"(Eq. 3), L_max {lim.get('l_max', math.inf):g} (Eq. 4).",
         "- **TGACO**: node pheromone (Eq. 10–11), target guidance (Eqs. 8–9), anti-deadlock, "
         "α = 1, β = 9, ρ = 0.2, μ1 = 0.02, μ2 = 0.98, λ1 = 0.8, λ2 = 0.2.",
+        "- **TGACO-plus** (the project's own, `--algorithm tgaco-plus`): faithful TGACO with the "
+        "same parameters plus two switches of the shared engine — a *straightness* reward "
+        "(weight 8 added to the log-weight of the move that continues the previous one, so the "
+        "walk itself prefers flying straight, which the angle term of f rewards) and a "
+        "*geodesic pull* (log-weight −6·(D_j − D_i) with D the exact shortest-path length to the "
+        "goal, computed once per map, which leads the ants around walls). Two more switches exist "
+        "(edge pheromone, path post-optimisation) but did not pay for their time in "
+        "`experiments/results/ablation.md`, which measures each switch alone.",
         "- **ACO (goal heuristic)**: the `aco` preset — edge pheromone, Ant System deposit "
         "Q/L_k by every successful ant (Eq. 7), no anti-deadlock (a stuck ant fails), tabu "
         "list, objective = length; heuristic η_j = 1/d(j, goal) (Euclidean); α = 1, β = 9, ρ = 0.2.",
