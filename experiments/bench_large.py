@@ -75,7 +75,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.child:
         child(args.iters)
         return 0
-    p = subprocess.run([sys.executable, __file__, "--child", "--iters", str(args.iters)], capture_output=True, text=True)
+    p = subprocess.run(
+        [sys.executable, __file__, "--child", "--iters", str(args.iters)],
+        capture_output=True,
+        text=True,
+    )
     rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
     if p.returncode != 0:
         print(p.stderr[-3000:], file=sys.stderr)

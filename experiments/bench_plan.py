@@ -89,7 +89,9 @@ def main(argv: list[str] | None = None) -> int:
                 f"| {name} | {alg} | {comp:.2f} | {st:.3f} | {statistics.median(rates) / 1e6:.2f} M "
                 f"| {statistics.mean(best):.1f} | {statistics.mean(dist):.1f} | {st / a_s:.2f}x |"
             )
-        rows.append(f"| {name} | astar | 0 | {a_s:.3f} | | {a.objective:.1f} | {a.distance:.1f} | 1.00x |")
+        rows.append(
+            f"| {name} | astar | 0 | {a_s:.3f} | | {a.objective:.1f} | {a.distance:.1f} | 1.00x |"
+        )
         lines += rows
         print("\n".join(rows), flush=True)
 
@@ -121,7 +123,10 @@ def main(argv: list[str] | None = None) -> int:
     ]
 
     rss, rc = peak_rss_mb([sys.executable, "-m", "tgaco_jax.cli", "plan", "--map", "paper-100"])
-    lines += ["", f"Peak RSS of `tgaco plan --map paper-100` (whole process): **{rss:.0f} MiB** (exit {rc})."]
+    lines += [
+        "",
+        f"Peak RSS of `tgaco plan --map paper-100` (whole process): **{rss:.0f} MiB** (exit {rc}).",
+    ]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:

@@ -857,8 +857,10 @@ def render_markdown(
         "same parameters plus two switches of the shared engine — a *straightness* reward "
         "(weight 8 added to the log-weight of the move that continues the previous one, so the "
         "walk itself prefers flying straight, which the angle term of f rewards) and a "
-        "*geodesic pull* (log-weight −6·(D_j − D_i) with D the exact shortest-path length to the "
-        "goal, computed once per map, which leads the ants around walls). Two more switches exist "
+        "*geodesic pull* (log-weight −w·(D_j − D_i) with D the exact shortest-path length to the "
+        "goal, computed once per map, which leads the ants around walls; w = 12·(D(start)/octile − 1), "
+        "so there is almost no pull where the obstacles hardly bend the way and a strong one "
+        "through a maze). Two more switches exist "
         "(edge pheromone, path post-optimisation) but did not pay for their time in "
         "`experiments/results/ablation.md`, which measures each switch alone.",
         "- **ACO (goal heuristic)**: the `aco` preset — edge pheromone, Ant System deposit "

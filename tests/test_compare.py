@@ -55,7 +55,7 @@ def test_compare_quick_writes_tables_json_and_figures(tmp_path):
     assert doc["meta"]["env"]["jax"]
     assert [c["map"] for c in doc["configs"]] == ["paper-20"]
     rows = doc["results"][0]["rows"]
-    assert set(rows) == {"tgaco", "aco", "aco-step", "astar", "optimal"}
+    assert set(rows) == {"tgaco", "tgaco-plus", "aco", "aco-step", "astar", "optimal"}
     assert rows["tgaco"]["seeds"] == [0, 1]
     assert rows["tgaco"]["config"]["n_ants"] == 8 and rows["tgaco"]["config"]["n_iters"] == 5
     assert rows["aco-step"]["config"]["heuristic"] == "step"

@@ -115,7 +115,7 @@ def test_npz_errors_name_the_file_and_the_problem(tmp_path):
     with pytest.raises(ValueError, match=r"st\.npz: start \(0, 0, 0\) is on a blocked cell"):
         load_map(tmp_path / "st.npz")
     np.savez(tmp_path / "big.npz", occupancy=np.zeros((2, 2, 2)), goal=np.array([2**40, 0, 0]))
-    with pytest.raises(ValueError, match=r"big\.npz: goal: coordinates out of the int32 range"):
+    with pytest.raises(ValueError, match=r"big\.npz: goal: coordinates .* too large"):
         load_map(tmp_path / "big.npz")
     write(tmp_path / "junk.npz", "not a zip")
     with pytest.raises(ValueError, match=r"junk\.npz: not a readable \.npz"):

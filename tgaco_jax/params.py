@@ -107,6 +107,7 @@ PHEROMONES = ("node", "edge")
 HEURISTICS = ("target", "goal", "step")
 DEADLOCKS = ("backtrack", "fail")
 DEPOSITS = ("tgaco", "ant_system")
+GEO_SCALES = ("fixed", "detour")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -133,6 +134,9 @@ class Config:
       geo_field: TGACO-plus: compute the geodesic distance-to-goal field of the map once, so
         that the dynamic weight ``geodesic`` can pull the ants along it. Off, ``geodesic``
         must be 0.
+      geo_scale: ``fixed`` (the pull's weight is ``geodesic``) or ``detour`` (it is
+        ``geodesic × (D(start)/octile(start, goal) − 1)``: no pull where the obstacles do not
+        bend the way, a strong one through a maze).
     """
 
     n_ants: int = 50
@@ -147,6 +151,7 @@ class Config:
     chunk: int = 16
     postopt: bool = False
     geo_field: bool = False
+    geo_scale: str = "fixed"
 
     def __post_init__(self):
         for name in ("n_ants", "n_iters", "chunk"):
@@ -171,6 +176,7 @@ class Config:
             ("heuristic", HEURISTICS),
             ("deadlock", DEADLOCKS),
             ("deposit", DEPOSITS),
+            ("geo_scale", GEO_SCALES),
         ):
             v = getattr(self, name)
             if v not in allowed:
@@ -199,12 +205,13 @@ ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
         {"lambda1": 1.0, "lambda2": 0.0},
     ),
     # TGACO-plus (issue 8, the project's own): the faithful engine plus a straightness
-    # reward and the geodesic pull (experiments/ablation.py measures every switch; the
-    # edge pheromone and path post-optimisation switches exist but did not pay for their
-    # time in that ablation, so the preset leaves them off).
+    # reward and a geodesic pull scaled by how much the obstacles bend the way
+    # (experiments/ablation.py measures every switch; the edge pheromone and path
+    # post-optimisation switches exist but did not pay for their time there, so the preset
+    # leaves them off).
     "tgaco-plus": (
-        {"geo_field": True},
-        {"straightness": 8.0, "geodesic": 6.0},
+        {"geo_field": True, "geo_scale": "detour"},
+        {"straightness": 8.0, "geodesic": 12.0},
     ),
 }
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..params import Config, Params
 from . import pheromone as ph
+from .geodesic import detour_excess
 from .postopt import shortcut_colony
 from .walk import (
     REACHED,
@@ -94,6 +95,10 @@ def run(key, world: ColonyWorld, params: Params, config: Config) -> ColonyOutput
     n_iters = config.n_iters
     n_early = int(round(config.early_fraction * n_iters))
     tab = make_tables(world.legal, world.goal, params, heuristic=config.heuristic, geo=world.geo)
+    if config.geo_field and config.geo_scale == "detour":
+        # TGACO-plus: pull along the geodesic only as much as the obstacles bend the way
+        excess = detour_excess(world.geo, world.start, world.goal, shape)
+        tab = tab._replace(geodesic=tab.geodesic * excess)
     ant0 = init_ant(world.start, shape, n_steps)
     ants0 = jax.tree.map(lambda x: jnp.broadcast_to(x, (config.n_ants,) + x.shape), ant0)
     walk_kw = dict(

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..world import MOVE_LENGTHS, MOVES
 
-__all__ = ["geodesic_field", "unreachable_value"]
+__all__ = ["geodesic_field", "unreachable_value", "detour_excess"]
 
 
 def unreachable_value(shape) -> float:
@@ -60,3 +60,18 @@ def geodesic_field(legal, goal) -> jax.Array:
     """
     d = _relax(jnp.asarray(legal, jnp.uint32), jnp.asarray(goal, jnp.int32))
     return d.reshape(-1)
+
+
+def detour_excess(geo, start, goal, shape):
+    """How much the obstacles bend the way from ``start`` to ``goal``: ``D(start) / octile − 1``.
+
+    0 when the shortest path is as short as in empty space; 1 when it is twice as long.
+    Clipped to [0, 10] (an unreachable start would give the large stand-in value). Traceable.
+    """
+    X, Y, Z = shape
+    start = jnp.asarray(start, jnp.int32)
+    d = jnp.abs(jnp.asarray(goal, jnp.int32) - start).astype(jnp.float32)
+    hi, lo = d.max(), d.min()
+    octile = hi + (np.sqrt(2.0) - 1.0) * (d.sum() - hi - lo) + (np.sqrt(3.0) - np.sqrt(2.0)) * lo
+    d_start = geo[(start[0] * Y + start[1]) * Z + start[2]]
+    return jnp.clip(d_start / jnp.maximum(octile, 1.0) - 1.0, 0.0, 10.0)
