@@ -306,3 +306,31 @@ def test_ablation_quick_writes_tables_json_and_figure(tmp_path):
     again = tmp_path / "again"
     assert mod.main(["--render", str(tmp_path / "ablation.json"), "--out", str(again)]) == 0
     assert (again / "ablation.md").read_text() == md
+
+
+def test_detour_scaled_pull_is_off_where_obstacles_do_not_bend_the_way():
+    """geo_scale = detour: on an open map the pull's weight is 0, so the run equals the
+    straightness-only run bit for bit; a wall that forces a detour gives a positive excess."""
+    import jax.numpy as jnp
+
+    from tgaco_jax.engine.geodesic import detour_excess, geodesic_field
+    from tgaco_jax.world import legal_move_mask
+
+    occ = np.zeros((8, 8, 6), bool)
+    cfg = {"n_ants": 8, "n_iters": 3}  # a dict: changes to each algorithm's preset
+    plus = tgaco_jax.plan(occ, (0, 0, 0), (7, 7, 5), algorithm="tgaco-plus", config=cfg, seed=2)
+    straight = tgaco_jax.plan(
+        occ, (0, 0, 0), (7, 7, 5), params={"straightness": 8.0}, config=cfg, seed=2
+    )
+    np.testing.assert_array_equal(plus.path, straight.path)
+    np.testing.assert_array_equal(
+        plus.history["best_objective"], straight.history["best_objective"]
+    )
+
+    legal = legal_move_mask(occ)
+    geo = geodesic_field(legal, (7, 7, 5))
+    assert float(detour_excess(geo, jnp.array([0, 0, 0]), jnp.array([7, 7, 5]), occ.shape)) == 0.0
+    occ[4, :7, :] = True  # a wall with a gap at y = 7: the way bends
+    geo = geodesic_field(legal_move_mask(occ), (7, 0, 0))
+    excess = float(detour_excess(geo, jnp.array([0, 0, 0]), jnp.array([7, 0, 0]), occ.shape))
+    assert excess > 0.5

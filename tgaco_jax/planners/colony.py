@@ -95,7 +95,8 @@ def world_geo(world: World, cfg: Config, geodesic_weights):
         return _GEO_CACHE[key]
     if any(float(w) != 0.0 for w in np.ravel(geodesic_weights)):
         raise ValueError(
-            "parameter 'geodesic' is nonzero but config.geo_field is false; set geo_field = true"
+            "parameter 'geodesic' is nonzero but config.geo_field is false; set geo_field = true "
+            "(a Config object is used as given: pass a dict of changes to keep an algorithm's preset)"
         )
     return None
 
