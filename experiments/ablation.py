@@ -114,10 +114,9 @@ def _record(res, objective: dict[str, Any], *, wall_s: float) -> dict[str, Any]:
     """The figures of one :class:`PlanResult` (inf/NaN become None in the JSON).
 
     ``objective`` is Eq. (1) recomputed from the path with the exact weights of
-    ``[objective]`` (``tgaco_jax.path_metrics``), the way the exact planners score; a
-    colony's own ``res.objective`` uses its float32-rounded weights (λ1 = 0.800000012), which
-    puts the optimum's own path about 1e-6 above the optimum. It is kept as
-    ``objective_reported``.
+    ``[objective]`` (``tgaco_jax.path_metrics``), the way every planner scores; the planner's
+    own ``res.objective`` is kept as ``objective_reported`` (they agree: ``plan`` scores a
+    colony's path with the caller's exact weights, not float32-rounded ones).
     """
     from tgaco_jax import path_metrics
 
@@ -594,8 +593,8 @@ def discussion(doc: dict[str, Any]) -> list[str]:
         "",
         f"Scores: f is recomputed from each path with the exact weights (λ1 = "
         f"{spec['objective']['lambda1']:g}, λ2 = {spec['objective']['lambda2']:g}, float64), as "
-        "the exact planners score; a colony's `PlanResult.objective` uses its float32-rounded "
-        "weights and sits about 1e-6 (relative) above (kept as `objective_reported` in the JSON).",
+        "`plan` scores every planner's path (the planner's own figure is kept as "
+        "`objective_reported` in the JSON).",
     ]
     return lines
 
