@@ -51,6 +51,7 @@ import numpy as np
 from tgaco_jax import ALGORITHMS, load_map, path_metrics, plan, plot_convergence, plot_paths
 from tgaco_jax.params import PARAM_RANGES
 from tgaco_jax.provenance import environment, write_text_atomic
+from tgaco_jax.result import jsonable
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_CONFIGS = tuple(ROOT / "configs" / f"compare_{n}.toml" for n in (20, 30, 100))
@@ -987,22 +988,8 @@ _NUMBER_LIST = re.compile(
 
 def dump_json(obj) -> str:
     """Indented JSON with every list of plain numbers on one line (histories, cells)."""
-    text = json.dumps(_jsonable(obj), indent=2, ensure_ascii=False)
+    text = json.dumps(jsonable(obj, keep_inf=True), indent=2, ensure_ascii=False)
     return _NUMBER_LIST.sub(lambda m: " ".join(m.group(0).split()), text) + "\n"
-
-
-def _jsonable(v):
-    if isinstance(v, dict):
-        return {str(k): _jsonable(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_jsonable(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return _jsonable(v.tolist())
-    if isinstance(v, np.generic):
-        return _jsonable(v.item())
-    if isinstance(v, float) and not math.isfinite(v):
-        return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
-    return v
 
 
 def _drop_paths(results: list[dict]) -> None:

@@ -10,7 +10,7 @@ import numpy as np
 
 from .metrics import path_metrics
 
-__all__ = ["PlanResult", "result_from_path", "failed_result"]
+__all__ = ["PlanResult", "result_from_path", "failed_result", "jsonable"]
 
 
 @dataclass
@@ -70,20 +70,27 @@ class PlanResult:
                 k: [num(x) for x in np.asarray(v).tolist()] for k, v in self.history.items()
             }
         if self.extras:
-            d["extras"] = _jsonable(self.extras)
+            d["extras"] = jsonable(self.extras)
         return d
 
 
-def _jsonable(v):
+def jsonable(v, *, keep_inf: bool = False):
+    """``v`` with NumPy values as plain Python ones, ready for ``json.dumps``.
+
+    Non-finite floats become ``None``, or with ``keep_inf`` the strings ``"inf"``/``"-inf"``
+    (NaN always ``None``), so that a reader can tell "none found" from "missing".
+    """
     if isinstance(v, dict):
-        return {str(k): _jsonable(x) for k, x in v.items()}
+        return {str(k): jsonable(x, keep_inf=keep_inf) for k, x in v.items()}
     if isinstance(v, list | tuple):
-        return [_jsonable(x) for x in v]
+        return [jsonable(x, keep_inf=keep_inf) for x in v]
     if isinstance(v, np.ndarray):
-        return _jsonable(v.tolist())
+        return jsonable(v.tolist(), keep_inf=keep_inf)
     if isinstance(v, np.generic):
-        return _jsonable(v.item())
+        return jsonable(v.item(), keep_inf=keep_inf)
     if isinstance(v, float) and not math.isfinite(v):
+        if keep_inf and not math.isnan(v):
+            return "inf" if v > 0 else "-inf"
         return None
     return v
 
