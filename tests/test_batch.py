@@ -126,7 +126,7 @@ def test_chunks_are_written_atomically_and_resume_skips_them(tmp_path):
     occ = _occ()
     out = tmp_path / "sw"
     first = sweep(occ, (0, 0, 0), (7, 7, 5), SETS, SEEDS, CFG, out_dir=out, progress=False)
-    chunks = sorted(out.glob("chunk_*.json"))
+    chunks = sorted(out.glob("runs_*.json"))
     assert len(chunks) == first.n_chunks and (out / "manifest.json").exists()
     assert not list(out.glob(".*.tmp"))
     # simulate an interruption: drop the last chunk, then resume
@@ -153,6 +153,51 @@ def test_chunks_are_written_atomically_and_resume_skips_them(tmp_path):
             resume=True,
             progress=False,
         )
+
+
+def test_resume_with_other_chunking_or_another_map_never_mixes_results(tmp_path):
+    """Resuming with another width/budget puts every stored run back in its own slot; the
+    same sweep on an edited map is a different sweep."""
+    occ = _occ()
+    out = tmp_path / "sw"
+    many = SETS * 3
+    first = sweep(occ, (0, 0, 0), (7, 7, 5), many, SEEDS, CFG, width=3, out_dir=out, progress=False)
+    files = sorted(out.glob("runs_*.json"))
+    for f in files[len(files) // 2 :]:
+        f.unlink()
+    again = sweep(
+        occ,
+        (0, 0, 0),
+        (7, 7, 5),
+        many,
+        SEEDS,
+        CFG,
+        width=1,
+        out_dir=out,
+        resume=True,
+        progress=False,
+    )
+    for a, b in zip(first.results, again.results, strict=True):
+        np.testing.assert_array_equal(a.path, b.path)
+    edited = occ.copy()
+    edited[1, 1, 1] = True
+    with pytest.raises(ValueError, match="different sweep"):
+        sweep(
+            edited, (0, 0, 0), (7, 7, 5), many, SEEDS, CFG, out_dir=out, resume=True, progress=False
+        )
+
+
+def test_sweep_takes_a_config_dict_and_checks_seeds_and_budget():
+    """config may be a dict (merged into the preset, as for plan); bad seeds/budgets are errors."""
+    occ = _occ()
+    r = sweep(occ, (0, 0, 0), (7, 7, 5), [{}], [0], {"n_ants": 4, "n_iters": 2}, progress=False)
+    assert r.spec.config.n_ants == 4 and r.results[0].success
+    for bad in ([1.7], [-1], [2**32]):
+        with pytest.raises(ValueError, match="seed"):
+            sweep(occ, (0, 0, 0), (7, 7, 5), [{}], bad, CFG, progress=False)
+    for budget in (0, float("inf"), float("nan")):
+        with pytest.raises(ValueError, match="budget"):
+            sweep(occ, (0, 0, 0), (7, 7, 5), [{}], [0], CFG, budget_mb=budget, progress=False)
 
 
 def test_memory_budget_splits_into_chunks_and_refuses_what_cannot_fit():

@@ -163,6 +163,8 @@ def _bad_files(tmp_path):
         ("toml_key", "gamma"),
         ("toml_value", "n_ants"),
         ("csv_without_smooth", "--csv needs --smooth"),
+        ("huge_seed", "2**32"),
+        ("json_folder", "is a folder"),
     ],
 )
 def test_bad_input_gives_one_line_on_stderr_and_exit_code_2(tmp_path, capsys, case, expect):
@@ -185,6 +187,8 @@ def test_bad_input_gives_one_line_on_stderr_and_exit_code_2(tmp_path, capsys, ca
         "toml_key": ["plan", "--config", str(t)],
         "toml_value": ["plan", "--config", str(t2)],
         "csv_without_smooth": ["plan", "--csv", str(tmp_path / "x.csv")],
+        "huge_seed": ["plan", "--seed", str(10**20)],
+        "json_folder": ["plan", "--algorithm", "astar", "--json", str(tmp_path)],
     }[case]
     rc, out, err = run_cli(args, capsys)
     lines = err.strip().splitlines()

@@ -3,7 +3,9 @@
 The public API, by name::
 
     plan, ALGORITHMS            one call for every planner (tgaco, aco, tgaco-plus, astar, optimal)
-    sweep, SweepResult          batched (parameter set × seed) runs in one compiled, sharded call
+    sweep, SweepResult, SweepSpec, load_sweep_config
+                                batched (parameter set × seed) runs in one compiled, sharded call
+    (tgaco_jax.tune.tune, TuneResult: evolution-strategies tuning with optax, kept in its module)
     load_map, list_maps, save_map, MapData     maps: built-ins, .npy/.npz/.3dmap files
     make_world, legal_move_mask, World, MOVES, CORNER_RULES      the world model (§2.1)
     check_path, is_valid_path, path_metrics    metrics and the validity check (Eqs. 1–4)
@@ -14,7 +16,7 @@ The public API, by name::
 """
 
 from .api import ALGORITHMS, plan
-from .batch import SweepResult, sweep
+from .batch import SweepResult, SweepSpec, load_sweep_config, sweep
 from .maps import MapData, list_maps, load_map, save_map
 from .metrics import check_path, is_valid_path, path_metrics
 from .params import Config, Params, make_params
@@ -35,10 +37,12 @@ __all__ = [
     "PlanResult",
     "SmoothResult",
     "SweepResult",
+    "SweepSpec",
     "World",
     "check_path",
     "is_valid_path",
     "legal_move_mask",
+    "load_sweep_config",
     "list_maps",
     "load_map",
     "make_params",

@@ -35,6 +35,7 @@ from .params import (
     Config,
     Params,
     check_params,
+    check_seed,
     config_from_dict,
     load_toml,
     make_params,
@@ -95,7 +96,9 @@ class SweepSpec:
     def n_runs(self) -> int:
         return len(self.param_sets) * len(self.seeds)
 
-    def fingerprint(self) -> str:
+    def fingerprint(self, world=None) -> str:
+        """A digest of everything a run's result depends on (with ``world``: the map itself,
+        its endpoints and the corner rule, so that an edited map is a different sweep)."""
         d = {
             "map": self.map,
             "start": self.start,
@@ -105,7 +108,19 @@ class SweepSpec:
             "param_sets": self.param_sets,
             "seeds": self.seeds,
         }
-        return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
+        h = hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode())
+        if world is not None:
+            h.update(np.packbits(np.asarray(world.occupancy, bool)).tobytes())
+            h.update(
+                json.dumps(
+                    [
+                        list(np.shape(world.occupancy)),
+                        np.asarray(world.start).tolist(),
+                        np.asarray(world.goal).tolist(),
+                    ]
+                ).encode()
+            )
+        return h.hexdigest()[:16]
 
 
 @dataclass
@@ -258,6 +273,7 @@ def load_sweep_config(path: str | Path) -> SweepSpec:
         raise ValueError(
             f"{where}: seeds must be a positive count or a non-empty list of non-negative integers"
         )
+    seeds = [check_seed(x, where=f"{where}: seeds") for x in seeds]
     return SweepSpec(
         name=str(d.get("name", Path(path).stem)),
         map=str(d.get("map", "paper-20")),
@@ -314,6 +330,7 @@ def _device_runs(keys, params, map_idx, valid, worlds, config: Config, width: in
 
 
 _COMPILED: dict[tuple, Any] = {}
+_MAX_COMPILED = 32
 
 
 def run_batch(
@@ -375,6 +392,8 @@ def run_batch(
         )
         exe = jax.jit(fn).lower(keys, params, map_idx, valid, world_dev).compile()
         compile_s = time.perf_counter() - t0
+        if len(_COMPILED) >= _MAX_COMPILED:  # keep a few programs, not every one ever made
+            _COMPILED.pop(next(iter(_COMPILED)))
         _COMPILED[ck] = exe
     return jax.block_until_ready(exe(keys, params, map_idx, valid, world_dev)), compile_s
 
@@ -452,8 +471,9 @@ def sweep(
       devices: the devices to shard over (default ``jax.devices()``).
       width: runs one device advances in lockstep (a ``vmap``); 0 = the whole chunk;
         default :func:`default_width` (1 on CPUs, 0 on accelerators).
-      out_dir: write ``manifest.json`` and one ``chunk_NNNNN.json`` per chunk there.
-      resume: skip the chunks already in ``out_dir`` (the sweep must be the same).
+      out_dir: write ``manifest.json`` and one ``runs_LO_HI.json`` per chunk there.
+      resume: reuse the runs already in ``out_dir`` (the sweep and the map must be the
+        same; the chunking may differ) and run only the chunks with missing runs.
       progress: show a progress bar (runs done, runs/s, ETA).
 
     Each run's result equals ``plan(map, start, goal, params=set, config=config, seed=seed)``.
@@ -476,9 +496,11 @@ def sweep(
                 s = {k: float(v) for k, v in s._asdict().items()}
             check_params(s, where=f"params_batch[{i}]")
             sets.append({**PAPER_DEFAULTS, **par0, **{k: float(v) for k, v in s.items()}})
-        seeds = [int(s) for s in seeds]
-        if not seeds or any(s < 0 for s in seeds):
+        seeds = [check_seed(s, where="seeds") for s in seeds]
+        if not seeds:
             raise ValueError("seeds must be a non-empty list of non-negative integers")
+        if isinstance(config, Mapping):
+            config = config_from_dict(config, base=cfg0)
         spec = SweepSpec(
             name="sweep",
             map=str(map_spec) if isinstance(map_spec, str | Path) else "array",
@@ -503,6 +525,8 @@ def sweep(
     devices = list(devices or jax.devices())
     nd = len(devices)
     per_run = run_memory_bytes(world.occupancy.shape, cfg)
+    if not (isinstance(budget_mb, int | float) and math.isfinite(budget_mb) and budget_mb > 0):
+        raise ValueError(f"budget_mb must be a finite positive number of MiB, got {budget_mb!r}")
     budget = float(budget_mb) * 2**20
     if per_run * nd > budget:
         raise ValueError(
@@ -530,12 +554,19 @@ def sweep(
     run_seeds = np.tile(np.asarray(spec.seeds, np.int64), len(spec.param_sets))
 
     out_path = Path(out_dir) if out_dir is not None else None
-    done: dict[int, list[dict[str, Any]]] = {}
+    stored: dict[int, dict[str, Any]] = {}  # run index -> record, from earlier (interrupted) runs
     if out_path is not None:
+        if out_path.exists() and not out_path.is_dir():
+            raise ValueError(f"{out_path}: exists and is not a folder; choose another --out")
         manifest = out_path / "manifest.json"
-        fp = spec.fingerprint()
+        fp = spec.fingerprint(world)
         if manifest.exists():
-            old = json.loads(manifest.read_text())
+            try:
+                old = json.loads(manifest.read_text())
+            except (json.JSONDecodeError, UnicodeDecodeError):
+                raise ValueError(
+                    f"{manifest}: not a readable sweep manifest; choose another --out"
+                ) from None
             if old.get("fingerprint") != fp:
                 raise ValueError(
                     f"{out_path}: holds a different sweep (fingerprint {old.get('fingerprint')}); choose another --out"
@@ -544,10 +575,16 @@ def sweep(
                 raise ValueError(
                     f"{out_path}: already holds this sweep; pass --resume to continue it, or choose another --out"
                 )
-            for c in range(n_chunks):
-                f = out_path / f"chunk_{c:05d}.json"
-                if f.exists():
-                    done[c] = json.loads(f.read_text())["runs"]
+            for f in sorted(out_path.glob("runs_*.json")):
+                doc = json.loads(f.read_text())
+                for j, rec in enumerate(doc["runs"]):
+                    i = int(doc["lo"]) + j
+                    if (
+                        i < n_runs
+                        and rec.get("set") == int(set_idx[i])
+                        and rec.get("seed") == int(run_seeds[i])
+                    ):
+                        stored[i] = rec
         else:
             write_json_atomic(
                 manifest,
@@ -564,23 +601,25 @@ def sweep(
                     "labels": spec.labels,
                     "seeds": spec.seeds,
                     "n_runs": n_runs,
-                    "chunk_size": chunk,
-                    "n_chunks": n_chunks,
                     "environment": environment(),
                 },
             )
+    done = {
+        c
+        for c in range(n_chunks)
+        if all(i in stored for i in range(c * chunk, min((c + 1) * chunk, n_runs)))
+    }
 
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=n_runs, unit="run", desc=f"sweep {spec.name}", dynamic_ncols=True)
-        bar.update(sum(len(v) for v in done.values()))
+        bar.update(sum(min((c + 1) * chunk, n_runs) - c * chunk for c in done))
 
     records: list[dict[str, Any] | None] = [None] * n_runs
-    for c, runs in done.items():
-        for j, rec in enumerate(runs):
-            records[c * chunk + j] = rec
+    for i, rec in stored.items():
+        records[i] = rec
     compile_s = 0.0
     t_run = 0.0
     try:
@@ -620,7 +659,7 @@ def sweep(
                 recs.append(rec)
             if out_path is not None:
                 write_json_atomic(
-                    out_path / f"chunk_{c:05d}.json", {"chunk": c, "lo": lo, "hi": hi, "runs": recs}
+                    out_path / f"runs_{lo:06d}_{hi:06d}.json", {"lo": lo, "hi": hi, "runs": recs}
                 )
             if bar is not None:
                 bar.update(hi - lo)

@@ -169,14 +169,15 @@ def _load_settings(args):
 
 
 def _cmd_plan(args) -> int:
-    from .api import plan, prepare_world
+    from .api import exact_value, plan, prepare_world
     from .metrics import path_metrics
-    from .params import params_to_dict
-    from .planners.colony import resolve
+    from .params import Params
+    from .planners.colony import COLONY_ALGORITHMS, resolve
     from .provenance import environment, write_json_atomic
+    from .result import jsonable
 
     params, config = _load_settings(args)
-    colony = args.algorithm in ("tgaco", "aco", "tgaco-plus")
+    colony = args.algorithm in COLONY_ALGORITHMS
     cfg, p = resolve(args.algorithm if colony else "tgaco", params, config)
     if args.rule:
         cfg = cfg.replace(rule=args.rule)
@@ -188,8 +189,15 @@ def _cmd_plan(args) -> int:
         map_spec = args.map
     md, world = prepare_world(map_spec, args.start, args.goal, cfg.rule)
     res = plan(
-        md, world.start, world.goal, algorithm=args.algorithm, params=p, config=cfg, seed=args.seed
+        md,
+        world.start,
+        world.goal,
+        algorithm=args.algorithm,
+        params=params,
+        config=cfg,
+        seed=args.seed,
     )
+    lam1, lam2 = (exact_value(args.algorithm, params, k) for k in ("lambda1", "lambda2"))
     smooth_res = None
     if args.smooth:
         if not res.success:
@@ -214,14 +222,14 @@ def _cmd_plan(args) -> int:
         ("rule", cfg.rule),
         ("success", res.success),
     ]
-    m = path_metrics(res.path, float(p.lambda1), float(p.lambda2)) if res.success else None
+    m = path_metrics(res.path, lam1, lam2) if res.success else None
     if m is not None:
         rows += [
             ("cells", m.n_cells),
             ("distance", _fmt(m.distance)),
             ("total angle (deg)", _fmt(m.total_angle_deg, 1)),
             ("attitude changes", m.turns),
-            (f"objective (l1={float(p.lambda1):g}, l2={float(p.lambda2):g})", _fmt(m.objective)),
+            (f"objective (l1={lam1:g}, l2={lam2:g})", _fmt(m.objective)),
         ]
     rows += [("runtime (s)", _fmt(res.runtime_s, 4)), ("compile (s)", _fmt(res.compile_s, 2))]
     if colony:
@@ -265,13 +273,13 @@ def _cmd_plan(args) -> int:
             "rule": cfg.rule,
             "seed": args.seed,
             **{k: v for k, v in d.items() if k != "algorithm"},
-            "params": params_to_dict(p),
+            "params": {k: exact_value(args.algorithm, params, k) for k in Params._fields},
             "config": cfg.__dict__ if colony else None,
             "environment": environment(),
         }
         if smooth_res is not None:
             out["smoothing"] = smooth_res.to_dict()
-        write_json_atomic(args.json, out)
+        write_json_atomic(args.json, jsonable(out, keep_inf=True))
     if args.plot:
         from .viz import plot_paths
 
@@ -347,7 +355,7 @@ def main(argv: list[str] | None = None) -> int:
     except CLIError as e:
         print(f"tgaco: error: {e}", file=sys.stderr)
         return 2
-    except (ValueError, TypeError, FileNotFoundError, IsADirectoryError, PermissionError) as e:
+    except (ValueError, TypeError, OverflowError, OSError) as e:
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
         print(f"tgaco: error: {msg}", file=sys.stderr)
         return 2

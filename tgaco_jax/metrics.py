@@ -65,7 +65,8 @@ def move_indices(path) -> np.ndarray:
     if bad.any():
         i = int(np.argmax(bad))
         raise ValueError(
-            f"step {i} from {tuple(p[i])} to {tuple(p[i + 1])} is not one of the 26 moves"
+            f"step {i} from {tuple(int(v) for v in p[i])} to {tuple(int(v) for v in p[i + 1])} "
+            "is not one of the 26 moves"
         )
     return _MOVE_LOOKUP[tuple((d + 1).T)] if len(d) else np.zeros(0, np.int64)
 

@@ -29,6 +29,7 @@ __all__ = [
     "PAPER_DEFAULTS",
     "make_params",
     "check_params",
+    "check_seed",
     "params_to_dict",
     "load_toml",
     "config_from_dict",
@@ -154,6 +155,10 @@ class Config:
     geo_scale: str = "fixed"
 
     def __post_init__(self):
+        for name in ("n_ants", "n_iters", "chunk", "max_steps"):  # NumPy integers are integers
+            v = getattr(self, name)
+            if isinstance(v, np.integer):
+                object.__setattr__(self, name, int(v))
         for name in ("n_ants", "n_iters", "chunk"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
@@ -224,6 +229,16 @@ def preset(algorithm: str) -> tuple[Config, dict[str, float]]:
         )
     cfg, par = ALGORITHM_PRESETS[algorithm]
     return Config(**cfg), dict(par)
+
+
+def check_seed(seed, *, where: str = "seed") -> int:
+    """A seed as an int in ``[0, 2**32)`` (``jax.random.key`` keeps 32 bits: larger seeds
+    would silently alias smaller ones), else ``ValueError``."""
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise ValueError(f"{where}: a seed must be an integer, got {seed!r}")
+    if not 0 <= int(seed) < 2**32:
+        raise ValueError(f"{where}: a seed must be in [0, 2**32), got {seed}")
+    return int(seed)
 
 
 def _range_text(name: str) -> str:

@@ -42,6 +42,8 @@ def environment() -> dict[str, Any]:
 def write_text_atomic(path: str | os.PathLike, text: str) -> None:
     """Write ``text`` to ``path`` atomically (a temporary file, then a rename)."""
     p = Path(path)
+    if p.is_dir():
+        raise ValueError(f"{p}: is a folder; give a file name")
     p.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     try:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -88,6 +89,8 @@ def jsonable(v, *, keep_inf: bool = False):
         return jsonable(v.tolist(), keep_inf=keep_inf)
     if isinstance(v, np.generic):
         return jsonable(v.item(), keep_inf=keep_inf)
+    if isinstance(v, Path):
+        return str(v)
     if isinstance(v, float) and not math.isfinite(v):
         if keep_inf and not math.isnan(v):
             return "inf" if v > 0 else "-inf"

@@ -84,6 +84,7 @@ from .params import (
     make_params,
 )
 from .provenance import environment, write_json_atomic, write_text_atomic
+from .result import jsonable
 
 __all__ = [
     "TUNABLE",
@@ -1293,25 +1294,11 @@ def tune(
         if plot and history:
             result.paths["plot"] = plot_tune(result, out / "tune_convergence.png")
         result.paths["json"] = out / "tune.json"
-        write_json_atomic(result.paths["json"], _jsonable(result.to_dict()))
+        write_json_atomic(result.paths["json"], jsonable(result.to_dict()))
         if result.report:
             result.paths["report"] = out / "report.md"
             write_text_atomic(result.paths["report"], report_markdown(result))
     return result
-
-
-def _jsonable(v):
-    if isinstance(v, dict):
-        return {str(k): _jsonable(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_jsonable(x) for x in v]
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, np.generic):
-        return _jsonable(v.item())
-    if isinstance(v, Path):
-        return str(v)
-    return v
 
 
 #: The planner's own parameters (what "paper defaults" resets); the rest (λ's, limits) is

@@ -37,8 +37,9 @@ def evaporate(tau, rho):
 
 
 def clip_tau(tau, tau_min, tau_max):
-    """Optional bounds ``[τ_min, τ_max]`` (0 and ∞ leave τ unbounded)."""
-    return jnp.clip(tau, tau_min, tau_max)
+    """Optional bounds ``[τ_min, τ_max]`` (0 and ∞ leave τ unbounded), and never above the
+    largest float32: an overflow to ∞ would make every log-weight infinite."""
+    return jnp.clip(tau, tau_min, jnp.minimum(tau_max, jnp.finfo(jnp.float32).max))
 
 
 def _path_mask(depth, width):

@@ -326,8 +326,7 @@ def walk_colony(
     """Walk a colony (a leading ant axis on ``ants``) until every ant finished or the budget.
 
     Chunks of :func:`walk_chunk` in a ``lax.while_loop`` that stops as soon as no ant is
-    walking. (The colony of :func:`~tgaco_jax.engine.colony.run` drives the same chunks from
-    its own loop.)
+    walking; :func:`~tgaco_jax.engine.colony.run` calls it once per iteration.
     """
     n_ants = ants.pos.shape[0]
     n_chunks = -(-n_steps // chunk)

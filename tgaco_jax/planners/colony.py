@@ -34,6 +34,7 @@ __all__ = [
 COLONY_ALGORITHMS = ("tgaco", "aco", "tgaco-plus")
 
 _COMPILED: dict[tuple, Any] = {}
+_MAX_COMPILED = 32
 _GEO_CACHE: dict[tuple, Any] = {}  # (legal-mask digest, goal) -> geodesic field, a few maps
 
 
@@ -74,6 +75,8 @@ def compiled_run(world_dev, params: Params, config: Config):
     exe = (
         jax.jit(run, static_argnums=3).lower(jax.random.key(0), world_dev, params, config).compile()
     )
+    if len(_COMPILED) >= _MAX_COMPILED:  # keep a few programs, not every one ever made
+        _COMPILED.pop(next(iter(_COMPILED)))
     _COMPILED[key] = exe
     return exe, time.perf_counter() - t0
 
