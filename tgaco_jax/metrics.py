@@ -11,7 +11,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .world import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVES, TURN_DEG, as_occupancy, check_rule
+from .world import (
+    MOVE_LENGTHS,
+    MOVE_PITCH_DEG,
+    MOVES,
+    TURN_DEG,
+    as_occupancy,
+    check_rule,
+    corner_offsets,
+)
 
 __all__ = [
     "PathMetrics",
@@ -147,6 +155,21 @@ def path_metrics(path, lambda1: float = 0.8, lambda2: float = 0.2) -> PathMetric
     )
 
 
+_CORNER_TABLES: dict[str, np.ndarray] = {}
+
+
+def _corner_table(rule: str) -> np.ndarray:
+    """``int[26, 7, 3]``: for each move, the offsets that must be free under ``rule``
+    (:func:`~tgaco_jax.world.corner_offsets`), padded with the target offset."""
+    if rule not in _CORNER_TABLES:
+        t = np.zeros((26, 7, 3), np.int64)
+        for mi, d in enumerate(MOVES):
+            offs = corner_offsets(d, rule)
+            t[mi] = offs + [tuple(int(v) for v in d)] * (7 - len(offs))
+        _CORNER_TABLES[rule] = t
+    return _CORNER_TABLES[rule]
+
+
 def check_path(
     path,
     occupancy,
@@ -165,9 +188,6 @@ def check_path(
     ``rule``; every turn ``θ_j ≤ max_turn_deg`` (Eq. 2); every pitch ``≤ max_pitch_deg``
     (Eq. 3); ``Σ l_i ≤ l_max`` (Eq. 4).
     """
-    # imported here: world imports nothing from metrics, but keep the dependency one-way
-    from .world import corner_offsets
-
     check_rule(rule)
     occ = as_occupancy(occupancy)
     try:
@@ -179,23 +199,31 @@ def check_path(
     if goal is not None and tuple(p[-1]) != tuple(int(v) for v in goal):
         return f"path ends at {tuple(int(v) for v in p[-1])}, not at the goal {tuple(int(v) for v in goal)}"
     shape = np.array(occ.shape)
-    for i, c in enumerate(p):
-        if np.any(c < 0) or np.any(c >= shape):
-            return f"cell {i} {tuple(int(v) for v in c)} is outside the map of shape {tuple(occ.shape)}"
-        if occ[tuple(c)]:
-            return f"cell {i} {tuple(int(v) for v in c)} is blocked"
+    outside = np.any((p < 0) | (p >= shape), axis=1)
+    inside = np.where(outside[:, None], 0, p)
+    bad = outside | occ[tuple(inside.T)]
+    if bad.any():
+        i = int(np.argmax(bad))
+        c = tuple(int(v) for v in p[i])
+        if outside[i]:
+            return f"cell {i} {c} is outside the map of shape {tuple(occ.shape)}"
+        return f"cell {i} {c} is blocked"
     try:
         m = move_indices(p)
     except ValueError as e:
         return str(e)
-    for i, mi in enumerate(m):
-        for e in corner_offsets(MOVES[mi], rule):
-            c = p[i] + np.array(e)
-            if np.any(c < 0) or np.any(c >= shape) or occ[tuple(c)]:
-                return (
-                    f"step {i} from {tuple(int(v) for v in p[i])} to {tuple(int(v) for v in p[i + 1])} "
-                    f"cuts the corner at {tuple(int(v) for v in c)} under rule {rule!r}"
-                )
+    if len(m):
+        offs = _corner_table(rule)[m]  # (K-1, 7, 3): the cells each step needs free
+        cells = p[:-1, None, :] + offs
+        out = np.any((cells < 0) | (cells >= shape), axis=2)
+        safe = np.where(out[..., None], 0, cells)
+        cut = out | occ[tuple(np.moveaxis(safe, -1, 0))]
+        if cut.any():
+            i, k = (int(v) for v in np.argwhere(cut)[0])
+            return (
+                f"step {i} from {tuple(int(v) for v in p[i])} to {tuple(int(v) for v in p[i + 1])} "
+                f"cuts the corner at {tuple(int(v) for v in cells[i, k])} under rule {rule!r}"
+            )
     if len(m) > 1:
         theta = TURN_DEG[m[:-1], m[1:]]
         over = theta > max_turn_deg + ANGLE_TOL_DEG
