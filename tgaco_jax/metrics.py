@@ -13,6 +13,7 @@ import numpy as np
 
 from .world import (
     MOVE_LENGTHS,
+    MOVE_LOOKUP,
     MOVE_PITCH_DEG,
     MOVES,
     TURN_DEG,
@@ -36,9 +37,6 @@ __all__ = [
     "is_valid_path",
 ]
 
-# move vector (dx+1, dy+1, dz+1) -> index into MOVES; -1 for (0,0,0)
-_MOVE_LOOKUP = -np.ones((3, 3, 3), dtype=np.int64)
-_MOVE_LOOKUP[tuple((MOVES + 1).T)] = np.arange(len(MOVES))
 
 #: Tolerances shared by the validity check and the engine's candidate masks, so that a
 #: limit set exactly at a table angle (say 90°) means the same to both. The 26-move angles
@@ -76,7 +74,7 @@ def move_indices(path) -> np.ndarray:
             f"step {i} from {tuple(int(v) for v in p[i])} to {tuple(int(v) for v in p[i + 1])} "
             "is not one of the 26 moves"
         )
-    return _MOVE_LOOKUP[tuple((d + 1).T)] if len(d) else np.zeros(0, np.int64)
+    return MOVE_LOOKUP[tuple((d + 1).T)].astype(np.int64) if len(d) else np.zeros(0, np.int64)
 
 
 def segment_lengths(path) -> np.ndarray:

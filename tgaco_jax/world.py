@@ -27,6 +27,8 @@ import numpy as np
 
 __all__ = [
     "MOVES",
+    "MOVE_LOOKUP",
+    "octile",
     "MOVE_LENGTHS",
     "MOVE_PITCH_DEG",
     "TURN_DEG",
@@ -71,6 +73,25 @@ def _turn_table() -> np.ndarray:
 
 #: ``TURN_DEG[a, b]``: the angle in degrees between move ``a`` and the next move ``b``.
 TURN_DEG: np.ndarray = _turn_table()  # (26, 26)
+
+#: ``MOVE_LOOKUP[dx+1, dy+1, dz+1]``: the index of move (dx, dy, dz) in :data:`MOVES`; −1 for (0, 0, 0).
+MOVE_LOOKUP: np.ndarray = -np.ones((3, 3, 3), dtype=np.int32)  # (3, 3, 3)
+MOVE_LOOKUP[tuple((MOVES + 1).T)] = np.arange(N_MOVES, dtype=np.int32)
+
+
+def octile(delta):
+    """The 3D octile distance of offsets ``delta`` (``int[..., 3]``, NumPy or JAX).
+
+    With the sorted absolute offsets ``a ≥ b ≥ c``: ``a + (√2−1)·b + (√3−√2)·c``, the length
+    of the shortest 26-move path on an empty grid: an admissible, consistent lower bound of
+    Σ l_i, exact where nothing is in the way.
+    """
+    d = abs(delta)
+    a = d.max(-1)
+    c = d.min(-1)
+    b = d.sum(-1) - a - c
+    return a + (2.0**0.5 - 1.0) * b + (3.0**0.5 - 2.0**0.5) * c
+
 
 CORNER_RULES: tuple[str, ...] = ("strict", "sides", "none")
 

@@ -14,7 +14,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..world import MOVE_LENGTHS, MOVES
+from ..world import MOVE_LENGTHS, MOVES, octile
 
 __all__ = ["geodesic_field", "unreachable_value", "detour_excess"]
 
@@ -70,8 +70,6 @@ def detour_excess(geo, start, goal, shape):
     """
     X, Y, Z = shape
     start = jnp.asarray(start, jnp.int32)
-    d = jnp.abs(jnp.asarray(goal, jnp.int32) - start).astype(jnp.float32)
-    hi, lo = d.max(), d.min()
-    octile = hi + (np.sqrt(2.0) - 1.0) * (d.sum() - hi - lo) + (np.sqrt(3.0) - np.sqrt(2.0)) * lo
+    free_space = octile((jnp.asarray(goal, jnp.int32) - start).astype(jnp.float32))
     d_start = geo[(start[0] * Y + start[1]) * Z + start[2]]
-    return jnp.clip(d_start / jnp.maximum(octile, 1.0) - 1.0, 0.0, 10.0)
+    return jnp.clip(d_start / jnp.maximum(free_space, 1.0) - 1.0, 0.0, 10.0)

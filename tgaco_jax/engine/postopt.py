@@ -24,15 +24,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..world import MOVE_LENGTHS, MOVES
+from ..world import MOVE_LENGTHS, MOVE_LOOKUP, MOVES
 from .walk import _TURN_EXT, NO_MOVE, REACHED
 
-__all__ = ["MOVE_LOOKUP", "shortcut_path", "shortcut_colony"]
+__all__ = ["shortcut_path", "shortcut_colony"]
 
-_LOOKUP = -np.ones((3, 3, 3), np.int32)
-_LOOKUP[tuple((MOVES + 1).T)] = np.arange(26, dtype=np.int32)
-#: ``MOVE_LOOKUP[dx+1, dy+1, dz+1]``: the index of move (dx, dy, dz), −1 for (0, 0, 0).
-MOVE_LOOKUP = _LOOKUP
 _LEN_EXT = np.append(MOVE_LENGTHS, 0.0).astype(np.float32)  # (27,) length of a move; 0 for NO_MOVE
 
 

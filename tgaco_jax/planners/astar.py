@@ -37,6 +37,7 @@ from ..world import (
     check_cell,
     check_rule,
     legal_move_mask,
+    octile,
 )
 
 __all__ = ["astar", "octile_distance", "check_legal"]
@@ -53,11 +54,7 @@ def octile_distance(cells, goal) -> np.ndarray:
     empty grid. It is admissible and consistent for the step lengths 1, √2, √3 of
     DESIGN §1, and tight (exact) where no obstacle is in the way.
     """
-    d = np.abs(np.asarray(cells, dtype=np.int64) - np.asarray(goal, dtype=np.int64))
-    a = d.max(axis=-1)
-    c = d.min(axis=-1)
-    b = d.sum(axis=-1) - a - c
-    return _SQRT3 * c + _SQRT2 * (b - c) + (a - b)
+    return octile(np.asarray(cells, dtype=np.int64) - np.asarray(goal, dtype=np.int64))
 
 
 def check_legal(legal, shape: tuple[int, ...]) -> np.ndarray:
