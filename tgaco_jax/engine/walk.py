@@ -34,6 +34,7 @@ __all__ = [
     "init_ant",
     "candidate_mask",
     "choice_logits",
+    "move_weights",
     "move_probabilities",
     "walk_step",
     "walk_chunk",
@@ -203,14 +204,22 @@ def choice_logits(
     return jnp.where(mask, logits, -jnp.inf)
 
 
+def move_weights(ant: AntState, tab: WalkTables, tau, *, heuristic: str, pheromone: str):
+    """Unnormalised Eq. (6) weights ``float32[26]`` (the best candidate's is 1), whether the
+    ant has a candidate at all, and the candidates' flat cells."""
+    mask, tgt = candidate_mask(ant, tab)
+    logits = choice_logits(ant, tab, tau, mask, tgt, heuristic=heuristic, pheromone=pheromone)
+    m = jnp.max(logits)
+    has = jnp.isfinite(m)
+    w = jnp.where(mask, jnp.exp(logits - jnp.where(has, m, 0.0)), 0.0)
+    return w, has, mask
+
+
 def move_probabilities(
     ant: AntState, tab: WalkTables, tau, *, heuristic="target", pheromone="node"
 ):
     """The probability of every move of Eq. (6) for one ant, ``float32[26]`` (zeros if stuck)."""
-    mask, tgt = candidate_mask(ant, tab)
-    logits = choice_logits(ant, tab, tau, mask, tgt, heuristic=heuristic, pheromone=pheromone)
-    m = jnp.max(logits)
-    w = jnp.where(mask, jnp.exp(logits - jnp.where(jnp.isfinite(m), m, 0.0)), 0.0)
+    w, _, _ = move_weights(ant, tab, tau, heuristic=heuristic, pheromone=pheromone)
     return w / jnp.maximum(w.sum(), 1e-30)
 
 
@@ -227,11 +236,7 @@ def walk_step(
 ):
     """One step of one ant, given one uniform draw ``u`` in [0, 1) (roulette wheel)."""
     walking = ant.status == WALKING
-    mask, tgt = candidate_mask(ant, tab)
-    logits = choice_logits(ant, tab, tau, mask, tgt, heuristic=heuristic, pheromone=pheromone)
-    m = jnp.max(logits)
-    has = jnp.isfinite(m)
-    w = jnp.where(mask, jnp.exp(logits - jnp.where(has, m, 0.0)), 0.0)
+    w, has, mask = move_weights(ant, tab, tau, heuristic=heuristic, pheromone=pheromone)
     c = (
         w @ _TRIU
     )  # the cumulative sum as one small matmul (XLA CPU lowers cumsum to a slow reduce-window)
