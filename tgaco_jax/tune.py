@@ -27,7 +27,7 @@ What it does (one tune = one :class:`TuneSpec`, read from a TOML file such as
 * **Gradient.** Each step draws ``pairs`` directions ``ε_i ~ N(0, I)`` and evaluates the
   antithetic candidates ``z ± σ·ε_i`` and the centre ``z`` on every training map with
   ``seeds_per_map`` colony seeds — every run of the step in *one* batched, compiled call
-  (:func:`family_batch`). The candidates of a step share the colony seeds (common random
+  (:func:`tgaco_jax.batch.run_batch` over the stacked maps). The candidates of a step share the colony seeds (common random
   numbers), the fitness of a candidate is its mean score, and the fitness is shaped by
   centred ranks (Salimans et al., 2017): ``g = Σ_i (u⁺_i − u⁻_i)·ε_i / (2·pairs·σ)``.
   An optax optimizer (``adam`` by default) applies ``g`` to ``z``.
@@ -96,7 +96,6 @@ __all__ = [
     "load_tune_config",
     "tune_spec_from_dict",
     "prepare_family",
-    "family_batch",
     "evaluate",
     "centred_ranks",
     "paper_defaults",
@@ -783,27 +782,6 @@ def prepare_family(spec: TuneSpec) -> Family:
 # ============================================================== the batched call
 
 
-def family_batch(
-    worlds: ColonyWorld,
-    keys,
-    params: Params,
-    map_idx,
-    config: Config,
-    *,
-    valid=None,
-    devices=None,
-    width: int | None = None,
-) -> tuple[ColonyOutput, float]:
-    """Run a batch of (key, params, map) triples in one compiled call: ``(output, compile_s)``.
-
-    The worlds are stacked (``legal uint32[W, X, Y, Z]``) and run ``i`` uses map
-    ``map_idx[i]``: :func:`tgaco_jax.batch.run_batch` with ``map_idx``.
-    """
-    return run_batch(
-        worlds, keys, params, config, devices=devices, width=width, valid=valid, map_idx=map_idx
-    )
-
-
 class _Evaluator:
     """Every evaluation of a tune through one compiled program of ``chunk`` runs.
 
@@ -859,15 +837,15 @@ class _Evaluator:
             params = make_params(cols, where="tune")
             keys = jax.vmap(jax.random.key)(jnp.asarray(seeds[idx]))
             t0 = time.perf_counter()
-            out, cs = family_batch(
+            out, cs = run_batch(  # the stacked worlds: run i plans on map map_idx[i]
                 self.family.dev,
                 keys,
                 params,
-                map_idx[idx],
                 self.spec.config,
                 valid=valid,
                 devices=self.devices,
                 width=self.width,
+                map_idx=map_idx[idx],
             )
             self.compile_s += cs
             self.run_s += time.perf_counter() - t0 - cs
@@ -1511,19 +1489,10 @@ def cli_tune(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m tgaco_jax.tune --config FILE [--out DIR] ...``."""
-    p = argparse.ArgumentParser(prog="python -m tgaco_jax.tune", description=add_cli.__doc__)
-    _add_arguments(p)
-    args = p.parse_args(argv)
-    try:
-        return cli_tune(args)
-    except (ValueError, TypeError, FileNotFoundError) as e:
-        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
-        print(f"tune: error: {msg}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("tune: interrupted (resume with --resume)", file=sys.stderr)
-        return 130
+    """``python -m tgaco_jax.tune --config FILE [--out DIR] ...``: the same as ``tgaco tune``."""
+    from .cli import main as cli_main
+
+    return cli_main(["tune", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":
