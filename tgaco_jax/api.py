@@ -38,8 +38,19 @@ def resolve_map(map_spec) -> MapData:
 
 
 def prepare_world(map_spec, start=None, goal=None, rule: str = "strict") -> tuple[MapData, World]:
-    """Load and validate a map and its endpoints; the map's own or the opposite corners by default."""
+    """Load and validate a map and its endpoints; the map's own or the opposite corners by default.
+
+    A :class:`World` made under the same rule, with no other endpoints asked for, is used as
+    it is (its legal-move mask is not computed again).
+    """
     md = resolve_map(map_spec)
+    if isinstance(map_spec, World) and map_spec.rule == rule:
+        same = all(
+            c is None or np.array_equal(np.asarray(c), own)
+            for c, own in ((start, map_spec.start), (goal, map_spec.goal))
+        )
+        if same:
+            return md, map_spec
     s, g = start, goal
     if s is None or g is None:
         if md.start is not None and md.goal is not None:

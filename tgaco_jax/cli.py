@@ -141,7 +141,7 @@ def _fmt(v, digits=3) -> str:
 
 def _load_settings(args):
     """(params dict, config dict) from --config and --set, validated with file/flag names."""
-    from .params import PARAM_RANGES, check_params, config_from_dict, load_toml, parse_overrides
+    from .params import check_params, config_from_dict, load_toml, parse_overrides
 
     params: dict = {}
     config: dict = {}
@@ -153,12 +153,7 @@ def _load_settings(args):
                 f"{args.config}: unknown table {sorted(unknown)[0]!r}; allowed: [params], [config]"
             )
         pt = dict(d.get("params", {}))
-        for k in pt:
-            if k not in PARAM_RANGES:
-                raise ValueError(
-                    f"{args.config}: unknown parameter {k!r} in [params]; allowed: {', '.join(PARAM_RANGES)}"
-                )
-        check_params(pt, where=args.config)
+        check_params(pt, where=f"{args.config} [params]")
         params.update(pt)
         config.update(dict(d.get("config", {})))
         config_from_dict(config, where=args.config)
@@ -189,14 +184,13 @@ def _cmd_plan(args) -> int:
         map_spec = args.map
     md, world = prepare_world(map_spec, args.start, args.goal, cfg.rule)
     res = plan(
-        md,
-        world.start,
-        world.goal,
+        world,  # prepared once: plan() reuses its legal-move mask
         algorithm=args.algorithm,
         params=params,
         config=cfg,
         seed=args.seed,
     )
+    res.extras["map"] = md.name
     lam1, lam2 = (exact_value(args.algorithm, params, k) for k in ("lambda1", "lambda2"))
     smooth_res = None
     if args.smooth:

@@ -106,6 +106,7 @@ class World(NamedTuple):
     legal: np.ndarray  # uint32[X, Y, Z], bit m set when move MOVES[m] is legal from the cell
     start: np.ndarray  # int32[3]
     goal: np.ndarray  # int32[3]
+    rule: str = "strict"  # the corner rule the legal mask was computed under
 
 
 def check_rule(rule: str) -> str:
@@ -249,4 +250,4 @@ def make_world(occupancy, start, goal, rule: str = "strict") -> World:
     g = check_cell(occ, goal, what="goal")
     if np.array_equal(s, g):
         raise ValueError(f"start and goal are the same cell {tuple(int(v) for v in s)}")
-    return World(occupancy=occ, legal=legal_move_mask(occ, rule), start=s, goal=g)
+    return World(occupancy=occ, legal=legal_move_mask(occ, rule), start=s, goal=g, rule=rule)
