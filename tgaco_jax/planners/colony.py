@@ -35,7 +35,23 @@ COLONY_ALGORITHMS = ("tgaco", "aco", "tgaco-plus")
 
 _COMPILED: dict[tuple, Any] = {}
 _MAX_COMPILED = 32
-_GEO_CACHE: dict[tuple, Any] = {}  # (legal-mask digest, goal) -> geodesic field, a few maps
+_MAP_CACHE: dict[tuple, Any] = {}  # (what, legal-mask digest, endpoints) -> per-map result
+
+
+def _per_map(what: str, world: World, compute):
+    """``compute()`` once per map and endpoints (a few kept): the geodesic field, and
+    whether the goal is reachable at all (asked for every failed run of a sweep)."""
+    key = (
+        what,
+        hashlib.sha1(np.ascontiguousarray(world.legal).view(np.uint8)).hexdigest(),
+        tuple(int(v) for v in world.start),
+        tuple(int(v) for v in world.goal),
+    )
+    if key not in _MAP_CACHE:
+        if len(_MAP_CACHE) >= 16:
+            _MAP_CACHE.pop(next(iter(_MAP_CACHE)))
+        _MAP_CACHE[key] = compute()
+    return _MAP_CACHE[key]
 
 
 def resolve(
@@ -86,16 +102,10 @@ def world_geo(world: World, cfg: Config, geodesic_weights):
     if cfg.geo_field:
         from ..engine.geodesic import geodesic_field
 
-        key = (
-            hashlib.sha1(np.ascontiguousarray(world.legal).view(np.uint8)).hexdigest(),
-            tuple(world.goal),
+        # waited for here, so that it is never part of a run's runtime_s
+        return _per_map(
+            "geo", world, lambda: jax.block_until_ready(geodesic_field(world.legal, world.goal))
         )
-        if key not in _GEO_CACHE:
-            if len(_GEO_CACHE) >= 8:
-                _GEO_CACHE.pop(next(iter(_GEO_CACHE)))
-            # wait for it here, so that it is never part of a run's runtime_s
-            _GEO_CACHE[key] = jax.block_until_ready(geodesic_field(world.legal, world.goal))
-        return _GEO_CACHE[key]
     if any(float(w) != 0.0 for w in np.ravel(geodesic_weights)):
         raise ValueError(
             "parameter 'geodesic' is nonzero but config.geo_field is false; set geo_field = true "
@@ -168,7 +178,11 @@ def colony_result(
     if len(path) == 0:
         from ..maps.generators import reachable
 
-        if not reachable(world.occupancy, world.start, world.goal, cfg.rule):
+        if not _per_map(
+            "reachable",
+            world,
+            lambda: reachable(world.occupancy, world.start, world.goal, cfg.rule),
+        ):
             why = f"the goal {tuple(int(v) for v in world.goal)} is not reachable from the start under rule {cfg.rule!r}"
         else:
             why = (
