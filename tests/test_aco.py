@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from _maps import random_map
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -24,15 +25,6 @@ from tgaco_jax.params import preset
 SHAPE = (6, 6, 6)
 SIZE = {"n_ants": 8, "n_iters": 4}
 HS = settings(max_examples=20, deadline=None)
-
-
-def random_map(seed: int, p_block: float, shape=SHAPE):
-    """A random map with two distinct free cells (start, goal)."""
-    rng = np.random.default_rng(seed)
-    occ = rng.random(shape) < p_block
-    free = np.argwhere(~occ)
-    i, j = rng.choice(len(free), 2, replace=False)
-    return occ, tuple(int(v) for v in free[i]), tuple(int(v) for v in free[j])
 
 
 @st.composite

@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 import pytest
+from _maps import random_map
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -40,15 +41,6 @@ def assert_no_nan(res):
         v = np.asarray(v)
         assert v.shape == (CFG.n_iters,) or k not in ("best_objective", "success_rate"), k
         assert not np.isnan(v).any(), k
-
-
-def random_map(seed: int, p_block: float, shape=SHAPE):
-    """A random map with two distinct free cells (start, goal)."""
-    rng = np.random.default_rng(seed)
-    occ = rng.random(shape) < p_block
-    free = np.argwhere(~occ)
-    i, j = rng.choice(len(free), 2, replace=False)
-    return occ, tuple(int(v) for v in free[i]), tuple(int(v) for v in free[j])
 
 
 # --------------------------------------------------------------------------- 6. valid paths
