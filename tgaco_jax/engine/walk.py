@@ -38,7 +38,7 @@ __all__ = [
     "move_probabilities",
     "walk_step",
     "walk_chunk",
-    "chunk_uniforms",
+    "walk_uniforms",
     "walk_colony",
     "path_angle",
     "path_distance",
@@ -311,9 +311,14 @@ def walk_chunk(
     return jax.vmap(one_ant)(ants, us)
 
 
-def chunk_uniforms(key, chunk_index, n_ants: int, chunk: int):
-    """The draws of chunk ``chunk_index`` of a walk: ``float32[n_ants, chunk]`` from ``fold_in``."""
-    return jax.random.uniform(jax.random.fold_in(key, chunk_index), (n_ants, chunk), jnp.float32)
+def walk_uniforms(key, n_ants: int, n_steps: int):
+    """The roulette draws of one iteration, ``float32[n_ants, n_steps]``.
+
+    Ant ``a`` draws ``uniform(fold_in(key, a), (n_steps,))``: step ``s`` of ant ``a`` gets the
+    same number whatever the chunk size, the number of ants walked together, or the device.
+    """
+    ants = jnp.arange(n_ants, dtype=jnp.uint32)
+    return jax.vmap(lambda a: jax.random.uniform(jax.random.fold_in(key, a), (n_steps,)))(ants)
 
 
 def walk_colony(
@@ -335,6 +340,8 @@ def walk_colony(
     """
     n_ants = ants.pos.shape[0]
     n_chunks = -(-n_steps // chunk)
+    u_all = walk_uniforms(key, n_ants, n_steps)
+    u_all = jnp.pad(u_all, ((0, 0), (0, n_chunks * chunk - n_steps)))
 
     def cond(carry):
         i, a = carry
@@ -342,7 +349,7 @@ def walk_colony(
 
     def body(carry):
         i, a = carry
-        us = chunk_uniforms(key, i, n_ants, chunk)
+        us = jax.lax.dynamic_slice_in_dim(u_all, i * chunk, chunk, axis=1)
         a = walk_chunk(
             a,
             us,
