@@ -9,21 +9,45 @@ The public API, by name::
     load_map, list_maps, save_map, MapData     maps: built-ins, .npy/.npz/.3dmap files
     make_world, legal_move_mask, World, MOVES, CORNER_RULES      the world model (§2.1)
     check_path, is_valid_path, path_metrics    metrics and the validity check (Eqs. 1–4)
-    Config, Params, make_params                static config and dynamic parameters
+    Config, ColonyParams, make_colony_params   static config and colony parameters
+    Problem, make_problem                      the problem: Eq. (1) weights and Eqs. (2)-(4) limits
     PlanResult                                 what every planner returns
     smooth, SmoothResult                       flyable trajectories from grid paths
     plot_paths, plot_convergence               pictures (matplotlib, imported lazily)
 """
 
+from typing import Any
+
 from .api import ALGORITHMS, plan
-from .batch import SweepResult, SweepSpec, load_sweep_config, sweep
 from .maps import MapData, list_maps, load_map, save_map
 from .metrics import check_path, is_valid_path, path_metrics
-from .params import Config, Params, make_params
+from .params import ColonyParams, Config, make_colony_params
+from .problem import Problem, make_problem
 from .result import PlanResult
-from .smooth import SmoothResult, smooth
-from .viz import plot_convergence, plot_paths
 from .world import CORNER_RULES, MOVES, World, legal_move_mask, make_world
+
+#: names imported on first use: they pull in JAX (batch, smooth) or matplotlib (viz), which
+#: ``import tgaco_jax`` (and ``tgaco --help``) need not pay for
+_LAZY = {
+    "SweepResult": "batch",
+    "SweepSpec": "batch",
+    "load_sweep_config": "batch",
+    "sweep": "batch",
+    "SmoothResult": "smooth",
+    "smooth": "smooth",
+    "plot_convergence": "viz",
+    "plot_paths": "viz",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __version__ = "0.1.0"
 
@@ -33,7 +57,8 @@ __all__ = [
     "MOVES",
     "Config",
     "MapData",
-    "Params",
+    "ColonyParams",
+    "Problem",
     "PlanResult",
     "SmoothResult",
     "SweepResult",
@@ -45,7 +70,8 @@ __all__ = [
     "load_sweep_config",
     "list_maps",
     "load_map",
-    "make_params",
+    "make_colony_params",
+    "make_problem",
     "make_world",
     "path_metrics",
     "plan",

@@ -11,16 +11,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .world import (
+from .grid import (
     MOVE_LENGTHS,
     MOVE_LOOKUP,
     MOVE_PITCH_DEG,
     MOVES,
     TURN_DEG,
-    as_occupancy,
     check_rule,
     corner_offsets,
 )
+from .problem import ANGLE_TOL_DEG, LENGTH_TOL, Problem
+from .world import World, as_occupancy
 
 __all__ = [
     "PathMetrics",
@@ -37,12 +38,8 @@ __all__ = [
     "is_valid_path",
 ]
 
-
-#: Tolerances shared by the validity check and the engine's candidate masks, so that a
-#: limit set exactly at a table angle (say 90°) means the same to both. The 26-move angles
-#: are several degrees apart, so no real decision depends on these.
-ANGLE_TOL_DEG = 1e-4
-LENGTH_TOL = 1e-3
+#: re-exported from :mod:`tgaco_jax.problem`, where the limits live
+__all__ += ["ANGLE_TOL_DEG", "LENGTH_TOL"]
 
 
 def _as_path(path) -> np.ndarray:
@@ -118,8 +115,12 @@ def pitch_angles_deg(path) -> np.ndarray:
     return MOVE_PITCH_DEG[move_indices(path)]
 
 
-def objective(path, lambda1: float = 0.8, lambda2: float = 0.2) -> float:
-    """Eq. (1): ``f = λ1·Σ l_i + λ2·Σ θ_j`` (θ in degrees)."""
+def objective(
+    path, lambda1: float = 0.8, lambda2: float = 0.2, *, problem: Problem | None = None
+) -> float:
+    """Eq. (1): ``f = λ1·Σ l_i + λ2·Σ θ_j`` (θ in degrees); ``problem`` gives λ1, λ2."""
+    if problem is not None:
+        lambda1, lambda2 = problem.lambda1, problem.lambda2
     return float(lambda1 * distance(path) + lambda2 * total_angle_deg(path))
 
 
@@ -136,8 +137,12 @@ class PathMetrics:
     n_cells: int  # K
 
 
-def path_metrics(path, lambda1: float = 0.8, lambda2: float = 0.2) -> PathMetrics:
-    """Compute all metrics of ``path`` at once."""
+def path_metrics(
+    path, lambda1: float = 0.8, lambda2: float = 0.2, *, problem: Problem | None = None
+) -> PathMetrics:
+    """Compute all metrics of ``path`` at once; ``problem`` gives λ1, λ2 of Eq. (1)."""
+    if problem is not None:
+        lambda1, lambda2 = problem.lambda1, problem.lambda2
     m = move_indices(path)
     dist = float(MOVE_LENGTHS[m].sum())
     theta = TURN_DEG[m[:-1], m[1:]] if len(m) > 1 else np.zeros(0)
@@ -175,6 +180,7 @@ def check_path(
     goal=None,
     *,
     rule: str = "strict",
+    problem: Problem | None = None,
     max_turn_deg: float = 180.0,
     max_pitch_deg: float = 90.0,
     l_max: float = math.inf,
@@ -185,7 +191,24 @@ def check_path(
     step one of the 26 moves; every cell inside the map and free; no corner cut under
     ``rule``; every turn ``θ_j ≤ max_turn_deg`` (Eq. 2); every pitch ``≤ max_pitch_deg``
     (Eq. 3); ``Σ l_i ≤ l_max`` (Eq. 4).
+
+    ``occupancy`` may be a :class:`~tgaco_jax.world.World`: then its start, goal and corner
+    rule are checked (``start``, ``goal`` and ``rule`` must not be given as well). With a
+    ``problem`` its limits are checked; without one, the keyword limits (by default no turn,
+    pitch or length limit).
     """
+    if isinstance(occupancy, World):
+        if start is not None or goal is not None or rule != "strict":
+            raise ValueError("check_path: a World carries its start, goal and rule; pass none")
+        occupancy, start, goal, rule = (
+            occupancy.occupancy,
+            occupancy.start,
+            occupancy.goal,
+            occupancy.rule,
+        )
+    if problem is not None:
+        max_turn_deg, max_pitch_deg = problem.max_turn_deg, problem.max_pitch_deg
+        l_max = problem.l_max
     check_rule(rule)
     occ = as_occupancy(occupancy)
     try:

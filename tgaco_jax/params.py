@@ -1,12 +1,19 @@
-"""Static config and dynamic parameters, and their TOML files.
+"""Static config and colony parameters, their presets and their TOML tables.
 
-Two kinds of value, never mixed (STYLE):
+Three kinds of value, never mixed (STYLE):
 
 * :class:`Config` is static: a frozen, hashable dataclass of everything that changes shapes
-  or program structure. Changing it recompiles.
-* :class:`Params` is dynamic: a pytree of float32 scalars (or of equal-length float32 vectors
-  for a sweep). Changing it never recompiles. Build it with :func:`make_params`, the one
-  constructor that converts and validates every value.
+  or program structure (ants, iterations, step budget, the plug-ins). Changing it recompiles.
+* :class:`ColonyParams` is dynamic: a pytree of float32 scalars (or of equal-length float32
+  vectors for a sweep): the colony's hyperparameters α, β, ρ, Q, τ0, ... Changing it never
+  recompiles. Build it with :func:`make_colony_params`, the one constructor that converts
+  and validates every value.
+* the problem (λ1, λ2 and the limits of Eqs. 1–4) is :class:`~tgaco_jax.problem.Problem`,
+  shared by every planner; the corner rule belongs to the map
+  (:class:`~tgaco_jax.world.World`).
+
+A user's flat ``params`` dict (``--set``, a TOML ``[params]`` table, ``plan(params=...)``)
+may hold keys of both the colony and the problem: :func:`split_params` sorts them.
 """
 
 from __future__ import annotations
@@ -20,28 +27,31 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .world import CORNER_RULES
+from .problem import PROBLEM_DEFAULTS, PROBLEM_RANGES, Problem, make_problem
 
 __all__ = [
     "Config",
-    "Params",
+    "ColonyParams",
+    "COLONY_RANGES",
+    "COLONY_DEFAULTS",
     "PARAM_RANGES",
     "PAPER_DEFAULTS",
-    "make_params",
+    "make_colony_params",
+    "split_params",
     "check_params",
     "check_seed",
     "params_to_dict",
     "load_toml",
     "config_from_dict",
-    "params_from_dict",
     "parse_overrides",
     "ALGORITHM_PRESETS",
     "preset",
+    "resolve",
 ]
 
 
-class Params(NamedTuple):
-    """Dynamic parameters (float32 scalars). Each field names the paper's symbol."""
+class ColonyParams(NamedTuple):
+    """The colony's dynamic hyperparameters (float32 scalars). Each field names the paper's symbol."""
 
     alpha: Any  # α, pheromone exponent (Eq. 6)
     beta: Any  # β, heuristic exponent (Eq. 6)
@@ -52,17 +62,12 @@ class Params(NamedTuple):
     tau_max: Any  # upper pheromone bound (inf = none)
     mu1: Any  # μ1, weight of the distance heuristic 1/d_ij (Eq. 8)
     mu2: Any  # μ2, weight of the target guidance T_G (Eq. 8)
-    lambda1: Any  # λ1, weight of the distance in f (Eq. 1)
-    lambda2: Any  # λ2, weight of the total angle (degrees) in f (Eq. 1)
-    max_turn_deg: Any  # max turn angle α of Eq. (2), degrees
-    max_pitch_deg: Any  # max pitch ξ of Eq. (3), degrees
-    l_max: Any  # L_max of Eq. (4) (inf = none)
     straightness: Any  # TGACO-plus: heuristic bonus for keeping the previous move (0 = off)
     geodesic: Any  # TGACO-plus: weight of the geodesic distance-to-goal term (0 = off)
 
 
-#: Valid range of every parameter: (low, high, low_inclusive, high_inclusive).
-PARAM_RANGES: dict[str, tuple[float, float, bool, bool]] = {
+#: Valid range of every colony parameter: (low, high, low_inclusive, high_inclusive).
+COLONY_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "alpha": (0.0, 50.0, True, True),
     "beta": (0.0, 50.0, True, True),
     "rho": (0.0, 1.0, True, True),
@@ -72,20 +77,15 @@ PARAM_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "tau_max": (0.0, math.inf, False, True),
     "mu1": (0.0, math.inf, True, False),
     "mu2": (0.0, math.inf, True, False),
-    "lambda1": (0.0, math.inf, True, False),
-    "lambda2": (0.0, math.inf, True, False),
-    "max_turn_deg": (0.0, 180.0, True, True),
-    "max_pitch_deg": (0.0, 90.0, True, True),
-    "l_max": (0.0, math.inf, False, True),
     "straightness": (0.0, math.inf, True, False),
     "geodesic": (0.0, math.inf, True, False),
 }
 
-#: The paper's parameters (§4.1–4.2) and the project's choices where the paper gives none
-#: (DESIGN §2–3). Q and τ0: τ0 = 1 and Q = 10, so that the deposit Q/f on a 20³ map
+#: The paper's colony parameters (§4.1–4.2) and the project's choices where the paper gives
+#: none (DESIGN §3). Q and τ0: τ0 = 1 and Q = 10, so that the deposit Q/f on a 20³ map
 #: (f ≈ 50) over ρ = 0.2 balances at about τ0 (Q/(ρ·f) ≈ 1): the pheromone neither
 #: swamps nor vanishes against the heuristic in the first iterations.
-PAPER_DEFAULTS: dict[str, float] = {
+COLONY_DEFAULTS: dict[str, float] = {
     "alpha": 1.0,
     "beta": 9.0,
     "rho": 0.2,
@@ -95,14 +95,14 @@ PAPER_DEFAULTS: dict[str, float] = {
     "tau_max": math.inf,
     "mu1": 0.02,
     "mu2": 0.98,
-    "lambda1": 0.8,
-    "lambda2": 0.2,
-    "max_turn_deg": 90.0,
-    "max_pitch_deg": 90.0,
-    "l_max": math.inf,
     "straightness": 0.0,
     "geodesic": 0.0,
 }
+
+#: Every key a user's flat ``params`` dict may hold: the colony's and the problem's.
+PARAM_RANGES: dict[str, tuple[float, float, bool, bool]] = {**COLONY_RANGES, **PROBLEM_RANGES}
+#: The defaults of every key of :data:`PARAM_RANGES`.
+PAPER_DEFAULTS: dict[str, float] = {**COLONY_DEFAULTS, **PROBLEM_DEFAULTS}
 
 PHEROMONES = ("node", "edge")
 HEURISTICS = ("target", "goal", "step")
@@ -120,7 +120,6 @@ class Config:
       n_iters: iterations of the colony.
       max_steps: step budget of one walk (a forward move or a backtrack is one step);
         0 = automatic, ``4·(X+Y+Z)`` of the map.
-      rule: corner rule, ``strict`` | ``sides`` | ``none`` (DESIGN §1).
       early_fraction: the share of the iterations in which only the best-so-far path
         deposits (Eq. 11, "the early of iteration").
       pheromone: ``node`` (one τ per cell, Eq. 10) or ``edge`` (one τ per cell × move, Eq. 7).
@@ -143,7 +142,6 @@ class Config:
     n_ants: int = 50
     n_iters: int = 50
     max_steps: int = 0
-    rule: str = "strict"
     early_fraction: float = 1.0 / 3.0
     pheromone: str = "node"
     heuristic: str = "target"
@@ -176,7 +174,6 @@ class Config:
                 f"config.early_fraction must be in [0, 1], got {self.early_fraction!r}"
             )
         for name, allowed in (
-            ("rule", CORNER_RULES),
             ("pheromone", PHEROMONES),
             ("heuristic", HEURISTICS),
             ("deadlock", DEADLOCKS),
@@ -205,9 +202,10 @@ class Config:
 #: Algorithm presets: the static config and parameter changes that make each colony.
 ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
     "tgaco": ({}, {}),
+    # classic ACO scores its ants by length (Eq. 7's L_k: the ant_system deposit rule)
     "aco": (
         {"pheromone": "edge", "heuristic": "goal", "deadlock": "fail", "deposit": "ant_system"},
-        {"lambda1": 1.0, "lambda2": 0.0},
+        {},
     ),
     # TGACO-plus (issue 8, the project's own): the faithful engine plus a straightness
     # reward and a geodesic pull scaled by how much the obstacles bend the way
@@ -247,7 +245,10 @@ def _range_text(name: str) -> str:
 
 
 def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
-    """Raise ``ValueError`` naming the first unknown key or out-of-range value."""
+    """Raise ``ValueError`` naming the first unknown key or out-of-range value.
+
+    Keys may be colony parameters or problem fields (:data:`PARAM_RANGES`).
+    """
     for k, v in values.items():
         if k not in PARAM_RANGES:
             raise ValueError(
@@ -268,34 +269,49 @@ def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
             )
 
 
-def make_params(
-    base: Mapping[str, Any] | Params | None = None, /, *, where: str = "params", **overrides
-) -> Params:
-    """The one constructor of :class:`Params`: defaults, then ``base``, then ``overrides``.
+def split_params(values: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """A user's flat params dict as ``(colony, problem)`` dicts (keys are not validated)."""
+    colony = {k: v for k, v in values.items() if k not in PROBLEM_RANGES}
+    problem = {k: v for k, v in values.items() if k in PROBLEM_RANGES}
+    return colony, problem
+
+
+def make_colony_params(
+    base: Mapping[str, Any] | ColonyParams | None = None,
+    /,
+    *,
+    where: str = "params",
+    **overrides,
+) -> ColonyParams:
+    """The one constructor of :class:`ColonyParams`: defaults, then ``base``, then ``overrides``.
 
     Every value is validated and converted to a float32 array (scalars for a single
     plan; equal-length vectors for a sweep), so Python floats never cause retraces.
     """
     import jax.numpy as jnp
 
-    values: dict[str, Any] = dict(PAPER_DEFAULTS)
-    if isinstance(base, Params):
+    values: dict[str, Any] = dict(COLONY_DEFAULTS)
+    if isinstance(base, ColonyParams):
         base = base._asdict()
-    if base:
-        check_params(base, where=where)
-        values.update(base)
-    check_params(overrides, where=where)
-    values.update(overrides)
+    for source in (base or {}, overrides):
+        check_params(source, where=where)
+        bad = sorted(set(source) - set(COLONY_RANGES))
+        if bad:
+            raise ValueError(
+                f"{where}: {bad[0]!r} is a problem field, not a colony parameter; pass it in "
+                "the Problem"
+            )
+        values.update(source)
     tmin = np.asarray(values["tau_min"], np.float64)
     tmax = np.asarray(values["tau_max"], np.float64)
     if np.any(tmin > tmax):
         raise ValueError(f"{where}: tau_min must not exceed tau_max")
-    return Params(
-        **{k: jnp.asarray(np.asarray(values[k], dtype=np.float32)) for k in Params._fields}
+    return ColonyParams(
+        **{k: jnp.asarray(np.asarray(values[k], dtype=np.float32)) for k in ColonyParams._fields}
     )
 
 
-def params_to_dict(p: Params) -> dict[str, float]:
+def params_to_dict(p: NamedTuple) -> dict[str, float]:
     """Plain Python floats (for JSON); batched fields become lists."""
     out = {}
     for k, v in p._asdict().items():
@@ -322,6 +338,11 @@ def config_from_dict(
     """A :class:`Config` from a ``[config]`` table; unknown keys name the key and ``where``."""
     fields = {f.name for f in dataclasses.fields(Config)}
     for k in d:
+        if k == "rule":
+            raise ValueError(
+                f"{where}: 'rule' is not a config key: the corner rule belongs to the map "
+                "(pass rule= to plan, --rule on the command line, or a top-level rule key)"
+            )
         if k not in fields:
             raise ValueError(
                 f"{where}: unknown config key {k!r}; allowed: {', '.join(sorted(fields))}"
@@ -332,23 +353,28 @@ def config_from_dict(
         raise ValueError(f"{where}: {e}") from None
 
 
-def params_from_dict(
-    d: Mapping[str, Any], *, where: str = "params", base: Mapping[str, Any] | None = None
-) -> Params:
-    """A :class:`Params` from a ``[params]`` table (validated, float32)."""
-    vals = dict(base or {})
-    check_params(d, where=where)
-    vals.update(d)
-    return make_params(vals, where=where)
+def _parse_config_value(item: str, k: str, v: str, where: str):
+    typ = type(getattr(Config(), k))
+    try:
+        if typ is bool:
+            if v.lower() not in ("true", "false", "1", "0"):
+                raise ValueError
+            return v.lower() in ("true", "1")
+        return typ(v)
+    except ValueError:
+        raise ValueError(f"{where} {item!r}: {k} must be of type {typ.__name__}") from None
 
 
 def parse_overrides(
     items: list[str] | None, *, where: str = "--set"
 ) -> tuple[dict[str, float], dict[str, Any]]:
-    """Parse ``key=value`` overrides into (params, config) dicts."""
+    """Parse ``key=value`` overrides into (params, config) dicts.
+
+    ``params`` holds colony parameters and problem fields alike (see :func:`split_params`).
+    """
     params: dict[str, float] = {}
     config: dict[str, Any] = {}
-    cfg_fields = {f.name: f for f in dataclasses.fields(Config)}
+    cfg_fields = {f.name for f in dataclasses.fields(Config)}
     for item in items or []:
         if "=" not in item:
             raise ValueError(f"{where} {item!r}: expected key=value")
@@ -359,22 +385,42 @@ def parse_overrides(
             except ValueError:
                 raise ValueError(f"{where} {item!r}: {k} must be a number") from None
         elif k in cfg_fields:
-            typ = type(getattr(Config(), k))
-            try:
-                if typ is bool:
-                    if v.lower() not in ("true", "false", "1", "0"):
-                        raise ValueError
-                    config[k] = v.lower() in ("true", "1")
-                elif typ is int:
-                    config[k] = int(v)
-                elif typ is float:
-                    config[k] = float(v)
-                else:
-                    config[k] = v
-            except ValueError:
-                raise ValueError(f"{where} {item!r}: {k} must be of type {typ.__name__}") from None
+            config[k] = _parse_config_value(item, k, v, where)
         else:
             allowed = sorted(PARAM_RANGES) + sorted(cfg_fields)
             raise ValueError(f"{where}: unknown key {k!r}; allowed: {', '.join(allowed)}")
     check_params(params, where=where)
     return params, config
+
+
+def resolve(
+    algorithm: str,
+    params: Mapping[str, Any] | ColonyParams | None = None,
+    config: Config | Mapping[str, Any] | None = None,
+    problem: Problem | Mapping[str, Any] | None = None,
+) -> tuple[Config, ColonyParams, Problem]:
+    """The static config, colony parameters and problem of ``algorithm`` with the user's changes.
+
+    ``config``: a :class:`Config` is used as it is; a dict is merged into the algorithm's
+    preset. ``params``: :class:`ColonyParams` as they are, or a flat dict of colony
+    parameters and problem fields merged into the preset. ``problem``: the problem, or a
+    dict of its fields; a problem field may be given here or in ``params``, not in both.
+    """
+    cfg, par = preset(algorithm)
+    if isinstance(config, Config):
+        cfg = config
+    elif config:
+        cfg = config_from_dict(config, base=cfg)
+    if isinstance(params, ColonyParams):
+        colony, prob_keys = make_colony_params(params), {}
+    else:
+        check_params(params or {})
+        col_keys, prob_keys = split_params(params or {})
+        colony = make_colony_params({**par, **col_keys})
+    if isinstance(problem, Problem) and prob_keys:
+        raise ValueError(
+            f"problem field {sorted(prob_keys)[0]!r} given both in params and in problem; "
+            "give it once"
+        )
+    base = problem.to_dict() if isinstance(problem, Problem) else dict(problem or {})
+    return cfg, colony, make_problem({**base, **prob_keys}, where="params")

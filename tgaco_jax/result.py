@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from .metrics import path_metrics
+from .problem import Problem
 
 __all__ = ["PlanResult", "result_from_path", "failed_result", "jsonable"]
 
@@ -102,6 +103,7 @@ def result_from_path(
     algorithm: str,
     path,
     *,
+    problem: Problem | None = None,
     lambda1: float = 0.8,
     lambda2: float = 0.2,
     runtime_s: float = 0.0,
@@ -110,9 +112,10 @@ def result_from_path(
     history=None,
     extras=None,
 ) -> PlanResult:
-    """Build a successful result; every figure is recomputed from ``path``."""
+    """Build a successful result; every figure is recomputed from ``path`` (Eq. 1 with the
+    ``problem``'s weights, else ``lambda1``/``lambda2``)."""
     p = np.asarray(path, dtype=np.int64).reshape(-1, 3)
-    m = path_metrics(p, lambda1, lambda2)
+    m = path_metrics(p, lambda1, lambda2, problem=problem)
     return PlanResult(
         algorithm=algorithm,
         success=True,

@@ -19,13 +19,26 @@ computed once per map as a 26-bit mask per cell (:func:`legal_move_mask`).
 
 from __future__ import annotations
 
-import itertools
-from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
 
+from .grid import (
+    CORNER_RULES,
+    MOVE_LENGTHS,
+    MOVE_LOOKUP,
+    MOVE_PITCH_DEG,
+    MOVES,
+    N_MOVES,
+    TURN_DEG,
+    check_rule,
+    corner_offsets,
+    flat_index,
+    octile,
+)
+
 __all__ = [
+    # the grid geometry, re-exported from tgaco_jax.grid where it lives
     "MOVES",
     "MOVE_LOOKUP",
     "octile",
@@ -34,66 +47,17 @@ __all__ = [
     "TURN_DEG",
     "N_MOVES",
     "CORNER_RULES",
+    "check_rule",
+    "corner_offsets",
+    "flat_index",
+    # the world model
     "World",
     "as_occupancy",
-    "check_rule",
     "parse_cell",
     "check_cell",
     "legal_move_mask",
-    "corner_offsets",
     "make_world",
-    "flat_index",
 ]
-
-#: The 26 neighbour offsets, in the fixed order used everywhere (lexicographic in dx, dy, dz).
-MOVES: np.ndarray = np.array(
-    [m for m in itertools.product((-1, 0, 1), repeat=3) if m != (0, 0, 0)], dtype=np.int32
-)  # (26, 3)
-N_MOVES: int = 26
-#: Step length of each move: 1, √2 or √3.
-MOVE_LENGTHS: np.ndarray = np.sqrt((MOVES**2).sum(axis=1)).astype(np.float64)  # (26,)
-#: Pitch of each move in degrees, the geometric angle ``atan2(|dz|, hypot(dx, dy))``.
-MOVE_PITCH_DEG: np.ndarray = np.degrees(
-    np.arctan2(np.abs(MOVES[:, 2]), np.hypot(MOVES[:, 0], MOVES[:, 1]))
-)  # (26,)
-
-
-def _turn_table() -> np.ndarray:
-    a = MOVES.astype(np.float64)
-    cos = (a @ a.T) / np.outer(MOVE_LENGTHS, MOVE_LENGTHS)
-    deg = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-    # Exact values where the integer vectors say so: identical moves do not turn at all,
-    # opposite moves reverse. Never threshold an acos (DESIGN §2).
-    same = (MOVES[:, None, :] == MOVES[None, :, :]).all(-1)
-    opposite = (MOVES[:, None, :] == -MOVES[None, :, :]).all(-1)
-    deg[same] = 0.0
-    deg[opposite] = 180.0
-    return deg
-
-
-#: ``TURN_DEG[a, b]``: the angle in degrees between move ``a`` and the next move ``b``.
-TURN_DEG: np.ndarray = _turn_table()  # (26, 26)
-
-#: ``MOVE_LOOKUP[dx+1, dy+1, dz+1]``: the index of move (dx, dy, dz) in :data:`MOVES`; −1 for (0, 0, 0).
-MOVE_LOOKUP: np.ndarray = -np.ones((3, 3, 3), dtype=np.int32)  # (3, 3, 3)
-MOVE_LOOKUP[tuple((MOVES + 1).T)] = np.arange(N_MOVES, dtype=np.int32)
-
-
-def octile(delta):
-    """The 3D octile distance of offsets ``delta`` (``int[..., 3]``, NumPy or JAX).
-
-    With the sorted absolute offsets ``a ≥ b ≥ c``: ``a + (√2−1)·b + (√3−√2)·c``, the length
-    of the shortest 26-move path on an empty grid: an admissible, consistent lower bound of
-    Σ l_i, exact where nothing is in the way.
-    """
-    d = abs(delta)
-    a = d.max(-1)
-    c = d.min(-1)
-    b = d.sum(-1) - a - c
-    return a + (2.0**0.5 - 1.0) * b + (3.0**0.5 - 2.0**0.5) * c
-
-
-CORNER_RULES: tuple[str, ...] = ("strict", "sides", "none")
 
 
 class World(NamedTuple):
@@ -107,13 +71,6 @@ class World(NamedTuple):
     start: np.ndarray  # int32[3]
     goal: np.ndarray  # int32[3]
     rule: str = "strict"  # the corner rule the legal mask was computed under
-
-
-def check_rule(rule: str) -> str:
-    """Return ``rule`` if it is a known corner rule, else raise ``ValueError``."""
-    if rule not in CORNER_RULES:
-        raise ValueError(f"unknown corner rule {rule!r}; allowed: {', '.join(CORNER_RULES)}")
-    return rule
 
 
 def as_occupancy(array, *, name: str = "map", free_is_one: bool = False) -> np.ndarray:
@@ -188,28 +145,6 @@ def check_cell(occupancy: np.ndarray, cell, *, what: str = "cell") -> np.ndarray
     return c
 
 
-def corner_offsets(move: Sequence[int], rule: str) -> list[tuple[int, int, int]]:
-    """Offsets (relative to the current cell) that must be free for ``move`` under ``rule``.
-
-    The target offset itself is always included.
-    """
-    check_rule(rule)
-    d = tuple(int(v) for v in move)
-    if rule == "none":
-        return [d]
-    if rule == "sides":
-        out = {d}
-        for axis in range(3):
-            if d[axis] != 0:
-                e = [0, 0, 0]
-                e[axis] = d[axis]
-                out.add(tuple(e))
-        return sorted(out)
-    # strict: every cell of the box spanned by the two cells, except the current one
-    choices = [(0, v) if v != 0 else (0,) for v in d]
-    return sorted(e for e in itertools.product(*choices) if e != (0, 0, 0))
-
-
 def legal_move_mask(occupancy: np.ndarray, rule: str = "strict") -> np.ndarray:
     """The 26-bit legal-move mask of every cell, ``uint32[X, Y, Z]`` (once per map).
 
@@ -235,12 +170,6 @@ def legal_move_mask(occupancy: np.ndarray, rule: str = "strict") -> np.ndarray:
             ok &= cache[e]
         mask |= ok.astype(np.uint32) << np.uint32(m)
     return mask
-
-
-def flat_index(cells: np.ndarray, shape: Sequence[int]) -> np.ndarray:
-    """Row-major flat index of ``cells`` (``int[..., 3]``) in a map of ``shape``."""
-    c = np.asarray(cells)
-    return (c[..., 0] * shape[1] + c[..., 1]) * shape[2] + c[..., 2]
 
 
 def make_world(occupancy, start, goal, rule: str = "strict") -> World:

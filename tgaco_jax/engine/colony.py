@@ -1,37 +1,56 @@
-"""The colony: an outer jitted ``lax.scan`` over iterations of walks and pheromone updates.
+"""The colony as ``init`` / ``step`` / ``run``: iterations of walks and pheromone updates.
 
-``run(key, world, params, config)`` is pure and jittable (``config`` static). It is the one
-engine behind TGACO, classic ACO and TGACO-plus; what differs is a static switch of the
-:class:`~tgaco_jax.params.Config` (heuristic, pheromone layout, deadlock policy, deposit
-rule, post-optimisation).
+* :func:`init` ``(key, world, problem, params, config) -> ColonyState``;
+* :func:`colony_step` ``(world, problem, params, config)`` returns ``step(state) ->
+  (state, IterStats)``, one iteration: walk the colony, score, best-so-far, evaporation and
+  deposit;
+* :func:`run` is ``lax.scan(step)`` over ``config.n_iters`` iterations; the per-iteration
+  :class:`IterStats` are the scan's output.
+
+It is the one engine behind TGACO, classic ACO and TGACO-plus; what differs are the static
+plug-ins of :func:`~tgaco_jax.engine.plugins.plugins_for` (heuristic, pheromone layout,
+deposit rule, deadlock policy) and two TGACO-plus switches of the config. Random draws are
+a function of (key, iteration, ant, step) only: iteration ``t`` walks with
+``fold_in(key, t)`` and ant ``a`` with ``fold_in(·, a)`` (:func:`~.walk.walk_uniforms`), so
+the chunk size, a sweep's width and the number of devices cannot change a result.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..params import Config, Params
-from . import pheromone as ph
+from ..params import ColonyParams, Config
+from ..problem import ProblemArrays
 from .geodesic import detour_excess
+from .pheromone import clip_tau, evaporate
+from .plugins import plugins_for
 from .postopt import shortcut_colony
 from .walk import (
     REACHED,
     AntState,
     init_ant,
+    make_choice,
     make_tables,
     path_angle,
     path_distance,
     walk_colony,
 )
 
-__all__ = ["ColonyWorld", "ColonyOutput", "run", "device_world", "TRACE_COUNT"]
-
-#: Incremented every time :func:`run` is traced; tests use it to assert "compile once".
-TRACE_COUNT = {"run": 0}
+__all__ = [
+    "ColonyWorld",
+    "ColonyState",
+    "IterStats",
+    "ColonyOutput",
+    "init",
+    "colony_step",
+    "run",
+    "device_world",
+]
 
 
 class ColonyWorld(NamedTuple):
@@ -40,7 +59,29 @@ class ColonyWorld(NamedTuple):
     legal: jax.Array  # uint32[X, Y, Z], legal-move bits (see world.legal_move_mask)
     start: jax.Array  # int32[3]
     goal: jax.Array  # int32[3]
-    geo: jax.Array  # float32[N] geodesic distance to the goal, or float32[1] when unused
+    geo: Any = None  # float32[N] geodesic distance to the goal (TGACO-plus), or None
+
+
+class ColonyState(NamedTuple):
+    """What one iteration hands to the next."""
+
+    key: jax.Array  # the run's key; iteration t uses fold_in(key, t)
+    t: jax.Array  # int32[], the iteration about to run
+    tau: jax.Array  # float32[N] (node) or float32[N, 26] (edge)
+    best_f: jax.Array  # float32[], best-so-far cost (inf until an ant succeeds)
+    best_cells: jax.Array  # int32[S+1], flat cells of the best path
+    best_moves: jax.Array  # int32[S+1], the moves that entered them
+    best_depth: jax.Array  # int32[], the best path is best_cells[:best_depth+1]
+
+
+class IterStats(NamedTuple):
+    """The figures of one iteration (``run`` stacks them: one entry per iteration)."""
+
+    best_objective: jax.Array  # float32[], best-so-far cost after the iteration
+    iter_best_objective: jax.Array  # float32[], the iteration's best cost
+    mean_objective: jax.Array  # float32[], mean cost of the successful ants (inf if none)
+    success_rate: jax.Array  # float32[], share of ants that reached the goal
+    ant_steps: jax.Array  # float32[], steps walked by all ants
 
 
 class ColonyOutput(NamedTuple):
@@ -49,7 +90,7 @@ class ColonyOutput(NamedTuple):
     best_cells: jax.Array  # int32[S+1], flat cells of the best path; valid up to best_depth
     best_depth: jax.Array  # int32[]
     best_objective: jax.Array  # float32[], inf when no ant ever succeeded
-    history: dict  # str -> float32[n_iters]
+    history: dict  # str -> float32[n_iters], the fields of IterStats
     useful_steps: jax.Array  # float32[], ant-steps of walking ants, summed over the run
 
 
@@ -59,132 +100,122 @@ def device_world(world, geo=None) -> ColonyWorld:
         legal=jnp.asarray(world.legal, jnp.uint32),
         start=jnp.asarray(world.start, jnp.int32),
         goal=jnp.asarray(world.goal, jnp.int32),
-        geo=jnp.zeros((1,), jnp.float32)
-        if geo is None
-        else jnp.asarray(geo, jnp.float32).reshape(-1),
+        geo=None if geo is None else jnp.asarray(geo, jnp.float32).reshape(-1),
     )
 
 
-def _score(ants, params):
-    """Eq. (1) for every ant: ``f = λ1·Σl + λ2·Σθ`` (inf for ants that did not reach the goal)."""
-    dist = path_distance(ants.counts)
-    ang = path_angle(ants.moves, ants.depth)
-    f = params.lambda1 * dist + params.lambda2 * ang
-    ok = ants.status == REACHED
-    return jnp.where(ok, f, jnp.inf), ok
+def _first_ant(world: ColonyWorld, config: Config) -> AntState:
+    return init_ant(world.start, world.legal.shape, config.steps_for(world.legal.shape))
 
 
-def run(key, world: ColonyWorld, params: Params, config: Config) -> ColonyOutput:
-    """Run a colony for ``config.n_iters`` iterations. Pure and jittable (``config`` static).
-
-    A ``lax.scan`` over iterations; each walks the colony (``walk_colony``: chunks of
-    steps in a ``lax.while_loop`` that stops as soon as no ant is walking), then ends the
-    iteration: score, best-so-far, evaporation and deposit, history.
-
-    Args:
-      key: a ``jax.random.key``; iteration t uses ``fold_in(key, t)``, chunk i of its walk
-        ``fold_in(·, i)``.
-      world: :class:`ColonyWorld`.
-      params: :class:`~tgaco_jax.params.Params` of float32 scalars.
-      config: the static :class:`~tgaco_jax.params.Config`.
-    """
-    TRACE_COUNT["run"] += 1
-    shape = world.legal.shape
-    n_cells = int(np.prod(shape))
-    n_steps = config.steps_for(shape)
-    n_iters = config.n_iters
-    n_early = int(round(config.early_fraction * n_iters))
-    tab = make_tables(world.legal, world.goal, params, heuristic=config.heuristic, geo=world.geo)
-    if config.geo_field and config.geo_scale == "detour":
-        # TGACO-plus: pull along the geodesic only as much as the obstacles bend the way
-        excess = detour_excess(world.geo, world.start, world.goal, shape)
-        tab = tab._replace(geodesic=tab.geodesic * excess)
-    ant0 = init_ant(world.start, shape, n_steps)
-    ants0 = jax.tree.map(lambda x: jnp.broadcast_to(x, (config.n_ants,) + x.shape), ant0)
-    walk_kw = dict(
-        heuristic=config.heuristic,
-        pheromone=config.pheromone,
-        deadlock=config.deadlock,
-        n_steps=n_steps,
-    )
-
-    def end_iteration(s: _LoopState, ants: AntState, t) -> _LoopState:
-        if config.postopt:
-            ants = shortcut_colony(ants, tab, params, shape)
-        f, ok = _score(ants, params)
-        k = jnp.argmin(f)
-        it_best = f[k]
-        better = it_best < s.best_f
-        best_f = jnp.where(better, it_best, s.best_f)
-        best_cells = jnp.where(better, ants.stack[k], s.best_cells)
-        best_moves = jnp.where(better, ants.moves[k], s.best_moves)
-        best_depth = jnp.where(better, ants.depth[k], s.best_depth)
-
-        tau = ph.evaporate(s.tau, params.rho)
-        if config.deposit == "tgaco":
-            amt, amt_best = ph.tgaco_amounts(t < n_early, params.q, f, ok, best_f)
-            cells = jnp.concatenate([ants.stack, best_cells[None]], 0)
-            moves = jnp.concatenate([ants.moves, best_moves[None]], 0)
-            depth = jnp.concatenate([ants.depth, best_depth[None]], 0)
-            amount = jnp.concatenate([amt, amt_best[None]], 0)
-        else:  # ant_system, Eq. (7): every successful ant deposits Q / L_k
-            cells, moves, depth = ants.stack, ants.moves, ants.depth
-            amount = ph.deposit_amount(params.q, f, ok)
-        if config.pheromone == "node":
-            tau = ph.node_deposit(tau, cells, depth, amount)
-        else:
-            tau = ph.edge_deposit(tau, cells, moves, depth, amount)
-        tau = ph.clip_tau(tau, params.tau_min, params.tau_max)
-
-        n_ok = jnp.sum(ok)
-        mean_f = jnp.where(n_ok > 0, jnp.sum(jnp.where(ok, f, 0.0)) / jnp.maximum(n_ok, 1), jnp.inf)
-        row = {
-            "best_objective": best_f,
-            "iter_best_objective": it_best,
-            "mean_objective": mean_f,
-            "success_rate": n_ok / config.n_ants,
-            "ant_steps": jnp.sum(ants.steps),
-        }
-        hist = {k2: s.hist[k2].at[t].set(jnp.asarray(v, jnp.float32)) for k2, v in row.items()}
-        return _LoopState(tau, best_f, best_cells, best_moves, best_depth, hist)
-
-    def iteration(s: _LoopState, t) -> tuple[_LoopState, None]:
-        ants = walk_colony(
-            jax.random.fold_in(key, t), ants0, tab, s.tau, chunk=config.chunk, **walk_kw
-        )
-        return end_iteration(s, ants, t), None
-
-    init = _LoopState(
-        tau=ph.init_tau(config.pheromone, n_cells, params.tau0),
+def init(
+    key, world: ColonyWorld, problem: ProblemArrays, params: ColonyParams, config: Config
+) -> ColonyState:
+    """The state before the first iteration: τ0 everywhere, no best path yet."""
+    ant0 = _first_ant(world, config)
+    tau = plugins_for(config).pheromone.init(int(np.prod(world.legal.shape)), params.tau0)
+    return ColonyState(
+        key=key,
+        t=jnp.int32(0),
+        tau=tau,
         best_f=jnp.float32(jnp.inf),
         best_cells=ant0.stack,
         best_moves=ant0.moves,
         best_depth=jnp.int32(0),
-        hist={k2: jnp.zeros((n_iters,), jnp.float32) for k2 in _HIST_KEYS},
     )
-    s, _ = jax.lax.scan(iteration, init, jnp.arange(n_iters, dtype=jnp.int32))
+
+
+def _update_best(s: ColonyState, ants: AntState, f):
+    k = jnp.argmin(f)
+    better = f[k] < s.best_f
+    return s._replace(
+        best_f=jnp.where(better, f[k], s.best_f),
+        best_cells=jnp.where(better, ants.stack[k], s.best_cells),
+        best_moves=jnp.where(better, ants.moves[k], s.best_moves),
+        best_depth=jnp.where(better, ants.depth[k], s.best_depth),
+    )
+
+
+def colony_step(
+    world: ColonyWorld, problem: ProblemArrays, params: ColonyParams, config: Config
+) -> Callable[[ColonyState], tuple[ColonyState, IterStats]]:
+    """``step(state) -> (state, IterStats)``: one iteration of the colony (jittable)."""
+    plugins = plugins_for(config)
+    shape = world.legal.shape
+    n_steps = config.steps_for(shape)
+    n_early = int(round(config.early_fraction * config.n_iters))
+    tab = make_tables(world.legal, world.goal, problem, geo=world.geo)
+    choice = make_choice(params, plugins)
+    if config.geo_field and config.geo_scale == "detour":
+        # TGACO-plus: pull along the geodesic only as much as the obstacles bend the way
+        excess = detour_excess(world.geo, world.start, world.goal, shape)
+        choice = choice._replace(geodesic=choice.geodesic * excess)
+    ant0 = _first_ant(world, config)
+    ants0 = jax.tree.map(lambda x: jnp.broadcast_to(x, (config.n_ants,) + x.shape), ant0)
+
+    def step(s: ColonyState) -> tuple[ColonyState, IterStats]:
+        ants = walk_colony(
+            jax.random.fold_in(s.key, s.t),
+            ants0,
+            tab,
+            choice,
+            s.tau,
+            plugins,
+            n_steps,
+            config.chunk,
+        )
+        if config.postopt:
+            ants = shortcut_colony(ants, tab, problem, shape)
+        ok = ants.status == REACHED
+        cost = plugins.deposit.cost(
+            path_distance(ants.counts), path_angle(ants.moves, ants.depth), problem
+        )
+        f = jnp.where(ok, cost, jnp.inf)
+        s = _update_best(s, ants, f)
+        # Eqs. (7), (10)-(11): evaporate, then deposit on every path the rule pays
+        amt, amt_best = plugins.deposit.amounts(s.t < n_early, params.q, f, ok, s.best_f)
+        tau = plugins.pheromone.deposit(
+            evaporate(s.tau, params.rho),
+            jnp.concatenate([ants.stack, s.best_cells[None]], 0),
+            jnp.concatenate([ants.moves, s.best_moves[None]], 0),
+            jnp.concatenate([ants.depth, s.best_depth[None]], 0),
+            jnp.concatenate([amt, jnp.reshape(amt_best, (1,))], 0),
+        )
+        tau = clip_tau(tau, params.tau_min, params.tau_max)
+        n_ok = jnp.sum(ok)
+        mean_f = jnp.where(n_ok > 0, jnp.sum(jnp.where(ok, f, 0.0)) / jnp.maximum(n_ok, 1), jnp.inf)
+        stats = IterStats(
+            best_objective=s.best_f,
+            iter_best_objective=jnp.min(f),
+            mean_objective=jnp.asarray(mean_f, jnp.float32),
+            success_rate=jnp.asarray(n_ok / config.n_ants, jnp.float32),
+            ant_steps=jnp.sum(ants.steps).astype(jnp.float32),
+        )
+        return s._replace(t=s.t + 1, tau=tau), stats
+
+    return step
+
+
+def run(
+    key, world: ColonyWorld, problem: ProblemArrays, params: ColonyParams, config: Config
+) -> ColonyOutput:
+    """Run a colony for ``config.n_iters`` iterations. Pure and jittable (``config`` static).
+
+    Args:
+      key: a ``jax.random.key``; iteration t walks with ``fold_in(key, t)``.
+      world: :class:`ColonyWorld`.
+      problem: the problem's float32 arrays (:meth:`~tgaco_jax.problem.Problem.device`).
+      params: :class:`~tgaco_jax.params.ColonyParams` of float32 scalars.
+      config: the static :class:`~tgaco_jax.params.Config`.
+    """
+    step = colony_step(world, problem, params, config)
+    s, stats = jax.lax.scan(
+        lambda s, _: step(s), init(key, world, problem, params, config), None, length=config.n_iters
+    )
     return ColonyOutput(
         best_cells=s.best_cells,
         best_depth=s.best_depth,
         best_objective=s.best_f,
-        history=s.hist,
-        useful_steps=jnp.sum(s.hist["ant_steps"]),
+        history=stats._asdict(),
+        useful_steps=jnp.sum(stats.ant_steps),
     )
-
-
-_HIST_KEYS = (
-    "best_objective",
-    "iter_best_objective",
-    "mean_objective",
-    "success_rate",
-    "ant_steps",
-)
-
-
-class _LoopState(NamedTuple):
-    tau: jax.Array  # float32[N] (node) or float32[N, 26] (edge)
-    best_f: jax.Array  # float32[], best-so-far objective
-    best_cells: jax.Array  # int32[S+1]
-    best_moves: jax.Array  # int32[S+1]
-    best_depth: jax.Array  # int32[]
-    hist: dict  # str -> float32[n_iters]

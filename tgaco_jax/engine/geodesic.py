@@ -14,7 +14,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..world import MOVE_LENGTHS, MOVES, octile
+from ..grid import MOVE_LENGTHS, MOVES, octile
 
 __all__ = ["geodesic_field", "unreachable_value", "detour_excess"]
 

@@ -1,5 +1,11 @@
 """Heuristics η of the colonies: Eq. (5) (classic), Eqs. (8)–(9) (target guidance), goal distance.
 
+Each heuristic is a plug-in, a :class:`Heuristic` of two functions (like optax's
+``GradientTransformation``): ``table(params)``, computed once per run, and
+``log_eta(table, xyz, goal)``, the ``log η`` of the 26 moves at one ant step. The walk
+receives the plug-in chosen by ``Config.heuristic``; a new heuristic is one new
+:class:`Heuristic` here, registered in :data:`HEURISTICS`.
+
 All heuristics are returned as ``log η`` so that the choice of Eq. (6) is made in log space
 (``α·log τ + β·log η``): β = 9 never under- or overflows. η is floored at :data:`ETA_FLOOR`
 so that a candidate is never lost to ``log 0`` (DESIGN §3).
@@ -8,11 +14,13 @@ so that a candidate is never lost to ``log 0`` (DESIGN §3).
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
+from typing import NamedTuple
 
 import jax.numpy as jnp
 import numpy as np
 
-from ..world import MOVE_LENGTHS, MOVES
+from ..grid import MOVE_LENGTHS, MOVES
 
 __all__ = [
     "ETA_FLOOR",
@@ -22,6 +30,11 @@ __all__ = [
     "sign_pattern",
     "log_eta_table",
     "log_eta_goal",
+    "Heuristic",
+    "TARGET",
+    "STEP",
+    "GOAL",
+    "HEURISTICS",
 ]
 
 ETA_FLOOR = 1e-12
@@ -84,3 +97,33 @@ def log_eta_goal(next_xyz, goal):
     """
     d = jnp.sqrt(jnp.sum(jnp.square((goal - next_xyz).astype(jnp.float32)), axis=-1))
     return -jnp.log(jnp.maximum(d, 0.5))
+
+
+class Heuristic(NamedTuple):
+    """A heuristic plug-in: η of Eq. (6) for the 26 moves of an ant step."""
+
+    name: str
+    #: ``table(params) -> float32[27, 26]``, once per run (``log η`` by sign pattern)
+    table: Callable
+    #: ``log_eta(table, xyz int32[3], goal int32[3]) -> float32[26]``, at every ant step
+    log_eta: Callable
+
+
+def _by_sign_pattern(table, xyz, goal):
+    return table[sign_pattern(xyz, goal)]
+
+
+def _no_table(params):
+    return jnp.zeros((27, 26), jnp.float32)
+
+
+#: Target guidance, Eqs. (8)–(9) (TGACO).
+TARGET = Heuristic("target", lambda p: log_eta_table("target", p.mu1, p.mu2), _by_sign_pattern)
+#: The step length, Eq. (5) as printed (classic ACO, no pull towards the goal).
+STEP = Heuristic("step", lambda p: log_eta_table("step", p.mu1, p.mu2), _by_sign_pattern)
+#: ``1 / d(j, goal)`` (classic grid ACO codes).
+GOAL = Heuristic(
+    "goal", _no_table, lambda table, xyz, goal: log_eta_goal(xyz + jnp.asarray(MOVES), goal)
+)
+#: Every heuristic by its ``Config.heuristic`` name.
+HEURISTICS: dict[str, Heuristic] = {h.name: h for h in (TARGET, GOAL, STEP)}

@@ -1,4 +1,15 @@
-"""Pheromone layouts and updates: node pheromone (Eqs. 10–11) and edge pheromone (Eq. 7).
+"""Pheromone models and deposit rules: node pheromone (Eqs. 10–11), edge pheromone (Eq. 7).
+
+Two kinds of plug-in, each a small NamedTuple of functions (like optax's
+``GradientTransformation``), chosen once from the static config:
+
+* a :class:`Pheromone` layout says where τ lives and how an ant reads and deposits it:
+  :data:`NODE` (one τ per cell, Eq. 10) or :data:`EDGE` (one τ per cell × move, Eq. 7);
+* a :class:`DepositRule` says what an ant is ranked and paid by and who deposits how much:
+  :data:`TGACO_RULE` (Eq. 11: f of Eq. 1, the best-so-far path early, every ant later) or
+  :data:`ANT_SYSTEM` (Eq. 7: the path length L_k, every successful ant).
+
+A new pheromone model is one new :class:`Pheromone` here, registered in :data:`PHEROMONES`.
 
 Paths arrive as padded stacks: ``cells int32[A, S+1]`` (flat cell indices), ``moves
 int32[A, S+1]`` (``moves[a, d]`` = the move that entered ``cells[a, d]``), and ``depth
@@ -8,27 +19,32 @@ a scatter-add deposits on each of its cells (or edges) exactly once.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import NamedTuple
+
 import jax.numpy as jnp
 
 __all__ = [
     "F_FLOOR",
-    "init_tau",
     "evaporate",
+    "clip_tau",
     "node_deposit",
     "edge_deposit",
-    "clip_tau",
     "deposit_amount",
     "tgaco_amounts",
+    "ant_system_amounts",
+    "Pheromone",
+    "NODE",
+    "EDGE",
+    "PHEROMONES",
+    "DepositRule",
+    "TGACO_RULE",
+    "ANT_SYSTEM",
+    "DEPOSITS",
 ]
 
 #: The smallest objective a deposit divides by.
 F_FLOOR = 1e-3
-
-
-def init_tau(layout: str, n_cells: int, tau0):
-    """τ0 everywhere: ``float32[N]`` (node) or ``float32[N, 26]`` (edge)."""
-    shape = (n_cells,) if layout == "node" else (n_cells, 26)
-    return jnp.full(shape, tau0, dtype=jnp.float32)
 
 
 def evaporate(tau, rho):
@@ -46,10 +62,11 @@ def _path_mask(depth, width):
     return jnp.arange(width)[None, :] <= depth[:, None]  # (A, S+1)
 
 
-def node_deposit(tau, cells, depth, amount):
-    """``Δτ_j = Σ_k amount_k`` over the paths k passing node j (Eqs. 10–11).
+def node_deposit(tau, cells, moves, depth, amount):
+    """Eqs. (10)–(11): ``Δτ_j = Σ_k amount_k`` over the paths k passing node j.
 
-    ``amount float32[A]``; a zero amount deposits nothing (failed ants).
+    ``amount float32[A]``; a zero amount deposits nothing (failed ants). ``moves`` is unused
+    (a node model does not care how a cell was entered).
     """
     n = tau.shape[0]
     on = _path_mask(depth, cells.shape[1]) & (amount[:, None] != 0)
@@ -59,7 +76,7 @@ def node_deposit(tau, cells, depth, amount):
 
 
 def edge_deposit(tau, cells, moves, depth, amount):
-    """``Δτ_ij = Σ_k amount_k`` over the paths k using edge (i, move) (Eq. 7).
+    """Eq. (7): ``Δτ_ij = Σ_k amount_k`` over the paths k using edge (i, move).
 
     The edge of step d is ``(cells[d], moves[d+1])``.
     """
@@ -87,3 +104,69 @@ def tgaco_amounts(early, q, f_ants, success, f_best):
     ants = deposit_amount(q, f_ants, success & ~early)
     best = deposit_amount(q, f_best, early & jnp.isfinite(f_best))
     return ants, best
+
+
+def ant_system_amounts(early, q, f_ants, success, f_best):
+    """Eq. (7), the Ant System: every successful ant k deposits ``Q / L_k``; the best-so-far
+    path deposits nothing of its own. Returns ``(ant_amounts float32[A], 0)``."""
+    return deposit_amount(q, f_ants, success), jnp.float32(0.0)
+
+
+class Pheromone(NamedTuple):
+    """A pheromone layout plug-in: where τ lives and how ants read and deposit it."""
+
+    name: str
+    #: ``init(n_cells, tau0) -> tau`` filled with τ0
+    init: Callable
+    #: ``read(tau, pos int32[], tgt int32[26]) -> float32[26]``: τ of the 26 candidate moves
+    read: Callable
+    #: ``deposit(tau, cells, moves, depth, amount) -> tau``: add every path's amount
+    deposit: Callable
+    #: float32 values per map cell (for memory estimates)
+    values_per_cell: int
+
+
+#: One τ per cell (Eq. 10): an ant reads τ of the cell a move leads to.
+NODE = Pheromone(
+    "node",
+    lambda n, tau0: jnp.full((n,), tau0, dtype=jnp.float32),
+    lambda tau, pos, tgt: tau[tgt],
+    node_deposit,
+    1,
+)
+#: One τ per cell and move direction (Eq. 7): an ant reads the row of its current cell.
+EDGE = Pheromone(
+    "edge",
+    lambda n, tau0: jnp.full((n, 26), tau0, dtype=jnp.float32),
+    lambda tau, pos, tgt: tau[pos],
+    edge_deposit,
+    26,
+)
+#: Every layout by its ``Config.pheromone`` name.
+PHEROMONES: dict[str, Pheromone] = {p.name: p for p in (NODE, EDGE)}
+
+
+class DepositRule(NamedTuple):
+    """A deposit-rule plug-in: what an ant is ranked and paid by, and who deposits."""
+
+    name: str
+    #: ``cost(distance, angle, problem) -> float32[A]``: the value that ranks the ants (lower
+    #: is better) and that deposits divide Q by
+    cost: Callable
+    #: ``amounts(early, q, cost, success, best_cost) -> (float32[A], float32[])``
+    amounts: Callable
+
+
+def _objective_cost(distance, angle, problem):
+    """Eq. (1): ``f = λ1·Σl + λ2·Σθ``."""
+    return problem.lambda1 * distance + problem.lambda2 * angle
+
+
+#: TGACO, Eq. (11): ranked and paid by f of Eq. (1).
+TGACO_RULE = DepositRule("tgaco", _objective_cost, tgaco_amounts)
+#: Classic ACO, Eq. (7): ranked and paid by the path length L_k.
+ANT_SYSTEM = DepositRule(
+    "ant_system", lambda distance, angle, problem: distance, ant_system_amounts
+)
+#: Every rule by its ``Config.deposit`` name.
+DEPOSITS: dict[str, DepositRule] = {r.name: r for r in (TGACO_RULE, ANT_SYSTEM)}

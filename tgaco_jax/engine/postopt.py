@@ -24,8 +24,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..world import MOVE_LENGTHS, MOVE_LOOKUP, MOVES
-from .walk import _TURN_EXT, NO_MOVE, REACHED
+from ..grid import MOVE_LENGTHS, MOVE_LOOKUP, MOVES, NO_MOVE, TURN_EXT
+from .walk import REACHED
 
 __all__ = ["shortcut_path", "shortcut_colony"]
 
@@ -41,11 +41,11 @@ def shortcut_path(cells, moves, depth, tab, lambda1, lambda2, shape, *, window: 
     on = idx <= depth
     xyz = jnp.stack([cells // (Y * Z), (cells // Z) % Y, cells % Z], -1)  # (S+1, 3)
     nxt = jnp.where(idx + 1 <= depth, jnp.roll(moves, -1), NO_MOVE)  # move out of each cell
-    turn_at = jnp.where(on, jnp.asarray(_TURN_EXT)[moves, nxt], 0.0)  # turn at each cell
+    turn_at = jnp.where(on, jnp.asarray(TURN_EXT)[moves, nxt], 0.0)  # turn at each cell
     seg = jnp.where(on, jnp.asarray(_LEN_EXT)[moves], 0.0)
     cum_len = jnp.cumsum(seg)  # Σ l up to cell c
     cum_turn = jnp.cumsum(turn_at)  # Σ θ at cells 0..c
-    turn_ext = jnp.asarray(_TURN_EXT)
+    turn_ext = jnp.asarray(TURN_EXT)
     offs = jnp.arange(1, window + 1)
 
     def cond(c):
@@ -96,11 +96,12 @@ def shortcut_path(cells, moves, depth, tab, lambda1, lambda2, shape, *, window: 
     return out_c, out_m, nd, cnt
 
 
-def shortcut_colony(ants, tab, params, shape, *, window: int = 32):
-    """:func:`shortcut_path` on every ant that reached the goal (the others are unchanged)."""
+def shortcut_colony(ants, tab, problem, shape, *, window: int = 32):
+    """:func:`shortcut_path` on every ant that reached the goal (the others are unchanged);
+    ``problem`` gives the weights of Eq. (1)."""
     fn = jax.vmap(
         lambda c, m, d: shortcut_path(
-            c, m, d, tab, params.lambda1, params.lambda2, shape, window=window
+            c, m, d, tab, problem.lambda1, problem.lambda2, shape, window=window
         )
     )
     c2, m2, d2, n2 = fn(ants.stack, ants.moves, ants.depth)

@@ -2,7 +2,9 @@
 
 A walk step either moves forward to a chosen candidate or, when the ant has no candidate,
 backtracks (anti-deadlock) or fails (classic ACO). Every step has the same shapes; what
-changes is selected with ``jnp.where``, so the walk vmaps over ants and over sweeps.
+changes is selected with ``jnp.where``, so the walk vmaps over ants and over sweeps. What
+differs between colonies (heuristic, pheromone layout, deadlock policy) arrives as the
+static :class:`Plugins` of :mod:`tgaco_jax.engine.plugins`.
 
 The blocked set of an ant is one bit per cell (``uint32[ceil(N/32)]``). Because an ant
 enters each cell at most once a walk, and a dead cell stays blocked for the rest of the
@@ -13,15 +15,15 @@ bitset holds both, with no undo. At 32 cells a word it costs N/8 bytes an ant (1
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..metrics import ANGLE_TOL_DEG, LENGTH_TOL
-from ..world import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVES, TURN_DEG
-from .heuristics import log_eta_goal, log_eta_table, sign_pattern
+from ..grid import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVE_TYPE, MOVES, NO_MOVE, TURN_EXT, TYPE_LENGTHS
+from ..problem import ANGLE_TOL_DEG, LENGTH_TOL
+from .plugins import Plugins
 
 __all__ = [
     "WALKING",
@@ -30,7 +32,9 @@ __all__ = [
     "NO_MOVE",
     "AntState",
     "WalkTables",
+    "Choice",
     "make_tables",
+    "make_choice",
     "init_ant",
     "candidate_mask",
     "choice_logits",
@@ -45,15 +49,7 @@ __all__ = [
 ]
 
 WALKING, REACHED, FAILED = 0, 1, 2
-#: The "incoming move" of the start cell: no previous move, so no turn.
-NO_MOVE = 26
 
-_MOVE_TYPE = (np.abs(MOVES).sum(1) - 1).astype(
-    np.int32
-)  # (26,) 0: axis, 1: face diag, 2: body diag
-_TURN_EXT = np.zeros((27, 27), np.float32)  # (27, 27) TURN_DEG with a zero row/col for NO_MOVE
-_TURN_EXT[:26, :26] = TURN_DEG
-_LEN3 = np.array([1.0, np.sqrt(2.0), np.sqrt(3.0)], np.float32)
 _SQ2M1 = np.float32(np.sqrt(2.0) - 1.0)
 _SQ3MSQ2 = np.float32(np.sqrt(3.0) - np.sqrt(2.0))
 _TRIU = np.triu(np.ones((26, 26), np.float32))  # (26, 26) c = w @ _TRIU is cumsum(w)
@@ -75,49 +71,56 @@ class AntState(NamedTuple):
 
 
 class WalkTables(NamedTuple):
-    """Per-run constants of the walk, computed once from the world and the parameters."""
+    """Per-run constants of the walk from the map and the problem (once per run, not per step)."""
 
     legal: jax.Array  # uint32[N], legal-move bits of every cell (bounds, obstacles, corner rule)
     flat_off: jax.Array  # int32[26], flat index offset of every move
     goal_flat: jax.Array  # int32[]
     goal_xyz: jax.Array  # int32[3]
-    log_eta: jax.Array  # float32[27, 26], log η by sign pattern (table heuristics)
     turn_ok: jax.Array  # bool[27, 26], turn limit (Eq. 2) by previous move
     pitch_ok: jax.Array  # bool[26], pitch limit (Eq. 3)
     l_max: jax.Array  # float32[], L_max (Eq. 4)
+    geo: Any  # float32[N] geodesic distance to the goal, or None when the colony has none
+
+
+class Choice(NamedTuple):
+    """Per-run constants of the choice rule, Eq. (6), from the colony parameters."""
+
+    log_eta: jax.Array  # float32[27, 26], the heuristic's table (log η by sign pattern)
     alpha: jax.Array  # float32[], α
     beta: jax.Array  # float32[], β
     straightness: jax.Array  # float32[], TGACO-plus straightness bonus (0 = faithful)
     geodesic: jax.Array  # float32[], TGACO-plus geodesic weight (0 = off)
-    geo: jax.Array  # float32[N] geodesic distance to the goal (or float32[1] when unused)
 
 
-def make_tables(legal3d, goal, params, *, heuristic: str, geo=None) -> WalkTables:
-    """Precompute what every step of every ant shares (once per run, not per step)."""
+def make_tables(legal3d, goal, problem, geo=None) -> WalkTables:
+    """The map's and the problem's constants of every step of every ant."""
     X, Y, Z = legal3d.shape
     flat_off = jnp.asarray(MOVES @ np.array([Y * Z, Z, 1]), jnp.int32)
     goal = jnp.asarray(goal, jnp.int32)
     goal_flat = (goal[0] * Y + goal[1]) * Z + goal[2]
-    if heuristic in ("target", "step"):
-        log_eta = log_eta_table(heuristic, params.mu1, params.mu2)
-    else:
-        log_eta = jnp.zeros((27, 26), jnp.float32)
-    turn_ok = jnp.asarray(_TURN_EXT[:, :26]) <= params.max_turn_deg + ANGLE_TOL_DEG
-    pitch_ok = jnp.asarray(MOVE_PITCH_DEG, jnp.float32) <= params.max_pitch_deg + ANGLE_TOL_DEG
+    turn_ok = jnp.asarray(TURN_EXT[:, :26]) <= problem.max_turn_deg + ANGLE_TOL_DEG
+    pitch_ok = jnp.asarray(MOVE_PITCH_DEG, jnp.float32) <= problem.max_pitch_deg + ANGLE_TOL_DEG
     return WalkTables(
         legal=legal3d.reshape(-1),
         flat_off=flat_off,
         goal_flat=goal_flat.astype(jnp.int32),
         goal_xyz=goal,
-        log_eta=log_eta,
         turn_ok=turn_ok,
         pitch_ok=pitch_ok,
-        l_max=jnp.asarray(params.l_max, jnp.float32),
+        l_max=jnp.asarray(problem.l_max, jnp.float32),
+        geo=geo,
+    )
+
+
+def make_choice(params, plugins: Plugins) -> Choice:
+    """The colony's constants of Eq. (6): the heuristic's table and the exponents."""
+    return Choice(
+        log_eta=plugins.heuristic.table(params),
         alpha=jnp.asarray(params.alpha, jnp.float32),
         beta=jnp.asarray(params.beta, jnp.float32),
         straightness=jnp.asarray(params.straightness, jnp.float32),
         geodesic=jnp.asarray(params.geodesic, jnp.float32),
-        geo=jnp.zeros((1,), jnp.float32) if geo is None else geo,
     )
 
 
@@ -172,7 +175,7 @@ def candidate_mask(ant: AntState, tab: WalkTables):
     word = ant.visited[tgt >> 5]
     free = ((word >> (tgt & 31).astype(jnp.uint32)) & 1) == 0
     prev = ant.moves[ant.depth]
-    dist = jnp.dot(ant.counts.astype(jnp.float32), _LEN3)
+    dist = path_distance(ant.counts)
     reach = (
         dist + jnp.asarray(MOVE_LENGTHS, jnp.float32) + _octile_after_moves(tab.goal_xyz - ant.xyz)
     )
@@ -181,70 +184,53 @@ def candidate_mask(ant: AntState, tab: WalkTables):
     return mask, tgt
 
 
-def choice_logits(
-    ant: AntState, tab: WalkTables, tau, mask, tgt, *, heuristic: str, pheromone: str
-):
+def choice_logits(ant: AntState, tab: WalkTables, ch: Choice, tau, mask, tgt, plugins: Plugins):
     """Eq. (6) in log space: ``α·log τ_j + β·log η_j`` (+ TGACO-plus terms), −inf off the mask."""
-    if pheromone == "node":
-        tau_j = tau[tgt]
-    else:
-        tau_j = tau[ant.pos]
-    log_tau = jnp.log(jnp.maximum(tau_j, 1e-30))
-    if heuristic == "goal":
-        log_eta = log_eta_goal(ant.xyz + jnp.asarray(MOVES), tab.goal_xyz)
-    else:
-        log_eta = tab.log_eta[sign_pattern(ant.xyz, tab.goal_xyz)]
-    logits = tab.alpha * log_tau + tab.beta * log_eta
+    log_tau = jnp.log(jnp.maximum(plugins.pheromone.read(tau, ant.pos, tgt), 1e-30))
+    log_eta = plugins.heuristic.log_eta(ch.log_eta, ant.xyz, tab.goal_xyz)
+    logits = ch.alpha * log_tau + ch.beta * log_eta
     prev = ant.moves[ant.depth]
-    logits = logits + tab.straightness * (jnp.arange(26) == prev)
-    if tab.geo.shape[0] > 1:
+    logits = logits + ch.straightness * (jnp.arange(26) == prev)
+    if tab.geo is not None:
         # TGACO-plus: pull along the geodesic field, exp(-w·(D_j − D_i)) with D the
         # obstacle-aware distance to the goal.
-        logits = logits - tab.geodesic * (tab.geo[tgt] - tab.geo[ant.pos])
+        logits = logits - ch.geodesic * (tab.geo[tgt] - tab.geo[ant.pos])
     return jnp.where(mask, logits, -jnp.inf)
 
 
-def move_weights(ant: AntState, tab: WalkTables, tau, *, heuristic: str, pheromone: str):
+def move_weights(ant: AntState, tab: WalkTables, ch: Choice, tau, plugins: Plugins):
     """Unnormalised Eq. (6) weights ``float32[26]`` (the best candidate's is 1), whether the
-    ant has a candidate at all, and the candidates' flat cells."""
+    ant has a candidate at all, and the candidate mask."""
     mask, tgt = candidate_mask(ant, tab)
-    logits = choice_logits(ant, tab, tau, mask, tgt, heuristic=heuristic, pheromone=pheromone)
+    logits = choice_logits(ant, tab, ch, tau, mask, tgt, plugins)
     m = jnp.max(logits)
     has = jnp.isfinite(m)
     w = jnp.where(mask, jnp.exp(logits - jnp.where(has, m, 0.0)), 0.0)
     return w, has, mask
 
 
-def move_probabilities(
-    ant: AntState, tab: WalkTables, tau, *, heuristic="target", pheromone="node"
-):
+def move_probabilities(ant: AntState, tab: WalkTables, ch: Choice, tau, plugins: Plugins):
     """The probability of every move of Eq. (6) for one ant, ``float32[26]`` (zeros if stuck)."""
-    w, _, _ = move_weights(ant, tab, tau, heuristic=heuristic, pheromone=pheromone)
+    w, _, _ = move_weights(ant, tab, ch, tau, plugins)
     return w / jnp.maximum(w.sum(), 1e-30)
 
 
-def walk_step(
-    ant: AntState,
-    u,
-    tab: WalkTables,
-    tau,
-    *,
-    heuristic: str,
-    pheromone: str,
-    deadlock: str,
-    n_steps: int,
-):
-    """One step of one ant, given one uniform draw ``u`` in [0, 1) (roulette wheel)."""
-    walking = ant.status == WALKING
-    w, has, mask = move_weights(ant, tab, tau, heuristic=heuristic, pheromone=pheromone)
-    c = (
-        w @ _TRIU
-    )  # the cumulative sum as one small matmul (XLA CPU lowers cumsum to a slow reduce-window)
+def _roulette(w, mask, u):
+    """The move drawn by the roulette wheel from weights ``w`` with one uniform ``u``."""
+    c = w @ _TRIU  # the cumulative sum as one small matmul (XLA CPU lowers cumsum slowly)
     pick = jnp.sum(c <= u * c[-1])
     last = 25 - jnp.argmax(mask[::-1])
     move = jnp.where(pick > 25, last, pick).astype(jnp.int32)
-    move = jnp.minimum(move, last)
+    return jnp.minimum(move, last)
 
+
+def walk_step(
+    ant: AntState, u, tab: WalkTables, ch: Choice, tau, plugins: Plugins, n_steps: int
+) -> AntState:
+    """One step of one ant, given one uniform draw ``u`` in [0, 1) (roulette wheel)."""
+    walking = ant.status == WALKING
+    w, has, mask = move_weights(ant, tab, ch, tau, plugins)
+    move = _roulette(w, mask, u)
     fwd = walking & has
     back = walking & ~has
     new_pos = ant.pos + tab.flat_off[move]
@@ -260,20 +246,17 @@ def walk_step(
     visited = ant.visited.at[jnp.where(fwd, word_i, ant.visited.shape[0])].set(
         ant.visited[word_i] | bit, mode="drop"
     )
-    # backtrack: pop the current cell (it stays blocked: marked dead), return to the previous
-    can_back = back & (ant.depth > 0) & (deadlock == "backtrack")
-    last_move = ant.moves[ant.depth]
-    prev_pos = ant.pos - tab.flat_off[jnp.minimum(last_move, 25)]
-    typ_f = jnp.asarray(_MOVE_TYPE)[move]
-    typ_b = jnp.asarray(_MOVE_TYPE)[jnp.minimum(last_move, 25)]
+    # stuck: the deadlock plug-in decides; a backtrack pops the current cell (it stays
+    # blocked: marked dead) and returns to the previous one
+    can_back = back & plugins.deadlock.can_backtrack(ant.depth)
+    last_move = jnp.minimum(ant.moves[ant.depth], 25)
+    prev_pos = ant.pos - tab.flat_off[last_move]
+    typ_f = jnp.asarray(MOVE_TYPE)[move]
+    typ_b = jnp.asarray(MOVE_TYPE)[last_move]
     counts = ant.counts + jnp.where(fwd, jax.nn.one_hot(typ_f, 3, dtype=jnp.int32), 0)
     counts = counts - jnp.where(can_back, jax.nn.one_hot(typ_b, 3, dtype=jnp.int32), 0)
     mv = jnp.asarray(MOVES)
-    xyz = jnp.where(
-        fwd,
-        ant.xyz + mv[move],
-        jnp.where(can_back, ant.xyz - mv[jnp.minimum(last_move, 25)], ant.xyz),
-    )
+    xyz = jnp.where(fwd, ant.xyz + mv[move], jnp.where(can_back, ant.xyz - mv[last_move], ant.xyz))
     pos = jnp.where(fwd, new_pos, jnp.where(can_back, prev_pos, ant.pos))
     depth = jnp.where(fwd, d_f, jnp.where(can_back, ant.depth - 1, ant.depth))
     steps = ant.steps + walking.astype(jnp.int32)
@@ -285,8 +268,8 @@ def walk_step(
 
 
 def walk_chunk(
-    ants: AntState, us, tab: WalkTables, tau, *, heuristic, pheromone, deadlock, n_steps: int
-):
+    ants: AntState, us, tab: WalkTables, ch: Choice, tau, plugins: Plugins, n_steps: int
+) -> AntState:
     """``us.shape[1]`` steps of a colony: a ``lax.scan`` over steps for one ant, vmapped over ants.
 
     ``us float32[A, chunk]`` holds one uniform draw per ant and step.
@@ -294,17 +277,7 @@ def walk_chunk(
 
     def one_ant(ant, u_row):
         def body(a, u):
-            a = walk_step(
-                a,
-                u,
-                tab,
-                tau,
-                heuristic=heuristic,
-                pheromone=pheromone,
-                deadlock=deadlock,
-                n_steps=n_steps,
-            )
-            return a, None
+            return walk_step(a, u, tab, ch, tau, plugins, n_steps), None
 
         return jax.lax.scan(body, ant, u_row)[0]
 
@@ -325,18 +298,16 @@ def walk_colony(
     key,
     ants: AntState,
     tab: WalkTables,
+    ch: Choice,
     tau,
-    *,
-    heuristic,
-    pheromone,
-    deadlock,
+    plugins: Plugins,
     n_steps: int,
     chunk: int,
-):
+) -> AntState:
     """Walk a colony (a leading ant axis on ``ants``) until every ant finished or the budget.
 
     Chunks of :func:`walk_chunk` in a ``lax.while_loop`` that stops as soon as no ant is
-    walking; :func:`~tgaco_jax.engine.colony.run` calls it once per iteration.
+    walking; :func:`~tgaco_jax.engine.colony.colony_step` calls it once per iteration.
     """
     n_ants = ants.pos.shape[0]
     n_chunks = -(-n_steps // chunk)
@@ -350,28 +321,18 @@ def walk_colony(
     def body(carry):
         i, a = carry
         us = jax.lax.dynamic_slice_in_dim(u_all, i * chunk, chunk, axis=1)
-        a = walk_chunk(
-            a,
-            us,
-            tab,
-            tau,
-            heuristic=heuristic,
-            pheromone=pheromone,
-            deadlock=deadlock,
-            n_steps=n_steps,
-        )
-        return i + 1, a
+        return i + 1, walk_chunk(a, us, tab, ch, tau, plugins, n_steps)
 
     return jax.lax.while_loop(cond, body, (jnp.int32(0), ants))[1]
 
 
 def path_distance(counts):
     """``Σ l_i`` from the move counts, ``float32[...]``."""
-    return jnp.dot(counts.astype(jnp.float32), _LEN3)
+    return jnp.dot(counts.astype(jnp.float32), jnp.asarray(TYPE_LENGTHS))
 
 
 def path_angle(moves, depth):
     """``Σ θ_j`` in degrees of the path ``moves[:depth+1]`` (``moves[0]`` = NO_MOVE)."""
-    t = jnp.asarray(_TURN_EXT)[moves[..., :-1], moves[..., 1:]]
+    t = jnp.asarray(TURN_EXT)[moves[..., :-1], moves[..., 1:]]
     on = jnp.arange(1, moves.shape[-1]) <= depth[..., None]
     return jnp.sum(jnp.where(on, t, 0.0), axis=-1)

@@ -98,13 +98,17 @@ def step_distances(occupancy: np.ndarray, start, rule: str = "strict") -> np.nda
     return _wavefront(legal, s, None).reshape(legal.shape)
 
 
-def reachable(occupancy: np.ndarray, start, goal, rule: str = "strict") -> bool:
+def reachable(
+    occupancy: np.ndarray, start, goal, rule: str = "strict", *, legal: np.ndarray | None = None
+) -> bool:
     """Whether ``goal`` can be reached from ``start`` with the 26 moves under ``rule``.
 
     Both cells must be inside the map; a blocked start or goal is never reachable.
-    Well under a second on a 100³ map.
+    ``legal``: the map's legal-move mask under ``rule`` when the caller has it (a
+    :class:`~tgaco_jax.world.World` does), else it is computed. Well under a second on a
+    100³ map.
     """
-    legal = legal_move_mask(occupancy, rule)
+    legal = legal_move_mask(occupancy, rule) if legal is None else np.asarray(legal)
     occ = np.asarray(occupancy).astype(bool)
     s = _cell_in(legal.shape, start, "start")
     g = _cell_in(legal.shape, goal, "goal")

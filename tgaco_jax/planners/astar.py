@@ -28,19 +28,29 @@ import time
 
 import numpy as np
 
-from ..result import PlanResult, failed_result, result_from_path
-from ..world import (
+from ..grid import (
     MOVE_LENGTHS,
-    MOVES,
+    MOVE_PITCH_DEG,
     N_MOVES,
-    as_occupancy,
-    check_cell,
     check_rule,
-    legal_move_mask,
+    flat_offsets,
+    move_bits,
     octile,
+    unflatten,
 )
+from ..problem import ANGLE_TOL_DEG
+from ..result import PlanResult, failed_result, result_from_path
+from ..world import as_occupancy, check_cell, legal_move_mask
 
-__all__ = ["astar", "octile_distance", "check_legal"]
+__all__ = [
+    "astar",
+    "plan_astar",
+    "astar_limit_hint",
+    "octile_distance",
+    "check_legal",
+    "prepare_query",
+    "search_cells",
+]
 
 _SQRT2 = math.sqrt(2.0)
 _SQRT3 = math.sqrt(3.0)
@@ -69,13 +79,8 @@ def check_legal(legal, shape: tuple[int, ...]) -> np.ndarray:
     return lg.astype(np.uint32, copy=False)
 
 
-def _flat_offsets(shape: tuple[int, int, int]) -> list[int]:
-    """The flat-index offset of every move in a row-major map of ``shape``."""
-    _, Y, Z = shape
-    return [int(dx) * Y * Z + int(dy) * Z + int(dz) for dx, dy, dz in MOVES]
-
-
-def _prepare(occupancy, start, goal, rule: str, legal):
+def prepare_query(occupancy, start, goal, rule: str, legal):
+    """Validated ``(occupancy, start, goal, legal)`` of one exact query (A* and optimal)."""
     occ = as_occupancy(occupancy)
     check_rule(rule)
     s = check_cell(occ, start, what="start")
@@ -86,12 +91,7 @@ def _prepare(occupancy, start, goal, rule: str, legal):
     return occ, s, g, lg
 
 
-def _unflatten(flat: list[int], shape: tuple[int, int, int]) -> np.ndarray:
-    idx = np.asarray(flat, dtype=np.int64)
-    return np.stack(np.unravel_index(idx, shape), axis=-1).astype(np.int64)
-
-
-def _search(
+def search_cells(
     lg: np.ndarray, start, goal, allowed: int = (1 << N_MOVES) - 1
 ) -> tuple[list[int] | None, int]:
     """A* over flat cell indices; the moves of a cell are ``legal & allowed``.
@@ -109,7 +109,7 @@ def _search(
     # The mask is read through a memoryview (no per-query copy of the map); the heuristic
     # is computed when a cell is first reached, so a query costs what it expands.
     mask = memoryview(np.ascontiguousarray(lg).reshape(-1))
-    offsets = _flat_offsets(shape)
+    offsets = flat_offsets(shape).tolist()
     lengths = MOVE_LENGTHS.tolist()
     # legal mask -> tuple of (flat offset, step length), filled lazily (few distinct masks)
     moves_of: dict[int, tuple[tuple[int, float], ...]] = {}
@@ -210,8 +210,8 @@ def astar(
         blocked cell, ``start == goal``, or a legal mask of the wrong shape.
     """
     t0 = time.perf_counter()
-    occ, s, g, lg = _prepare(occupancy, start, goal, rule, legal)
-    flat, expanded = _search(lg, s, g)
+    occ, s, g, lg = prepare_query(occupancy, start, goal, rule, legal)
+    flat, expanded = search_cells(lg, s, g)
     runtime = time.perf_counter() - t0
     extras = {"expanded": expanded}
     if flat is None:
@@ -222,7 +222,7 @@ def astar(
             runtime_s=runtime,
             extras=extras,
         )
-    path = _unflatten(flat, occ.shape)
+    path = unflatten(flat, occ.shape)
     return result_from_path(
         "astar",
         path,
@@ -232,3 +232,26 @@ def astar(
         message=f"shortest path, {len(path) - 1} moves, rule {rule!r}",
         extras=extras,
     )
+
+
+def plan_astar(world, problem, *, params=None, config=None, seed: int = 0) -> PlanResult:
+    """The registry's A*: the shortest path on ``world`` under the pitch limit of ``problem``,
+    scored with the problem's Eq. (1). ``params``, ``config`` and ``seed`` are unused."""
+    # the pitch limit is a property of single moves: mask them out, and A* stays exact
+    pitch_ok = MOVE_PITCH_DEG <= problem.max_pitch_deg + ANGLE_TOL_DEG
+    legal = world.legal & np.uint32(move_bits(pitch_ok))
+    res = astar(world.occupancy, world.start, world.goal, rule=world.rule, legal=legal)
+    if not res.success and not pitch_ok.all():
+        res.message += f" with moves of pitch <= {problem.max_pitch_deg:g} deg"
+    if res.success:  # score the shortest path with the problem's weights of Eq. (1)
+        res.objective = problem.objective(res.distance, res.total_angle_deg)
+    return res
+
+
+def astar_limit_hint(problem_msg: str) -> str:
+    """What to tell a user whose shortest path breaks a limit A* does not search under."""
+    if "length" in problem_msg:
+        return "the shortest path is longer than l_max, so no path fits"
+    if "turn" in problem_msg:
+        return "algorithm 'optimal' searches under the turn limit"
+    return "astar does not search under this limit; a colony (tgaco) does"

@@ -17,16 +17,16 @@ import jax
 import numpy as np
 
 from ..engine.colony import ColonyOutput, device_world, run
-from ..metrics import check_path
-from ..params import Config, Params, config_from_dict, make_params, preset
+from ..params import ColonyParams, Config, resolve
+from ..problem import Problem
 from ..result import PlanResult, failed_result, result_from_path
 from ..world import World
 
 __all__ = [
     "COLONY_ALGORITHMS",
-    "resolve",
     "compiled_run",
     "plan_colony",
+    "colony_result",
     "output_path",
     "world_geo",
 ]
@@ -54,42 +54,26 @@ def _per_map(what: str, world: World, compute):
     return _MAP_CACHE[key]
 
 
-def resolve(
-    algorithm: str,
-    params: Mapping[str, Any] | Params | None = None,
-    config: Config | Mapping[str, Any] | None = None,
-) -> tuple[Config, Params]:
-    """The static config and dynamic parameters of ``algorithm`` with the user's changes."""
-    cfg, par = preset(algorithm)
-    if isinstance(config, Config):
-        cfg = config
-    elif config:
-        cfg = config_from_dict(config, base=cfg)
-    if isinstance(params, Params):
-        return cfg, make_params(params)
-    merged = dict(par)
-    merged.update(params or {})
-    return cfg, make_params(merged)
-
-
-def compiled_run(world_dev, params: Params, config: Config):
+def compiled_run(world_dev, problem_dev, params: ColonyParams, config: Config):
     """The compiled engine for this map shape and config: ``(executable, compile_s)``.
 
-    ``compile_s`` is 0 when the executable came from the cache.
+    ``compile_s`` is 0 when the executable came from the cache (no trace, no compile).
     """
     key = (
         config,
         tuple(world_dev.legal.shape),
-        tuple(world_dev.geo.shape),
-        jax.tree.structure(params),
-        tuple(np.shape(x) for x in params),
+        None if world_dev.geo is None else tuple(world_dev.geo.shape),
+        jax.tree.structure((problem_dev, params)),
+        tuple(np.shape(x) for x in (*problem_dev, *params)),
     )
     exe = _COMPILED.get(key)
     if exe is not None:
         return exe, 0.0
     t0 = time.perf_counter()
     exe = (
-        jax.jit(run, static_argnums=3).lower(jax.random.key(0), world_dev, params, config).compile()
+        jax.jit(run, static_argnums=4)
+        .lower(jax.random.key(0), world_dev, problem_dev, params, config)
+        .compile()
     )
     if len(_COMPILED) >= _MAX_COMPILED:  # keep a few programs, not every one ever made
         _COMPILED.pop(next(iter(_COMPILED)))
@@ -125,30 +109,48 @@ def output_path(out: ColonyOutput, shape) -> np.ndarray:
 
 def plan_colony(
     world: World,
+    problem: Problem | None = None,
     *,
     algorithm: str = "tgaco",
-    params: Mapping[str, Any] | Params | None = None,
+    params: Mapping[str, Any] | ColonyParams | None = None,
     config: Config | Mapping[str, Any] | None = None,
     seed: int = 0,
     geo=None,
-    weights: tuple[float, float] | None = None,
 ) -> PlanResult:
     """Plan with a colony algorithm on a prepared :class:`~tgaco_jax.world.World`.
 
+    ``problem``: the :class:`~tgaco_jax.problem.Problem` (default: the paper's); its float64
+    values score the returned path, its float32 copy runs in the engine. ``params``: colony
+    parameters (a dict may also hold problem fields, see :func:`~tgaco_jax.params.resolve`).
     ``config``: a :class:`Config` is used as it is; a dict is merged into the algorithm's
-    preset. ``weights``: the caller's exact (λ1, λ2) to score the returned path with (the
-    engine runs in float32; by default the float32 values are used).
+    preset. The world's corner rule is the rule.
     """
-    cfg, p = resolve(algorithm, params, config)
+    cfg, p, prob = resolve(algorithm, params, config, problem)
     geo = world_geo(world, cfg, [float(p.geodesic)]) if geo is None else geo
     dev = device_world(world, geo)
-    exe, compile_s = compiled_run(dev, p, cfg)
+    exe, compile_s = compiled_run(dev, prob.device(), p, cfg)
     key = jax.random.key(int(seed))
     t0 = time.perf_counter()
-    out = jax.block_until_ready(exe(key, dev, p))
+    out = jax.block_until_ready(exe(key, dev, prob.device(), p))
     runtime_s = time.perf_counter() - t0
-    return colony_result(
-        algorithm, out, world, p, cfg, runtime_s=runtime_s, compile_s=compile_s, weights=weights
+    return colony_result(algorithm, out, world, prob, cfg, runtime_s=runtime_s, compile_s=compile_s)
+
+
+def _failure_reason(world: World, cfg: Config, max_steps: int) -> str:
+    from ..maps.generators import reachable
+
+    if not _per_map(
+        "reachable",
+        world,
+        lambda: reachable(world.occupancy, world.start, world.goal, world.rule, legal=world.legal),
+    ):
+        return (
+            f"the goal {tuple(int(v) for v in world.goal)} is not reachable from the start "
+            f"under rule {world.rule!r}"
+        )
+    return (
+        f"no ant reached the goal in {cfg.n_iters} iterations x {cfg.n_ants} ants "
+        f"(step budget {max_steps}); the turn/pitch/length limits may forbid every path"
     )
 
 
@@ -156,14 +158,13 @@ def colony_result(
     algorithm: str,
     out: ColonyOutput,
     world: World,
-    p: Params,
+    problem: Problem,
     cfg: Config,
     *,
     runtime_s=0.0,
     compile_s=0.0,
-    weights: tuple[float, float] | None = None,
 ) -> PlanResult:
-    """Turn one engine output into a checked :class:`PlanResult`."""
+    """Turn one engine output into a :class:`PlanResult` scored with ``problem`` (float64)."""
     hist = {k: np.asarray(v, dtype=np.float64) for k, v in out.history.items()}
     steps = float(out.useful_steps)
     extras = {
@@ -174,36 +175,11 @@ def colony_result(
         "max_steps": cfg.steps_for(world.occupancy.shape),
     }
     path = output_path(out, world.occupancy.shape)
-    lam1, lam2 = weights if weights is not None else (float(p.lambda1), float(p.lambda2))
     if len(path) == 0:
-        from ..maps.generators import reachable
-
-        if not _per_map(
-            "reachable",
-            world,
-            lambda: reachable(world.occupancy, world.start, world.goal, cfg.rule),
-        ):
-            why = f"the goal {tuple(int(v) for v in world.goal)} is not reachable from the start under rule {cfg.rule!r}"
-        else:
-            why = (
-                f"no ant reached the goal in {cfg.n_iters} iterations x {cfg.n_ants} ants "
-                f"(step budget {extras['max_steps']}); the turn/pitch/length limits may forbid every path"
-            )
+        why = _failure_reason(world, cfg, extras["max_steps"])
         return failed_result(
             algorithm, why, runtime_s=runtime_s, compile_s=compile_s, history=hist, extras=extras
         )
-    problem = check_path(
-        path,
-        world.occupancy,
-        world.start,
-        world.goal,
-        rule=cfg.rule,
-        max_turn_deg=float(p.max_turn_deg),
-        max_pitch_deg=float(p.max_pitch_deg),
-        l_max=float(p.l_max),
-    )
-    if problem is not None:  # a bug in the engine, never a property of the input
-        raise RuntimeError(f"{algorithm} returned an invalid path: {problem}")
     rate = hist["success_rate"]
     msg = (
         f"best of {cfg.n_iters} iterations x {cfg.n_ants} ants; "
@@ -212,8 +188,7 @@ def colony_result(
     return result_from_path(
         algorithm,
         path,
-        lambda1=lam1,
-        lambda2=lam2,
+        problem=problem,
         runtime_s=runtime_s,
         compile_s=compile_s,
         message=msg,

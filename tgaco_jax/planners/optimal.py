@@ -46,16 +46,25 @@ import time
 
 import numpy as np
 
-from ..metrics import ANGLE_TOL_DEG
-from ..params import check_params
+from ..grid import (
+    MOVE_LENGTHS,
+    MOVE_PITCH_DEG,
+    MOVES,
+    N_MOVES,
+    NO_MOVE,
+    TURN_DEG,
+    flat_offsets,
+    move_bits,
+    unflatten,
+)
+from ..problem import ANGLE_TOL_DEG, make_problem
 from ..result import PlanResult, failed_result, result_from_path
-from ..world import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVES, N_MOVES, TURN_DEG
-from .astar import _flat_offsets, _prepare, _search, _unflatten
+from .astar import prepare_query, search_cells
 
-__all__ = ["optimal"]
+__all__ = ["optimal", "plan_optimal"]
 
 _EPS_DEG = ANGLE_TOL_DEG  # limits mean what they mean to metrics.check_path
-_NO_DIR = N_MOVES  # the direction index of the start state (no incoming move)
+_NO_DIR = NO_MOVE  # the direction index of the start state (no incoming move)
 _N_DIRS = N_MOVES + 1
 
 
@@ -68,7 +77,7 @@ def _allowed_masks(max_turn_deg: float, max_pitch_deg: float) -> list[int]:
         ok = pitch_ok.copy()
         if d != _NO_DIR:
             ok &= TURN_DEG[d] <= max_turn_deg + _EPS_DEG
-        out.append(int(sum(1 << m for m in range(N_MOVES) if ok[m])))
+        out.append(move_bits(ok))
     return out
 
 
@@ -100,7 +109,7 @@ def _state_search(
     gx, gy, gz = (int(v) for v in goal)
     sx, sy, sz = (int(v) for v in start)
     mask = memoryview(np.ascontiguousarray(lg).reshape(-1))
-    offsets = _flat_offsets(shape)
+    offsets = flat_offsets(shape).tolist()
     costs = _move_costs(lambda1, lambda2)
     mv = MOVES.tolist()  # (26, 3) integer move vectors
     # (legal & allowed) * 27 + d -> ((state offset, cell offset, cost, move), ...), lazily
@@ -230,21 +239,19 @@ def optimal(
         limit out of range.
     """
     t0 = time.perf_counter()
-    check_params(
-        {
-            "lambda1": lambda1,
-            "lambda2": lambda2,
-            "max_turn_deg": max_turn_deg,
-            "max_pitch_deg": max_pitch_deg,
-        },
+    make_problem(
+        lambda1=lambda1,
+        lambda2=lambda2,
+        max_turn_deg=max_turn_deg,
+        max_pitch_deg=max_pitch_deg,
         where="optimal",
     )
     lambda1, lambda2 = float(lambda1), float(lambda2)
-    occ, s, g, lg = _prepare(occupancy, start, goal, rule, legal)
+    occ, s, g, lg = prepare_query(occupancy, start, goal, rule, legal)
     allowed = _allowed_masks(float(max_turn_deg), float(max_pitch_deg))
     # Cheap pre-check on cells (pitch limit only): an unreachable goal fails at once
     # instead of after exhausting all 27 states of every reachable cell.
-    if _search(lg, s, g, allowed[_NO_DIR])[0] is None:
+    if search_cells(lg, s, g, allowed[_NO_DIR])[0] is None:
         return failed_result(
             "optimal",
             f"goal {tuple(int(v) for v in g)} is not reachable from start "
@@ -269,7 +276,7 @@ def optimal(
     states = [found]
     while states[-1] in parent:
         states.append(parent[states[-1]])
-    path = _unflatten([st // _N_DIRS for st in states[::-1]], shape)
+    path = unflatten([st // _N_DIRS for st in states[::-1]], shape)
     return result_from_path(
         "optimal",
         path,
@@ -281,4 +288,20 @@ def optimal(
             f"max_turn_deg {float(max_turn_deg):g}, max_pitch_deg {float(max_pitch_deg):g}"
         ),
         extras=extras,
+    )
+
+
+def plan_optimal(world, problem, *, params=None, config=None, seed: int = 0) -> PlanResult:
+    """The registry's exact optimum of ``problem``'s Eq. (1) on ``world`` under its turn and
+    pitch limits (L_max is checked afterwards). ``params``, ``config`` and ``seed`` are unused."""
+    return optimal(
+        world.occupancy,
+        world.start,
+        world.goal,
+        rule=world.rule,
+        lambda1=problem.lambda1,
+        lambda2=problem.lambda2,
+        max_turn_deg=problem.max_turn_deg,
+        max_pitch_deg=problem.max_pitch_deg,
+        legal=world.legal,
     )

@@ -1,0 +1,146 @@
+"""The planning problem of paper §2.2: the objective of Eq. (1) and the limits of Eqs. (2)–(4).
+
+A :class:`Problem` says what a good path is, whatever planner looks for it: the weights λ1,
+λ2 of ``f = λ1·Σ l_i + λ2·Σ θ_j`` and the limits on every turn (Eq. 2), every pitch (Eq. 3)
+and the length (Eq. 4). Every planner takes one, and so do :mod:`tgaco_jax.metrics` and
+:func:`~tgaco_jax.metrics.check_path`. It lives on the host in float64 (results are scored
+with the caller's exact values); :meth:`Problem.device` gives the float32 pytree that the
+compiled colony reads, a dynamic value (changing a limit never recompiles), which a sweep
+stacks into vectors.
+
+The colony's own hyperparameters (α, β, ρ, Q, ...) are not part of the problem; they are
+:class:`~tgaco_jax.params.ColonyParams`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from typing import Any, NamedTuple
+
+import numpy as np
+
+__all__ = [
+    "Problem",
+    "ProblemArrays",
+    "PROBLEM_DEFAULTS",
+    "PROBLEM_RANGES",
+    "ANGLE_TOL_DEG",
+    "LENGTH_TOL",
+    "make_problem",
+    "stack_problems",
+]
+
+#: Tolerances shared by the validity check and the engine's candidate masks, so that a
+#: limit set exactly at a table angle (say 90°) means the same to both. The 26-move angles
+#: are several degrees apart, so no real decision depends on these.
+ANGLE_TOL_DEG = 1e-4
+LENGTH_TOL = 1e-3
+
+#: The paper's weights (§4.2) and the project's limits where the paper gives none (DESIGN §2).
+PROBLEM_DEFAULTS: dict[str, float] = {
+    "lambda1": 0.8,
+    "lambda2": 0.2,
+    "max_turn_deg": 90.0,
+    "max_pitch_deg": 90.0,
+    "l_max": math.inf,
+}
+
+#: Valid range of every field: (low, high, low_inclusive, high_inclusive).
+PROBLEM_RANGES: dict[str, tuple[float, float, bool, bool]] = {
+    "lambda1": (0.0, math.inf, True, False),
+    "lambda2": (0.0, math.inf, True, False),
+    "max_turn_deg": (0.0, 180.0, True, True),
+    "max_pitch_deg": (0.0, 90.0, True, True),
+    "l_max": (0.0, math.inf, False, True),
+}
+
+
+class ProblemArrays(NamedTuple):
+    """The problem as the compiled colony reads it: float32 scalars (vectors in a sweep)."""
+
+    lambda1: Any  # float32[], λ1 of Eq. (1)
+    lambda2: Any  # float32[], λ2 of Eq. (1), per degree of turn
+    max_turn_deg: Any  # float32[], α of Eq. (2)
+    max_pitch_deg: Any  # float32[], ξ of Eq. (3)
+    l_max: Any  # float32[], L_max of Eq. (4) (inf = none)
+
+
+@dataclasses.dataclass(frozen=True)
+class Problem:
+    """What a good path is (Eqs. 1–4). Host values in float64; validated on construction.
+
+    Attributes:
+      lambda1: λ1, the weight of the length ``Σ l_i`` in Eq. (1).
+      lambda2: λ2, the weight of the total turn ``Σ θ_j`` (degrees) in Eq. (1).
+      max_turn_deg: every ``θ_j`` at most this (Eq. 2), degrees in [0, 180].
+      max_pitch_deg: every move's pitch at most this (Eq. 3), degrees in [0, 90].
+      l_max: ``Σ l_i`` at most this (Eq. 4); ``inf`` = no limit.
+    """
+
+    lambda1: float = 0.8
+    lambda2: float = 0.2
+    max_turn_deg: float = 90.0
+    max_pitch_deg: float = 90.0
+    l_max: float = math.inf
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
+                raise TypeError(f"problem.{f.name} must be a number, got {v!r}")
+            v = float(v)
+            lo, hi, lo_inc, hi_inc = PROBLEM_RANGES[f.name]
+            if math.isnan(v) or not (
+                (v >= lo if lo_inc else v > lo) and (v <= hi if hi_inc else v < hi)
+            ):
+                rng = f"{'[' if lo_inc else '('}{lo:g}, {hi:g}{']' if hi_inc else ')'}"
+                raise ValueError(f"problem.{f.name} = {v:g} is out of range; allowed: {rng}")
+            object.__setattr__(self, f.name, v)
+
+    def replace(self, **changes: float) -> Problem:
+        """A copy with some fields changed (validated)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, float]:
+        """The fields as plain floats."""
+        return dataclasses.asdict(self)
+
+    def device(self) -> ProblemArrays:
+        """The float32 pytree the compiled colony reads."""
+        return stack_problems([self], squeeze=True)
+
+    def objective(self, distance: float, total_angle_deg: float) -> float:
+        """Eq. (1): ``f = λ1·Σ l_i + λ2·Σ θ_j`` (θ in degrees), in float64."""
+        return float(self.lambda1 * distance + self.lambda2 * total_angle_deg)
+
+
+def make_problem(
+    base: Mapping[str, Any] | Problem | None = None, /, *, where: str = "problem", **changes
+) -> Problem:
+    """A :class:`Problem` from the defaults, ``base`` and ``changes``; errors name ``where``."""
+    values = dict(PROBLEM_DEFAULTS)
+    if isinstance(base, Problem):
+        base = base.to_dict()
+    for source in (base or {}, changes):
+        for k, v in source.items():
+            if k not in PROBLEM_RANGES:
+                raise ValueError(
+                    f"{where}: unknown problem key {k!r}; allowed: {', '.join(PROBLEM_RANGES)}"
+                )
+            values[k] = v
+    try:
+        return Problem(**values)
+    except (TypeError, ValueError) as e:
+        raise type(e)(f"{where}: {e}") from None
+
+
+def stack_problems(problems, *, squeeze: bool = False) -> ProblemArrays:
+    """Float32 vectors (one entry per problem) for a batch; ``squeeze``: scalars for one."""
+    import jax.numpy as jnp
+
+    cols = {
+        k: np.array([getattr(p, k) for p in problems], np.float32) for k in ProblemArrays._fields
+    }
+    return ProblemArrays(**{k: jnp.asarray(v[0] if squeeze else v) for k, v in cols.items()})
