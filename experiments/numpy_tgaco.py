@@ -379,7 +379,7 @@ def main(argv: list[str] | None = None) -> int:
                 world.occupancy,
                 world.start,
                 world.goal,
-                rule=cfg.rule,
+                rule=world.rule,
                 max_turn_deg=p["max_turn_deg"],
                 max_pitch_deg=p["max_pitch_deg"],
                 l_max=p["l_max"],

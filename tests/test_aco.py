@@ -65,21 +65,24 @@ def test_aco_paths_are_valid_under_rule_and_turn_limit(problem, heuristic):
     assert res.algorithm == "aco"
     if res.success:
         assert check_path(res.path, occ, start, goal, rule="strict", max_turn_deg=turn) is None
-        # the ACO objective is the length (λ1 = 1, λ2 = 0) of the path it returns
-        assert math.isclose(res.objective, res.distance, rel_tol=1e-6)
+        # ACO ranks its ants by length: its best-so-far history is the returned path's
+        # length, while the result is scored with the problem's f like every planner's
+        assert math.isclose(res.history["best_objective"][-1], res.distance, rel_tol=1e-6)
+        want = 0.8 * res.distance + 0.2 * res.total_angle_deg
+        assert math.isclose(res.objective, want, rel_tol=1e-12)
     else:
         assert len(res.path) == 0 and res.objective == math.inf and res.message
 
 
 def test_aco_preset_is_classic_aco():
-    """The aco preset: edge pheromone, goal heuristic, a stuck ant fails, Ant System deposit,
-    distance objective."""
+    """The aco preset: edge pheromone, goal heuristic, a stuck ant fails, Ant System deposit
+    (ranked and paid by length); no change to the problem."""
     cfg, par = preset("aco")
     assert cfg.pheromone == "edge"
     assert cfg.heuristic == "goal"
     assert cfg.deadlock == "fail"
     assert cfg.deposit == "ant_system"
-    assert par == {"lambda1": 1.0, "lambda2": 0.0}
+    assert par == {}
     assert preset("tgaco")[0].pheromone == "node"
 
 

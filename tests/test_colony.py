@@ -16,7 +16,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tgaco_jax.api import plan
-from tgaco_jax.engine.colony import TRACE_COUNT
 from tgaco_jax.maps import load_map
 from tgaco_jax.metrics import check_path, path_metrics
 from tgaco_jax.params import Config
@@ -85,7 +84,7 @@ def test_every_returned_path_is_valid_under_rule_and_limits(problem):
             occ,
             start,
             goal,
-            rule=CFG.rule,
+            rule="strict",
             max_turn_deg=params["max_turn_deg"],
             max_pitch_deg=params["max_pitch_deg"],
             l_max=params["l_max"],
@@ -129,9 +128,8 @@ def test_compile_once_per_shape_and_config():
     cfg = Config(n_ants=8, n_iters=3, chunk=7)  # used by no other test: the first call traces
     occ1, s1, g1 = random_map(11, 0.15, shape)
     occ2, s2, g2 = random_map(12, 0.25, shape)
-    n0 = TRACE_COUNT["run"]
     r1 = plan(occ1, s1, g1, algorithm="tgaco", config=cfg)
-    assert TRACE_COUNT["run"] == n0 + 1 and r1.compile_s > 0
+    assert r1.extras["traces"] == 1 and r1.compile_s > 0
     r2 = plan(
         occ2,
         s2,
@@ -148,10 +146,9 @@ def test_compile_once_per_shape_and_config():
             "l_max": 30.0,
         },
     )
-    assert TRACE_COUNT["run"] == n0 + 1
-    assert r2.compile_s == 0.0
+    assert r2.extras["traces"] == 0 and r2.compile_s == 0.0
     r3 = plan(occ1, s1, g1, algorithm="tgaco", config=cfg.replace(n_ants=9))
-    assert TRACE_COUNT["run"] == n0 + 2 and r3.compile_s > 0
+    assert r3.extras["traces"] == 1 and r3.compile_s > 0
 
 
 # --------------------------------------------------------------------------- 9. failure is a result

@@ -27,13 +27,16 @@ from tgaco_jax.engine.walk import (
     AntState,
     candidate_mask,
     init_ant,
+    make_choice,
     make_tables,
     move_probabilities,
     walk_colony,
     walk_step,
 )
 from tgaco_jax.metrics import ANGLE_TOL_DEG, LENGTH_TOL, check_path
-from tgaco_jax.params import make_params
+from tgaco_jax.engine.plugins import plugins_for
+from tgaco_jax.params import Config, make_colony_params, split_params
+from tgaco_jax.problem import make_problem
 from tgaco_jax.world import CORNER_RULES, MOVES, corner_offsets, make_world
 
 SHAPE = (6, 6, 6)
@@ -88,6 +91,17 @@ def make_ant(cell, *, prev=None, counts=(0, 0, 0), visited=()) -> AntState:
     )
 
 
+def make_params(**kw):
+    """The walk's dynamic inputs from one flat dict: (problem arrays, colony parameters)."""
+    colony, problem = split_params(kw)
+    return make_problem(problem).device(), make_colony_params(colony)
+
+
+def plugins(deadlock="backtrack"):
+    """TGACO's plug-ins (target heuristic, node pheromone) with the given deadlock policy."""
+    return plugins_for(Config(deadlock=deadlock))
+
+
 def empty_world(goal=(5, 5, 5), start=(0, 0, 0), rule="strict", occ=None):
     occ = np.zeros(SHAPE, bool) if occ is None else occ
     return make_world(occ, start, goal, rule)
@@ -95,29 +109,20 @@ def empty_world(goal=(5, 5, 5), start=(0, 0, 0), rule="strict", occ=None):
 
 @jax.jit
 def _mask(legal, goal, params, ant):
-    tab = make_tables(legal, goal, params, heuristic="target")
+    tab = make_tables(legal, goal, params[0])
     return candidate_mask(ant, tab)[0]
 
 
 @jax.jit
 def _probs(legal, goal, params, ant, tau):
-    tab = make_tables(legal, goal, params, heuristic="target")
-    return move_probabilities(ant, tab, tau)
+    tab, ch = make_tables(legal, goal, params[0]), make_choice(params[1], plugins())
+    return move_probabilities(ant, tab, ch, tau, plugins())
 
 
 @partial(jax.jit, static_argnames=("deadlock",))
 def _step(legal, goal, params, ant, tau, u, deadlock="backtrack"):
-    tab = make_tables(legal, goal, params, heuristic="target")
-    return walk_step(
-        ant,
-        u,
-        tab,
-        tau,
-        heuristic="target",
-        pheromone="node",
-        deadlock=deadlock,
-        n_steps=N_STEPS,
-    )
+    tab, ch = make_tables(legal, goal, params[0]), make_choice(params[1], plugins())
+    return walk_step(ant, u, tab, ch, tau, plugins(deadlock), N_STEPS)
 
 
 def mask_of(world, ant, **params) -> set[tuple[int, int, int]]:
@@ -577,11 +582,11 @@ OK = jnp.asarray([True, True, False])
 
 def tgaco_update(early, f_best, best_row):
     """One node update as the colony composes it: evaporate, then ants + best-so-far deposit."""
-    tau = ph.evaporate(ph.init_tau("node", N_PH, jnp.float32(TAU0)), jnp.float32(RHO))
+    tau = ph.evaporate(ph.NODE.init(N_PH, jnp.float32(TAU0)), jnp.float32(RHO))
     amt, best = ph.tgaco_amounts(jnp.asarray(early), jnp.float32(Q), F, OK, jnp.float32(f_best))
     cells = jnp.concatenate([CELLS, CELLS[best_row][None]], 0)
     depth = jnp.concatenate([DEPTH, DEPTH[best_row][None]], 0)
-    return np.asarray(ph.node_deposit(tau, cells, depth, jnp.concatenate([amt, best[None]])))
+    return np.asarray(ph.node_deposit(tau, cells, None, depth, jnp.concatenate([amt, best[None]])))
 
 
 def test_evaporation_is_one_minus_rho():
@@ -590,7 +595,7 @@ def test_evaporation_is_one_minus_rho():
     np.testing.assert_allclose(
         np.asarray(ph.evaporate(tau, jnp.float32(0.3))), 0.7 * np.asarray(tau), rtol=1e-6
     )
-    np.testing.assert_array_equal(np.asarray(ph.init_tau("edge", 4, 2.5)), np.full((4, 26), 2.5))
+    np.testing.assert_array_equal(np.asarray(ph.EDGE.init(4, 2.5)), np.full((4, 26), 2.5))
 
 
 def test_early_phase_only_best_so_far_deposits_q_over_f_best():
@@ -674,21 +679,12 @@ P_STEPS = 4 * sum(POCKET.shape)
 
 @partial(jax.jit, static_argnames=("deadlock",))
 def _pocket_walk(key, legal, params, deadlock):
-    tab = make_tables(legal, jnp.asarray(P_GOAL, jnp.int32), params, heuristic="target")
+    tab = make_tables(legal, jnp.asarray(P_GOAL, jnp.int32), params[0])
+    ch = make_choice(params[1], plugins())
     ant0 = init_ant(jnp.asarray(P_START, jnp.int32), POCKET.shape, P_STEPS)
     ants = jax.tree.map(lambda x: jnp.broadcast_to(x, (8,) + x.shape), ant0)
     tau = jnp.ones((POCKET.size,), jnp.float32)
-    return walk_colony(
-        key,
-        ants,
-        tab,
-        tau,
-        heuristic="target",
-        pheromone="node",
-        deadlock=deadlock,
-        n_steps=P_STEPS,
-        chunk=8,
-    )
+    return walk_colony(key, ants, tab, ch, tau, plugins(deadlock), P_STEPS, 8)
 
 
 def test_backtracking_ant_leaves_the_dead_end_pocket_and_reaches_the_goal():

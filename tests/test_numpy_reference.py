@@ -21,7 +21,9 @@ import pytest
 from tgaco_jax.engine import walk as W
 from tgaco_jax.maps import random_boxes
 from tgaco_jax.metrics import check_path, objective
-from tgaco_jax.params import Config, make_params
+from tgaco_jax.engine.plugins import plugins_for
+from tgaco_jax.params import Config, make_colony_params, split_params
+from tgaco_jax.problem import make_problem
 from tgaco_jax.world import MOVES, make_world
 
 _PATH = Path(__file__).resolve().parents[1] / "experiments" / "numpy_tgaco.py"
@@ -40,9 +42,10 @@ PARAM_SETS = [
     {"l_max": 10.5, "max_turn_deg": 60.0},
 ]
 
-_cand = jax.jit(W.candidate_mask)
-_probs = jax.jit(W.move_probabilities, static_argnames=("heuristic", "pheromone"))
-_step = jax.jit(W.walk_step, static_argnames=("heuristic", "pheromone", "deadlock", "n_steps"))
+PLUG = plugins_for(Config())  # TGACO: target heuristic, node pheromone, backtracking
+_cand = jax.jit(lambda ant, tc: W.candidate_mask(ant, tc[0]))
+_probs = jax.jit(lambda ant, tc, tau: W.move_probabilities(ant, tc[0], tc[1], tau, PLUG))
+_step = jax.jit(lambda ant, u, tc, tau: W.walk_step(ant, u, tc[0], tc[1], tau, PLUG, N_STEPS))
 
 
 @pytest.fixture(scope="module")
@@ -56,9 +59,10 @@ def _flat(c):
 
 
 def _jax_tables(world, params):
-    return W.make_tables(
-        jnp.asarray(world.legal), world.goal, make_params(params), heuristic="target"
-    )
+    """The engine's per-run constants: (walk tables of the problem, choice of the colony)."""
+    colony, problem = split_params(params)
+    tab = W.make_tables(jnp.asarray(world.legal), world.goal, make_problem(problem).device())
+    return tab, W.make_choice(make_colony_params(colony), PLUG)
 
 
 def _states(world, rng, n):
@@ -170,16 +174,7 @@ def test_roulette_choice_matches_engine(world):
         for m in np.flatnonzero(mask):
             u = 0.5 * (lo[m] + c[m])  # the middle of move m's interval of the wheel
             assert nt.choose(w, u) == m
-            new = _step(
-                ant,
-                jnp.float32(u),
-                tab_j,
-                jnp.asarray(tau),
-                heuristic="target",
-                pheromone="node",
-                deadlock="backtrack",
-                n_steps=N_STEPS,
-            )
+            new = _step(ant, jnp.float32(u), tab_j, jnp.asarray(tau))
             assert int(new.moves[new.depth]) == m
             assert int(new.pos) == int(nb[m])
 
@@ -218,16 +213,7 @@ def test_whole_walks_match_engine(world):
             has = bool(np.asarray(_cand(ant, tab_j)[0]).any())
             u = us[k] if has else 0.0
             k += int(has)
-            ant = _step(
-                ant,
-                jnp.float32(u),
-                tab_j,
-                tau_j,
-                heuristic="target",
-                pheromone="node",
-                deadlock="backtrack",
-                n_steps=N_STEPS,
-            )
+            ant = _step(ant, jnp.float32(u), tab_j, tau_j)
         assert (int(ant.status) == W.REACHED) == ok
         assert int(ant.steps) == steps
         np.testing.assert_array_equal(np.asarray(ant.stack)[: int(ant.depth) + 1], cells)

@@ -27,7 +27,8 @@ from tgaco_jax.cli import main as cli_main
 from tgaco_jax.engine.postopt import shortcut_path
 from tgaco_jax.engine.walk import NO_MOVE, make_tables, path_angle, path_distance
 from tgaco_jax.metrics import check_path, move_indices, objective
-from tgaco_jax.params import Config, make_params
+from tgaco_jax.params import Config
+from tgaco_jax.problem import make_problem
 from tgaco_jax.world import MOVE_PITCH_DEG, MOVES, TURN_DEG, legal_move_mask
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -225,8 +226,9 @@ def test_postopt_never_worsens_f_nor_breaks_the_path(
     tab = make_tables(
         jnp.asarray(legal_move_mask(occ, "strict")),
         jnp.asarray(goal),
-        make_params(max_turn_deg=max_turn, max_pitch_deg=max_pitch, lambda1=lam1, lambda2=lam2),
-        heuristic="target",
+        make_problem(
+            max_turn_deg=max_turn, max_pitch_deg=max_pitch, lambda1=lam1, lambda2=lam2
+        ).device(),
     )
     cells, moves, depth = engine_stacks(path, rng)
     oc, om, od, cnt = _shortcut(
@@ -262,8 +264,7 @@ def test_postopt_shortcuts_a_detour():
     tab = make_tables(
         jnp.asarray(legal_move_mask(occ, "strict")),
         jnp.asarray(path[-1]),
-        make_params(max_turn_deg=180.0),
-        heuristic="target",
+        make_problem(max_turn_deg=180.0).device(),
     )
     cells, moves, depth = engine_stacks(path, np.random.default_rng(0))
     oc, _, od, _ = _shortcut(

@@ -139,73 +139,44 @@ def _fmt(v, digits=3) -> str:
     return str(v)
 
 
-def _load_settings(args):
-    """(params dict, config dict) from --config and --set, validated with file/flag names."""
+def _load_settings(args) -> tuple[dict, dict, str | None]:
+    """(params dict, config dict, rule) from --config and --set, validated with file/flag names.
+
+    A plan TOML file holds ``[params]`` (colony parameters and problem fields), ``[problem]``
+    (problem fields), ``[config]`` and an optional top-level ``rule``.
+    """
     from .params import check_params, config_from_dict, load_toml, parse_overrides
+    from .problem import make_problem
 
     params: dict = {}
     config: dict = {}
+    rule = None
     if args.config:
         d = load_toml(args.config)
-        unknown = set(d) - {"params", "config", "name", "description"}
+        unknown = set(d) - {"params", "problem", "config", "rule", "name", "description"}
         if unknown:
             raise ValueError(
-                f"{args.config}: unknown table {sorted(unknown)[0]!r}; allowed: [params], [config]"
+                f"{args.config}: unknown table {sorted(unknown)[0]!r}; "
+                "allowed: [params], [problem], [config], rule"
             )
         pt = dict(d.get("params", {}))
         check_params(pt, where=f"{args.config} [params]")
+        make_problem(dict(d.get("problem", {})), where=f"{args.config} [problem]")
         params.update(pt)
+        params.update(dict(d.get("problem", {})))
         config.update(dict(d.get("config", {})))
-        config_from_dict(config, where=args.config)
+        config_from_dict(config, where=f"{args.config} [config]")
+        rule = d.get("rule")
     p2, c2 = parse_overrides(args.set)
     params.update(p2)
     config.update(c2)
-    return params, config
+    return params, config, args.rule or rule
 
 
-def _cmd_plan(args) -> int:
-    from .api import exact_value, plan, prepare_world
+def _plan_rows(res, md, world, cfg, prob, args, smooth_res) -> list[tuple[str, object]]:
+    """The table ``tgaco plan`` prints."""
     from .metrics import path_metrics
-    from .params import Params
-    from .planners.colony import COLONY_ALGORITHMS, resolve
-    from .provenance import environment, write_json_atomic
-    from .result import jsonable
 
-    params, config = _load_settings(args)
-    colony = args.algorithm in COLONY_ALGORITHMS
-    cfg, p = resolve(args.algorithm if colony else "tgaco", params, config)
-    if args.rule:
-        cfg = cfg.replace(rule=args.rule)
-    if args.free_is_one:
-        from .maps import load_map
-
-        map_spec = load_map(args.map, free_is_one=True)
-    else:
-        map_spec = args.map
-    md, world = prepare_world(map_spec, args.start, args.goal, cfg.rule)
-    res = plan(
-        world,  # prepared once: plan() reuses its legal-move mask
-        algorithm=args.algorithm,
-        params=params,
-        config=cfg,
-        seed=args.seed,
-    )
-    res.extras["map"] = md.name
-    lam1, lam2 = (exact_value(args.algorithm, params, k) for k in ("lambda1", "lambda2"))
-    smooth_res = None
-    if args.smooth:
-        if not res.success:
-            print("tgaco: note: no path, nothing to smooth", file=sys.stderr)
-        else:
-            from .smooth import smooth, write_trajectory_csv
-
-            smooth_res = smooth(res.path, world.occupancy, rule=cfg.rule)
-            if args.csv:
-                write_trajectory_csv(args.csv, smooth_res.trajectory)
-    elif args.csv:
-        raise ValueError("--csv needs --smooth")
-
-    # the table
     rows = [
         ("algorithm", res.algorithm),
         ("map", f"{md.name} {tuple(world.occupancy.shape)}"),
@@ -213,20 +184,20 @@ def _cmd_plan(args) -> int:
             "start -> goal",
             f"{tuple(int(v) for v in world.start)} -> {tuple(int(v) for v in world.goal)}",
         ),
-        ("rule", cfg.rule),
+        ("rule", world.rule),
         ("success", res.success),
     ]
-    m = path_metrics(res.path, lam1, lam2) if res.success else None
-    if m is not None:
+    if res.success:
+        m = path_metrics(res.path, problem=prob)
         rows += [
             ("cells", m.n_cells),
             ("distance", _fmt(m.distance)),
             ("total angle (deg)", _fmt(m.total_angle_deg, 1)),
             ("attitude changes", m.turns),
-            (f"objective (l1={lam1:g}, l2={lam2:g})", _fmt(m.objective)),
+            (f"objective (l1={prob.lambda1:g}, l2={prob.lambda2:g})", _fmt(m.objective)),
         ]
     rows += [("runtime (s)", _fmt(res.runtime_s, 4)), ("compile (s)", _fmt(res.compile_s, 2))]
-    if colony:
+    if cfg is not None:
         rows.insert(4, ("seed", args.seed))
         rows.append(("ants x iterations", f"{cfg.n_ants} x {cfg.n_iters}"))
     rows.append(("message", res.message))
@@ -245,51 +216,93 @@ def _cmd_plan(args) -> int:
             ),
             ("smoothing", smooth_res.message),
         ]
+    return rows
+
+
+def _plan_json(res, md, world, cfg, prob, colony_values, args, smooth_res) -> dict:
+    """The document ``tgaco plan --json`` writes."""
+    from .provenance import environment
+
+    d = res.to_dict()
+    out = {
+        "algorithm": res.algorithm,
+        "map": md.name,
+        "shape": list(world.occupancy.shape),
+        "start": [int(v) for v in world.start],
+        "goal": [int(v) for v in world.goal],
+        "rule": world.rule,
+        "seed": args.seed,
+        **{k: v for k, v in d.items() if k != "algorithm"},
+        "problem": prob.to_dict(),
+        "params": colony_values if cfg is not None else None,
+        "config": cfg.__dict__ if cfg is not None else None,
+        "environment": environment(),
+    }
+    if smooth_res is not None:
+        out["smoothing"] = smooth_res.to_dict()
+    return out
+
+
+def _cmd_plan(args) -> int:
+    from .api import plan, prepare_world
+    from .params import ALGORITHM_PRESETS, COLONY_DEFAULTS, resolve, split_params
+    from .provenance import write_json_atomic
+    from .result import jsonable
+
+    if args.csv and not args.smooth:
+        raise ValueError("--csv needs --smooth")
+    params, config, rule = _load_settings(args)
+    colony = args.algorithm in ALGORITHM_PRESETS
+    cfg, _, prob = resolve(args.algorithm if colony else "tgaco", params, config)
+    map_spec = args.map
+    if args.free_is_one:
+        from .maps import load_map
+
+        map_spec = load_map(args.map, free_is_one=True)
+    md, world = prepare_world(map_spec, args.start, args.goal, rule)
+    # prepared once: plan() reuses its legal-move mask
+    res = plan(world, algorithm=args.algorithm, params=params, config=cfg, seed=args.seed)
+    res.extras["map"] = md.name
+    smooth_res = None
+    if args.smooth:
+        if not res.success:
+            print("tgaco: note: no path, nothing to smooth", file=sys.stderr)
+        else:
+            from .smooth import smooth, write_trajectory_csv
+
+            smooth_res = smooth(res.path, world.occupancy, rule=world.rule)
+            if args.csv:
+                write_trajectory_csv(args.csv, smooth_res.trajectory)
+    cfg = cfg if colony else None
+    rows = _plan_rows(res, md, world, cfg, prob, args, smooth_res)
     w = max(len(k) for k, _ in rows)
     for k, v in rows:
         print(f"{k:<{w}}  {v}")
-
     if args.json:
-        d = res.to_dict()
-        if m is not None:  # figures from the path, by the metrics module
-            d.update(
-                distance=m.distance,
-                total_angle_deg=m.total_angle_deg,
-                turns=m.turns,
-                objective=m.objective,
-            )
-        out = {
-            "algorithm": res.algorithm,
-            "map": md.name,
-            "shape": list(world.occupancy.shape),
-            "start": [int(v) for v in world.start],
-            "goal": [int(v) for v in world.goal],
-            "rule": cfg.rule,
-            "seed": args.seed,
-            **{k: v for k, v in d.items() if k != "algorithm"},
-            "params": {k: exact_value(args.algorithm, params, k) for k in Params._fields},
-            "config": cfg.__dict__ if colony else None,
-            "environment": environment(),
-        }
-        if smooth_res is not None:
-            out["smoothing"] = smooth_res.to_dict()
-        write_json_atomic(args.json, jsonable(out, keep_inf=True))
+        values = {**COLONY_DEFAULTS, **ALGORITHM_PRESETS.get(args.algorithm, ({}, {}))[1]}
+        values.update(split_params(params)[0])
+        doc = _plan_json(res, md, world, cfg, prob, values, args, smooth_res)
+        write_json_atomic(args.json, jsonable(doc, keep_inf=True))
     if args.plot:
-        from .viz import plot_paths
-
-        paths = {res.algorithm: res.path} if res.success else {}
-        traj = {"smoothed": smooth_res.trajectory} if smooth_res is not None else None
-        title = f"{res.algorithm} on {md.name}" + ("" if res.success else " (no path)")
-        plot_paths(
-            world.occupancy,
-            paths,
-            args.plot,
-            trajectories=traj,
-            start=world.start,
-            goal=world.goal,
-            title=title,
-        )
+        _plan_plot(res, md, world, smooth_res, args.plot)
     return 0
+
+
+def _plan_plot(res, md, world, smooth_res, file) -> None:
+    from .viz import plot_paths
+
+    paths = {res.algorithm: res.path} if res.success else {}
+    traj = {"smoothed": smooth_res.trajectory} if smooth_res is not None else None
+    title = f"{res.algorithm} on {md.name}" + ("" if res.success else " (no path)")
+    plot_paths(
+        world.occupancy,
+        paths,
+        file,
+        trajectories=traj,
+        start=world.start,
+        goal=world.goal,
+        title=title,
+    )
 
 
 def _cmd_maps(args) -> int:

@@ -55,9 +55,10 @@ def _per_map(what: str, world: World, compute):
 
 
 def compiled_run(world_dev, problem_dev, params: ColonyParams, config: Config):
-    """The compiled engine for this map shape and config: ``(executable, compile_s)``.
+    """The compiled engine for this map shape and config: ``(executable, compile_s, traces)``.
 
-    ``compile_s`` is 0 when the executable came from the cache (no trace, no compile).
+    ``traces`` counts how often the engine was traced to build it (1 on a new shape or
+    config, 0 when the executable came from the cache, and then ``compile_s`` is 0 too).
     """
     key = (
         config,
@@ -68,17 +69,23 @@ def compiled_run(world_dev, problem_dev, params: ColonyParams, config: Config):
     )
     exe = _COMPILED.get(key)
     if exe is not None:
-        return exe, 0.0
+        return exe, 0.0, 0
+    traces = []
+
+    def traced(*args):
+        traces.append(1)
+        return run(*args)
+
     t0 = time.perf_counter()
     exe = (
-        jax.jit(run, static_argnums=4)
+        jax.jit(traced, static_argnums=4)
         .lower(jax.random.key(0), world_dev, problem_dev, params, config)
         .compile()
     )
     if len(_COMPILED) >= _MAX_COMPILED:  # keep a few programs, not every one ever made
         _COMPILED.pop(next(iter(_COMPILED)))
     _COMPILED[key] = exe
-    return exe, time.perf_counter() - t0
+    return exe, time.perf_counter() - t0, len(traces)
 
 
 def world_geo(world: World, cfg: Config, geodesic_weights):
@@ -128,12 +135,14 @@ def plan_colony(
     cfg, p, prob = resolve(algorithm, params, config, problem)
     geo = world_geo(world, cfg, [float(p.geodesic)]) if geo is None else geo
     dev = device_world(world, geo)
-    exe, compile_s = compiled_run(dev, prob.device(), p, cfg)
+    exe, compile_s, traces = compiled_run(dev, prob.device(), p, cfg)
     key = jax.random.key(int(seed))
     t0 = time.perf_counter()
     out = jax.block_until_ready(exe(key, dev, prob.device(), p))
     runtime_s = time.perf_counter() - t0
-    return colony_result(algorithm, out, world, prob, cfg, runtime_s=runtime_s, compile_s=compile_s)
+    res = colony_result(algorithm, out, world, prob, cfg, runtime_s=runtime_s, compile_s=compile_s)
+    res.extras["traces"] = traces
+    return res
 
 
 def _failure_reason(world: World, cfg: Config, max_steps: int) -> str:
