@@ -1,0 +1,176 @@
+"""The entry point :func:`smooth`: validate, optimise (:mod:`.optimise`), verify and pick.
+
+A straight collision-free grid path is returned as it is; otherwise the optimiser runs and
+the latest checkpoint that is verified collision-free and turns no more than the grid path
+is returned, else the grid path itself (``smoothed=False``).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..world import as_occupancy, check_rule
+from .optimise import OptimiserSettings, check_settings, run_optimiser
+from .result import SmoothResult
+from .verify import check_trajectory, pick_checkpoint, trajectory_metrics, validate_grid_path
+
+__all__ = ["smooth"]
+
+
+def smooth(
+    path: ArrayLike,
+    occupancy: ArrayLike,
+    *,
+    rule: str = "strict",
+    method: str = "lbfgs",
+    iterations: int = 200,
+    samples_per_step: int = 2,
+    learning_rate: float = 0.05,
+    w_length: float = 1.0,
+    w_curvature: float = 1.0,
+    w_spacing: float = 1.0,
+    w_clearance: float = 20.0,
+    margin: float = 0.45,
+    adam_eps: float = 1e-3,
+    simplify_tol: float = 1e-4,
+    check_spacing: float = 0.02,
+) -> SmoothResult:
+    """Smooth a grid path into a verified collision-free polyline.
+
+    Args:
+      path: ``int[K, 3]`` the grid path (K ≥ 2, each step one of the 26 moves, every cell
+        inside the map and free, no corner cut under ``rule``).
+      occupancy: ``bool[X, Y, Z]``, True = blocked.
+      rule: the corner rule the path was planned under (``strict``, ``sides``, ``none``).
+      method: ``"lbfgs"`` (``optax.lbfgs`` with its zoom line search; default, converges in
+        far fewer iterations) or ``"adam"`` (``optax.adam``, cosine-decayed step size).
+      iterations: optimiser iterations (static: a new value compiles once more).
+      samples_per_step: points per grid step in the initial polyline (static).
+      learning_rate: Adam's peak step size in cells, decayed to 1% of it (L-BFGS: unused).
+      w_length: weight of the length term ``Σ |p_{i+1} − p_i|``.
+      w_curvature: weight of the bending term ``Σ 2(1 − cos θ_i) / mean(|s_{i−1}|, |s_i|)``
+        (≈ ``∫ κ² ds``; units cell²).
+      w_spacing: weight of the even-spacing term ``Σ (|s_i| − |s_{i−1}|)² / h``.
+      w_clearance: weight of the clearance penalty ``Σ max(0, margin − sd)²``.
+      margin: the wanted distance (cells) from every blocked cube, in ``[0, 0.5]``. A
+        ``strict`` grid path keeps at least 0.5 everywhere, so straight stretches feel no
+        push; for more clearance, plan on an inflated map.
+      adam_eps: Adam's ε, a noise floor that keeps float32 round-off from jittering
+        straight stretches (L-BFGS: unused).
+      simplify_tol: Ramer–Douglas–Peucker tolerance (cells) applied to the result.
+      check_spacing: dense-sampling spacing of the verification (cells, ≤ 0.5).
+
+    Returns:
+      A :class:`SmoothResult`. Its trajectory is always the optimised polyline or the grid
+      path; the optimised one is returned only if it is collision-free and its total
+      turning is not larger than the grid path's.
+
+    Raises:
+      ValueError: a bad path (one line naming the problem) or a bad argument.
+    """
+    t_start = time.perf_counter()
+    occ = as_occupancy(occupancy)
+    check_rule(rule)
+    grid = validate_grid_path(path, occ, rule)
+    settings = OptimiserSettings(
+        method=method,
+        iterations=iterations,
+        samples_per_step=samples_per_step,
+        learning_rate=learning_rate,
+        weights=(w_length, w_curvature, w_spacing, w_clearance),
+        margin=margin,
+        adam_eps=adam_eps,
+    )
+    check_settings(settings)
+    return _smooth_grid_path(grid, occ, settings, simplify_tol, check_spacing, t_start)
+
+
+def _smooth_grid_path(
+    grid: np.ndarray,  # int64[K, 3] a validated grid path
+    occ: np.ndarray,  # bool[X, Y, Z]
+    settings: OptimiserSettings,  # checked
+    simplify_tol: float,
+    check_spacing: float,
+    t_start: float,  # time.perf_counter() at the start of smooth()
+) -> SmoothResult:
+    """:func:`smooth` after the checks: a straight path as it is, else optimise and pick."""
+    grid_f = grid.astype(np.float64)
+    before = trajectory_metrics(grid_f)
+    grid_why = check_trajectory(grid_f, occ, spacing=check_spacing)
+    moves = np.diff(grid, axis=0)  # (K-1, 3)
+    if grid_why is None and np.all(moves == moves[0]):
+        # A straight grid path is the segment from start to goal: nothing can be shorter or
+        # straighter. Return it as it is (exact metrics, no compilation).
+        return SmoothResult(
+            trajectory=grid_f,
+            grid_path=grid,
+            smoothed=False,
+            collision_free=True,
+            message="the grid path is straight and collision-free; returned as it is",
+            before=before,
+            after=dict(before),
+            runtime_s=time.perf_counter() - t_start,
+        )
+
+    run = run_optimiser(grid, occ, before["length"], settings)
+    chosen, reasons = pick_checkpoint(
+        run.snaps,
+        run.checkpoint_iterations,
+        grid_f,
+        occ,
+        before["total_turning_deg"],
+        simplify_tol=simplify_tol,
+        check_spacing=check_spacing,
+    )
+    traj, it, smoothed, free, message = _outcome(
+        chosen, reasons, run.checkpoint_iterations[-1], grid_f, grid_why
+    )
+    total = time.perf_counter() - t_start
+    return SmoothResult(
+        trajectory=traj,
+        grid_path=grid,
+        smoothed=smoothed,
+        collision_free=free,
+        message=message,
+        before=before,
+        after=trajectory_metrics(traj),
+        runtime_s=max(0.0, total - run.compile_s),
+        compile_s=run.compile_s,
+        iterations=it,
+        extras={
+            "n_points": run.n_points,
+            "bucket": run.bucket,
+            "final_loss": float(run.losses[-1]),
+            "rejected_checkpoints": reasons,
+        },
+    )
+
+
+def _outcome(
+    chosen: tuple[np.ndarray, int] | None,  # (float64[M, 3], iteration) from pick_checkpoint
+    reasons: list[str],  # why later checkpoints were rejected, latest first
+    last_iteration: int,  # the iteration of the last checkpoint
+    grid_f: np.ndarray,  # float64[K, 3] the grid path
+    grid_why: str | None,  # check_trajectory of the grid path
+) -> tuple[np.ndarray, int, bool, bool, str]:
+    """``(trajectory, iterations, smoothed, collision_free, message)`` of a smoothing run."""
+    grid_note = "" if grid_why is None else f"; the grid path itself collides: {grid_why}"
+    if chosen is not None:
+        traj, it = chosen
+        if it == last_iteration:
+            message = f"smoothed in {it} iterations, verified collision-free{grid_note}"
+        else:
+            message = (
+                f"smoothed, verified collision-free; used the checkpoint at iteration {it} "
+                f"(later: {reasons[0]}){grid_note}"
+            )
+        return traj, it, True, True, message
+    free = grid_why is None
+    message = (
+        f"smoothing rejected at all {len(reasons)} checkpoints (latest, {reasons[0]}); "
+        "returned the grid path"
+    ) + (", which is collision-free" if free else grid_note)
+    return grid_f, 0, False, free, message

@@ -1,0 +1,80 @@
+"""What :func:`~tgaco_jax.smooth.smooth` returns (:class:`SmoothResult`), and a CSV writer."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+__all__ = ["SmoothResult", "write_trajectory_csv"]
+
+
+@dataclass
+class SmoothResult:
+    """What :func:`smooth` returns.
+
+    Attributes:
+      trajectory: ``float[M, 3]`` the polyline to fly, from start to goal (the grid path as
+        floats when smoothing was not used).
+      grid_path: ``int[K, 3]`` the input grid path.
+      smoothed: whether ``trajectory`` is the optimised polyline (``False``: the grid path).
+      collision_free: whether ``trajectory`` passed :func:`check_trajectory`.
+      message: what happened, in one line (why smoothing fell back, whether the grid path
+        itself collides under the continuous model).
+      before: metrics of the grid path (``length``, ``max_curvature``, ``total_turning_deg``).
+      after: the same metrics of ``trajectory``.
+      runtime_s: wall time of the call without compilation, seconds.
+      compile_s: tracing + XLA compilation time, seconds (0 when the program was cached).
+      iterations: the optimiser iterations behind ``trajectory`` (0 for the grid path).
+      extras: ``n_points`` (optimised points), ``bucket`` (padded size), ``final_loss``,
+        ``rejected_checkpoints`` (why later checkpoints were not used).
+    """
+
+    trajectory: np.ndarray  # float64[M, 3]
+    grid_path: np.ndarray  # int64[K, 3]
+    smoothed: bool
+    collision_free: bool
+    message: str
+    before: dict[str, float]
+    after: dict[str, float]
+    runtime_s: float = 0.0
+    compile_s: float = 0.0
+    iterations: int = 0
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (trajectory as a list of ``[x, y, z]`` floats)."""
+        return {
+            "trajectory": [[float(v) for v in row] for row in np.asarray(self.trajectory)],
+            "grid_path": [[int(v) for v in row] for row in np.asarray(self.grid_path)],
+            "smoothed": bool(self.smoothed),
+            "collision_free": bool(self.collision_free),
+            "message": self.message,
+            "before": {k: float(v) for k, v in self.before.items()},
+            "after": {k: float(v) for k, v in self.after.items()},
+            "runtime_s": float(self.runtime_s),
+            "compile_s": float(self.compile_s),
+            "iterations": int(self.iterations),
+            "extras": {
+                k: (v if isinstance(v, str | int | list) else float(v))
+                for k, v in self.extras.items()
+            },
+        }
+
+
+def write_trajectory_csv(path: str | os.PathLike, trajectory: ArrayLike) -> None:
+    """Write ``trajectory`` (``float[M, 3]``) as CSV: a header ``x,y,z``, then one point a line.
+
+    Coordinates are written with ``repr`` precision, so reading them back gives the very
+    floats that were verified.
+    """
+    t = np.asarray(trajectory, dtype=np.float64)
+    if t.ndim != 2 or t.shape[1] != 3:
+        raise ValueError(f"a trajectory must be an array of shape (M, 3), got shape {t.shape}")
+    with open(path, "w", encoding="utf-8", newline="") as f:
+        f.write("x,y,z\n")
+        for x, y, z in t.tolist():
+            f.write(f"{x!r},{y!r},{z!r}\n")
