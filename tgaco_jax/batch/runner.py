@@ -1,0 +1,212 @@
+"""The batched call: many colony runs in one compiled, sharded program.
+
+The only module of :mod:`tgaco_jax.batch` and :mod:`tgaco_jax.tune` that touches the
+colony engine (:func:`tgaco_jax.engine.colony.run`, its device world and its output) and
+the colony planner's conversions (:func:`~tgaco_jax.planners.colony.world_geo`,
+:func:`~tgaco_jax.planners.colony.colony_result`): sweeps and tunes hand it host-side
+parameter dicts and seeds and get host-side outputs and :class:`PlanResult`\\ s back.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..engine.colony import ColonyOutput, ColonyWorld, device_world, run
+from ..params import Config, Params, make_params
+from ..planners.colony import colony_result, world_geo
+from ..result import PlanResult
+from .plan import default_width
+
+__all__ = [
+    "TRACE_COUNT",
+    "ColonyOutput",
+    "ColonyWorld",
+    "run_batch",
+    "run_chunk",
+    "chunk_results",
+    "prepare_device_world",
+    "stack_worlds",
+]
+
+#: Incremented each time the batched program is traced (tests: "compile once").
+TRACE_COUNT = {"sweep": 0}
+
+
+def prepare_device_world(world, config: Config, geodesics: Sequence[float]) -> ColonyWorld:
+    """The device arrays of a prepared ``World`` (with the geodesic field when ``config``
+    asks for it and some weight in ``geodesics`` is nonzero)."""
+    return device_world(world, world_geo(world, config, list(geodesics)))
+
+
+def stack_worlds(devs: Sequence[ColonyWorld]) -> ColonyWorld:
+    """Device worlds of one shape stacked on a leading map axis (for ``map_idx``)."""
+    return jax.tree.map(lambda *a: jnp.stack(a), *devs)
+
+
+def _device_runs(keys, params, map_idx, valid, worlds, config: Config, width: int):
+    """The runs of one device: ``lax.map`` over them, ``width`` at a time in a ``vmap``.
+
+    ``worlds`` is a stack of maps of one shape (``legal uint32[M, X, Y, Z]``); run ``i``
+    plans on map ``map_idx[i]`` (a single map is used as it is, never copied per run).
+    ``valid bool[n]`` marks the padding of the last chunk; with width 1 a padded slot is
+    skipped by a ``lax.cond`` and costs nothing.
+    """
+    TRACE_COUNT["sweep"] += 1
+    n = keys.shape[0]
+    single = worlds.legal.shape[0] == 1
+
+    def one_run(k, p, m):
+        w = jax.tree.map(lambda a: a[0] if single else a[m], worlds)
+        return run(k, w, p, config)
+
+    def one(kpmv):
+        k, p, m, v = kpmv
+        out_shape = jax.eval_shape(one_run, k, p, m)
+        zeros = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), out_shape)
+        return jax.lax.cond(v, lambda: one_run(k, p, m), lambda: zeros)
+
+    if width == 0 or width >= n:
+        return jax.vmap(one_run)(keys, params, map_idx)
+    return jax.lax.map(one, (keys, params, map_idx, valid), batch_size=width if width > 1 else None)
+
+
+_COMPILED: dict[tuple, Any] = {}
+_MAX_COMPILED = 32
+
+
+def run_batch(
+    world_dev,
+    keys,
+    params: Params,
+    config: Config,
+    *,
+    devices=None,
+    width: int | None = None,
+    valid=None,
+    map_idx=None,
+):
+    """Run a batch of (key, params) pairs sharded over ``devices``: ``(output, compile_s)``.
+
+    The batch axis is split over the devices with ``shard_map``; each device runs its share
+    with :func:`_device_runs` (``width`` runs at a time, see :func:`default_width`). The
+    batch size must be a multiple of the number of devices. With ``map_idx`` (``int[B]``)
+    ``world_dev`` is a stack of maps of one shape (a leading map axis on every field) and
+    run ``i`` plans on map ``map_idx[i]`` — several maps in one call, as a tune needs. One
+    compilation per (map stack shape, config, batch size, devices, width).
+    """
+    devices = list(devices or jax.devices())
+    width = default_width(devices) if width is None else int(width)
+    b = keys.shape[0]
+    if b % len(devices):
+        raise ValueError(f"batch of {b} runs is not a multiple of {len(devices)} devices")
+    if map_idx is None:
+        world_dev = jax.tree.map(lambda a: a[None], world_dev)
+        map_idx = np.zeros((b,), np.int32)
+    mesh = jax.sharding.Mesh(np.array(devices), ("batch",))
+    spec_b = jax.sharding.PartitionSpec("batch")
+    spec_r = jax.sharding.PartitionSpec()
+    shard_b = jax.sharding.NamedSharding(mesh, spec_b)
+    valid = jnp.ones((b,), bool) if valid is None else jnp.asarray(valid, bool)
+    valid = jax.device_put(valid, shard_b)
+    keys = jax.device_put(keys, shard_b)
+    params = jax.device_put(params, shard_b)
+    map_idx = jax.device_put(jnp.asarray(map_idx, jnp.int32), shard_b)
+    world_dev = jax.device_put(world_dev, jax.sharding.NamedSharding(mesh, spec_r))
+    ck = (
+        config,
+        tuple(world_dev.legal.shape),
+        tuple(world_dev.geo.shape),
+        b,
+        tuple(d.id for d in devices),
+        width,
+    )
+    exe = _COMPILED.get(ck)
+    compile_s = 0.0
+    if exe is None:
+        t0 = time.perf_counter()
+        fn = jax.shard_map(
+            lambda k, p, m, v, w: _device_runs(k, p, m, v, w, config, width),
+            mesh=mesh,
+            in_specs=(spec_b, spec_b, spec_b, spec_b, spec_r),
+            out_specs=spec_b,
+            check_vma=False,  # the worlds are replicated; the colony mixes them with per-run data
+        )
+        exe = jax.jit(fn).lower(keys, params, map_idx, valid, world_dev).compile()
+        compile_s = time.perf_counter() - t0
+        if len(_COMPILED) >= _MAX_COMPILED:  # keep a few programs, not every one ever made
+            _COMPILED.pop(next(iter(_COMPILED)))
+        _COMPILED[ck] = exe
+    return jax.block_until_ready(exe(keys, params, map_idx, valid, world_dev)), compile_s
+
+
+def run_chunk(
+    world_dev,
+    sets: Sequence[Mapping[str, float]],
+    seeds,
+    lo: int,
+    size: int,
+    config: Config,
+    *,
+    devices,
+    width: int,
+    map_idx=None,
+    where: str = "params",
+) -> tuple[ColonyOutput, Params, float, float]:
+    """Runs ``lo .. lo + size`` of a list (run ``i``: parameter dict ``sets[i]``, colony seed
+    ``seeds[i]``, map ``map_idx[i]`` of a stacked ``world_dev``) in one :func:`run_batch`.
+
+    A chunk past the end of the list is padded with copies of its last run, which are
+    skipped. Returns the host output and the stacked parameters of the real runs (the
+    padding cut off), and the call's compile and run seconds.
+    """
+    n = len(sets)
+    idx = np.arange(lo, lo + size)
+    valid = idx < n
+    idx = np.minimum(idx, n - 1)  # pad the last chunk (skipped, see _device_runs)
+    cols = {k: np.array([sets[i][k] for i in idx], np.float32) for k in Params._fields}
+    params = make_params(cols, where=where)
+    keys = jax.vmap(jax.random.key)(jnp.asarray(np.asarray(seeds)[idx]))
+    t0 = time.perf_counter()
+    out, cs = run_batch(
+        world_dev,
+        keys,
+        params,
+        config,
+        devices=devices,
+        width=width,
+        valid=valid,
+        map_idx=None if map_idx is None else np.asarray(map_idx, np.int32)[idx],
+    )
+    dt = time.perf_counter() - t0 - cs
+    host = jax.device_get(out)
+    k = int(valid.sum())
+    cut = jax.tree.map(lambda a: np.asarray(a)[:k], host)
+    return cut, jax.tree.map(lambda a: a[:k], params), cs, dt
+
+
+def chunk_results(
+    algorithm: str,
+    out: ColonyOutput,
+    params: Params,
+    world,
+    config: Config,
+    weights: Sequence[tuple[float, float]],
+    *,
+    runtime_s: float,
+) -> list[PlanResult]:
+    """The :class:`PlanResult` of every run of a host output (run ``j``: ``params[j]``,
+    scored with the weights ``(λ1, λ2) = weights[j]``), each with ``runtime_s``."""
+    results = []
+    for j, w in enumerate(weights):
+        out_j = jax.tree.map(lambda x, j=j: x[j], out)
+        p_j = jax.tree.map(lambda x, j=j: x[j], params)
+        results.append(
+            colony_result(algorithm, out_j, world, p_j, config, runtime_s=runtime_s, weights=w)
+        )
+    return results

@@ -1,0 +1,249 @@
+"""What a sweep is: :class:`SweepSpec` (from arguments or a TOML file) and :class:`SweepResult`."""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..params import (
+    PAPER_DEFAULTS,
+    PARAM_RANGES,
+    Config,
+    check_params,
+    check_seed,
+    config_from_dict,
+    load_toml,
+    preset,
+)
+from ..planners.colony import COLONY_ALGORITHMS
+from ..result import PlanResult
+from ..schema import check_keys, table
+
+__all__ = ["SweepSpec", "SweepResult", "build_param_sets", "load_sweep_config"]
+
+
+@dataclass
+class SweepSpec:
+    """A sweep: one map, one static config, a list of parameter sets, a list of seeds."""
+
+    name: str
+    map: str
+    config: Config
+    param_sets: list[dict[str, float]]  # full parameter dicts, one per set
+    labels: list[str]  # one per set, e.g. "alpha=2"
+    seeds: list[int]
+    algorithm: str = "tgaco"
+    start: list[int] | None = None
+    goal: list[int] | None = None
+    meta: dict[str, Any] = field(default_factory=dict)  # axis of each set, description, ...
+
+    @property
+    def n_runs(self) -> int:
+        return len(self.param_sets) * len(self.seeds)
+
+    def fingerprint(self, world=None) -> str:
+        """A digest of everything a run's result depends on (with ``world``: the map itself,
+        its endpoints and the corner rule, so that an edited map is a different sweep)."""
+        d = {
+            "map": self.map,
+            "start": self.start,
+            "goal": self.goal,
+            "algorithm": self.algorithm,
+            "config": self.config.__dict__,
+            "param_sets": self.param_sets,
+            "seeds": self.seeds,
+        }
+        h = hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode())
+        if world is not None:
+            h.update(np.packbits(np.asarray(world.occupancy, bool)).tobytes())
+            h.update(
+                json.dumps(
+                    [
+                        list(np.shape(world.occupancy)),
+                        np.asarray(world.start).tolist(),
+                        np.asarray(world.goal).tolist(),
+                    ]
+                ).encode()
+            )
+        return h.hexdigest()[:16]
+
+
+@dataclass
+class SweepResult:
+    """Every run of a sweep, in order (parameter set major, seed minor)."""
+
+    spec: SweepSpec
+    results: list[PlanResult]  # one per run
+    set_index: np.ndarray  # int[B], which parameter set
+    seeds: np.ndarray  # int[B]
+    compile_s: float
+    runtime_s: float
+    n_chunks: int
+    chunk_size: int
+    n_devices: int
+
+    def column(self, name: str) -> np.ndarray:
+        """``float[B]`` of a result field (``objective``, ``distance``, ``turns``, ...)."""
+        return np.array([float(getattr(r, name)) for r in self.results])
+
+    def summary(self) -> list[dict[str, Any]]:
+        """Per parameter set: mean ± std over seeds of the metrics of successful runs."""
+        out = []
+        for i, label in enumerate(self.spec.labels):
+            rs = [r for r, k in zip(self.results, self.set_index, strict=True) if k == i]
+            ok = [r for r in rs if r.success]
+            row: dict[str, Any] = {
+                "set": i,
+                "label": label,
+                "runs": len(rs),
+                "success_rate": len(ok) / len(rs),
+            }
+            for name in ("distance", "total_angle_deg", "turns", "objective"):
+                v = np.array([float(getattr(r, name)) for r in ok])
+                row[name + "_mean"] = float(v.mean()) if len(v) else math.inf
+                row[name + "_std"] = float(v.std(ddof=1)) if len(v) > 1 else 0.0
+            row.update(self.spec.meta.get("set_meta", [{}] * len(self.spec.labels))[i])
+            out.append(row)
+        return out
+
+
+# ---------------------------------------------------------------- sweep configs
+
+
+def _axis_values(name: str, vals, where: str) -> list[float]:
+    if name not in PARAM_RANGES:
+        raise ValueError(
+            f"{where}: axis {name!r} is not a parameter; allowed: {', '.join(PARAM_RANGES)}"
+        )
+    if not isinstance(vals, list | tuple) or len(vals) == 0:
+        raise ValueError(f"{where}: axis {name!r} is empty; give a non-empty list of values")
+    check_params({name: list(vals)}, where=f"{where}: axis {name!r}")
+    return [float(v) for v in vals]
+
+
+def build_param_sets(
+    base: Mapping[str, float],
+    axes: Mapping[str, Sequence[float]],
+    mode: str,
+    *,
+    where: str = "sweep",
+) -> tuple[list[dict[str, float]], list[str], list[dict[str, Any]]]:
+    """Parameter sets from a base and axes: ``one-at-a-time`` (like Table 1) or ``grid``.
+
+    Returns ``(param_sets, labels, set_meta)``.
+    """
+    check_params(base, where=f"{where}: base")
+    if not axes:
+        raise ValueError(f"{where}: no axes; give at least one axis, e.g. alpha = [1, 2]")
+    ax = {k: _axis_values(k, v, where) for k, v in axes.items()}
+    sets, labels, meta = [], [], []
+    if mode == "one-at-a-time":
+        for k, vals in ax.items():
+            for v in vals:
+                sets.append({**base, k: v})
+                labels.append(f"{k}={v:g}")
+                meta.append({"axis": k, "value": v})
+    elif mode == "grid":
+        keys = list(ax)
+        for combo in itertools.product(*(ax[k] for k in keys)):
+            sets.append({**base, **dict(zip(keys, combo, strict=True))})
+            labels.append(",".join(f"{k}={v:g}" for k, v in zip(keys, combo, strict=True)))
+            meta.append(dict(zip(keys, combo, strict=True)))
+    else:
+        raise ValueError(
+            f"{where}: mode {mode!r} is not allowed; allowed: one-at-a-time, grid, cases"
+        )
+    return sets, labels, meta
+
+
+_SWEEP_KEYS = (
+    "name",
+    "description",
+    "map",
+    "start",
+    "goal",
+    "algorithm",
+    "mode",
+    "seeds",
+    "config",
+    "base",
+    "axes",
+    "cases",
+)
+
+
+def _cases(cases, base: Mapping[str, float], where: str):
+    """``(param_sets, labels, set_meta)`` of a ``[[cases]]`` list (mode ``cases``)."""
+    if not isinstance(cases, list) or not cases:
+        raise ValueError(f"{where}: mode 'cases' needs a non-empty [[cases]] list")
+    sets, labels, meta = [], [], []
+    for i, c in enumerate(cases):
+        c = dict(c)
+        label = str(c.pop("name", f"case {i}"))
+        check_params(c, where=f"{where} [[cases]] {label!r}")
+        sets.append({**base, **{k: float(v) for k, v in c.items()}})
+        labels.append(label)
+        meta.append({"case": label})
+    return sets, labels, meta
+
+
+def _sweep_seeds(seeds, where: str) -> list[int]:
+    """A sweep's seeds: a positive count ``n`` (``0..n-1``) or a list of seeds."""
+    if isinstance(seeds, int) and not isinstance(seeds, bool):
+        if seeds < 1:
+            raise ValueError(
+                f"{where}: seeds must be a positive count or a non-empty list, got {seeds}"
+            )
+        seeds = list(range(seeds))
+    if (
+        not isinstance(seeds, list)
+        or not seeds
+        or not all(isinstance(s, int) and s >= 0 for s in seeds)
+    ):
+        raise ValueError(
+            f"{where}: seeds must be a positive count or a non-empty list of non-negative integers"
+        )
+    return [check_seed(x, where=f"{where}: seeds") for x in seeds]
+
+
+def load_sweep_config(path: str | Path) -> SweepSpec:
+    """Read a sweep TOML file (see ``configs/table1.toml``); every error names the file."""
+    where = str(path)
+    d = load_toml(path)
+    check_keys(d, _SWEEP_KEYS, where)
+    algorithm = d.get("algorithm", "tgaco")
+    if algorithm not in COLONY_ALGORITHMS:
+        raise ValueError(
+            f"{where}: algorithm {algorithm!r} cannot be swept; allowed: {', '.join(COLONY_ALGORITHMS)}"
+        )
+    cfg0, par0 = preset(algorithm)
+    cfg = config_from_dict(table(d, "config", where), where=f"{where} [config]", base=cfg0)
+    base = {**PAPER_DEFAULTS, **par0}
+    b = table(d, "base", where)
+    check_params(b, where=f"{where} [base]")
+    base.update({k: float(v) for k, v in b.items()})
+    mode = d.get("mode", "cases" if "cases" in d else "one-at-a-time")
+    if mode == "cases":
+        sets, labels, meta = _cases(d.get("cases"), base, where)
+    else:
+        sets, labels, meta = build_param_sets(base, d.get("axes", {}), mode, where=where)
+    return SweepSpec(
+        name=str(d.get("name", Path(path).stem)),
+        map=str(d.get("map", "paper-20")),
+        config=cfg,
+        param_sets=sets,
+        labels=labels,
+        seeds=_sweep_seeds(d.get("seeds", 10), where),
+        algorithm=algorithm,
+        start=d.get("start"),
+        goal=d.get("goal"),
+        meta={"description": d.get("description", ""), "mode": mode, "set_meta": meta},
+    )

@@ -1,0 +1,243 @@
+"""``sweep``: every (parameter set × seed) run of a sweep in chunks of one compiled call."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import jax
+import numpy as np
+
+from ..params import (
+    PAPER_DEFAULTS,
+    Config,
+    Params,
+    check_params,
+    check_seed,
+    config_from_dict,
+    preset,
+)
+from ..planners.colony import COLONY_ALGORITHMS
+from .plan import DEFAULT_BUDGET_MB, plan_chunks
+from .runner import chunk_results, prepare_device_world, run_chunk
+from .spec import SweepResult, SweepSpec
+from .store import open_store, record_result, run_record, write_chunk
+
+__all__ = ["sweep", "summary_markdown"]
+
+
+def _spec_from_arguments(
+    map_spec,
+    start,
+    goal,
+    params_batch: Sequence[Mapping[str, float]] | None,
+    seeds: Sequence[int],
+    config: Config | Mapping[str, Any] | None,
+    algorithm: str,
+    labels: Sequence[str] | None,
+) -> SweepSpec:
+    """The :class:`SweepSpec` of :func:`sweep`'s arguments (sets on the algorithm's preset)."""
+    if algorithm not in COLONY_ALGORITHMS:
+        raise ValueError(
+            f"unknown colony algorithm {algorithm!r}; allowed: {', '.join(COLONY_ALGORITHMS)}"
+        )
+    cfg0, par0 = preset(algorithm)
+    if not params_batch:
+        raise ValueError("params_batch is empty; give at least one parameter set")
+    sets = []
+    for i, s in enumerate(params_batch):
+        if isinstance(s, Params):
+            s = {k: float(v) for k, v in s._asdict().items()}
+        check_params(s, where=f"params_batch[{i}]")
+        sets.append({**PAPER_DEFAULTS, **par0, **{k: float(v) for k, v in s.items()}})
+    seeds = [check_seed(s, where="seeds") for s in seeds]
+    if not seeds:
+        raise ValueError("seeds must be a non-empty list of non-negative integers")
+    if isinstance(config, Mapping):
+        config = config_from_dict(config, base=cfg0)
+    return SweepSpec(
+        name="sweep",
+        map=str(map_spec) if isinstance(map_spec, str | Path) else "array",
+        config=config or cfg0,
+        param_sets=sets,
+        labels=list(labels) if labels else [f"set {i}" for i in range(len(sets))],
+        seeds=list(seeds),
+        algorithm=algorithm,
+        start=None if start is None else [int(v) for v in np.asarray(start)],
+        goal=None if goal is None else [int(v) for v in np.asarray(goal)],
+    )
+
+
+def _run_chunks(
+    spec: SweepSpec,
+    world,
+    dev_world,
+    chunk: int,
+    records: list[dict[str, Any] | None],
+    *,
+    set_idx: np.ndarray,
+    run_seeds: np.ndarray,
+    devices,
+    width: int,
+    out_path: Path | None,
+    progress: bool,
+) -> tuple[float, float, int]:
+    """Run every chunk with a missing record, filling ``records`` (and the store) as each
+    chunk finishes: ``(compile_s, runtime_s, n_chunks)``."""
+    n_runs = len(records)
+    n_chunks = -(-n_runs // chunk)
+    todo = [c for c in range(n_chunks) if any(records[i] is None for i in _span(c, chunk, n_runs))]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=n_runs, unit="run", desc=f"sweep {spec.name}", dynamic_ncols=True)
+        bar.update(sum(len(_span(c, chunk, n_runs)) for c in range(n_chunks) if c not in todo))
+    run_sets = [spec.param_sets[k] for k in set_idx]
+    compile_s = t_run = 0.0
+    try:
+        for c in todo:
+            lo, hi = c * chunk, min((c + 1) * chunk, n_runs)
+            out, params, cs, dt = run_chunk(
+                dev_world, run_sets, run_seeds, lo, chunk, spec.config, devices=devices, width=width
+            )
+            compile_s += cs
+            t_run += dt
+            weights = [(s["lambda1"], s["lambda2"]) for s in run_sets[lo:hi]]
+            results = chunk_results(
+                spec.algorithm, out, params, world, spec.config, weights, runtime_s=dt / (hi - lo)
+            )
+            recs = [
+                run_record(r, int(set_idx[i]), int(run_seeds[i]))
+                for i, r in zip(range(lo, hi), results, strict=True)
+            ]
+            records[lo:hi] = recs
+            if out_path is not None:
+                write_chunk(out_path, lo, hi, recs)
+            if bar is not None:
+                bar.update(hi - lo)
+    finally:
+        if bar is not None:
+            bar.close()
+    return compile_s, t_run, n_chunks
+
+
+def _span(c: int, chunk: int, n_runs: int) -> range:
+    """The run indices of chunk ``c``."""
+    return range(c * chunk, min((c + 1) * chunk, n_runs))
+
+
+def sweep(
+    map_spec,
+    start=None,
+    goal=None,
+    params_batch: Sequence[Mapping[str, float]] | SweepSpec | None = None,
+    seeds: Sequence[int] = (0,),
+    config: Config | None = None,
+    *,
+    algorithm: str = "tgaco",
+    budget_mb: float = DEFAULT_BUDGET_MB,
+    devices=None,
+    width: int | None = None,
+    out_dir: str | Path | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    labels: Sequence[str] | None = None,
+) -> SweepResult:
+    """Run every (parameter set × seed) pair as one vmapped, jitted, sharded computation.
+
+    Args:
+      map_spec: as for :func:`tgaco_jax.plan` (name, file, ``MapData`` or array).
+      start, goal: endpoints (default: the map's own).
+      params_batch: a list of parameter dicts (missing keys take the algorithm's
+        defaults), or a :class:`SweepSpec` (then ``seeds``/``config``/``algorithm``/map
+        come from the spec).
+      seeds: the seeds; every parameter set runs with every seed.
+      config: the static config (default: the algorithm's).
+      budget_mb: memory budget of one chunk (all devices together), MiB.
+      devices: the devices to shard over (default ``jax.devices()``).
+      width: runs one device advances in lockstep (a ``vmap``); 0 = the whole chunk;
+        default :func:`default_width` (1 on CPUs, 0 on accelerators).
+      out_dir: write ``manifest.json`` and one ``runs_LO_HI.json`` per chunk there.
+      resume: reuse the runs already in ``out_dir`` (the sweep and the map must be the
+        same; the chunking may differ) and run only the chunks with missing runs.
+      progress: show a progress bar (runs done, runs/s, ETA).
+
+    Each run's result equals ``plan(map, start, goal, params=set, config=config, seed=seed)``.
+    """
+    from ..api import prepare_world
+
+    from_spec = isinstance(params_batch, SweepSpec)
+    if from_spec:
+        spec = params_batch
+    else:
+        spec = _spec_from_arguments(
+            map_spec, start, goal, params_batch, seeds, config, algorithm, labels
+        )
+    md, world = prepare_world(
+        spec.map if from_spec else map_spec,
+        spec.start if start is None else start,
+        spec.goal if goal is None else goal,
+        spec.config.rule,
+    )
+    dev_world = prepare_device_world(world, spec.config, [s["geodesic"] for s in spec.param_sets])
+    devices = list(devices or jax.devices())
+    chunk, width = plan_chunks(
+        world.occupancy.shape,
+        spec.config,
+        spec.n_runs,
+        budget_mb=budget_mb,
+        devices=devices,
+        width=width,
+    )
+    set_idx = np.repeat(np.arange(len(spec.param_sets)), len(spec.seeds))
+    run_seeds = np.tile(np.asarray(spec.seeds, np.int64), len(spec.param_sets))
+    out_path = Path(out_dir) if out_dir is not None else None
+    stored: dict[int, dict[str, Any]] = {}  # run index -> record, from earlier (interrupted) runs
+    if out_path is not None:
+        stored = open_store(
+            out_path, spec, md, world, resume=resume, set_idx=set_idx, run_seeds=run_seeds
+        )
+    records: list[dict[str, Any] | None] = [stored.get(i) for i in range(spec.n_runs)]
+    compile_s, t_run, n_chunks = _run_chunks(
+        spec,
+        world,
+        dev_world,
+        chunk,
+        records,
+        set_idx=set_idx,
+        run_seeds=run_seeds,
+        devices=devices,
+        width=width,
+        out_path=out_path,
+        progress=progress,
+    )
+    return SweepResult(
+        spec=spec,
+        results=[record_result(r) for r in records],  # type: ignore[arg-type]
+        set_index=set_idx,
+        seeds=run_seeds,
+        compile_s=compile_s,
+        runtime_s=t_run,
+        n_chunks=n_chunks,
+        chunk_size=chunk,
+        n_devices=len(devices),
+    )
+
+
+def summary_markdown(res: SweepResult) -> str:
+    """A markdown table of :meth:`SweepResult.summary`."""
+    lines = [
+        "| set | runs | success | distance | total angle (deg) | turns | objective |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for row in res.summary():
+        lines.append(
+            f"| {row['label']} | {row['runs']} | {100 * row['success_rate']:.0f}% "
+            f"| {row['distance_mean']:.2f} ± {row['distance_std']:.2f} "
+            f"| {row['total_angle_deg_mean']:.1f} ± {row['total_angle_deg_std']:.1f} "
+            f"| {row['turns_mean']:.1f} ± {row['turns_std']:.1f} "
+            f"| {row['objective_mean']:.2f} ± {row['objective_std']:.2f} |"
+        )
+    return "\n".join(lines) + "\n"

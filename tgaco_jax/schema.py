@@ -1,0 +1,70 @@
+"""Checks for the tables of a TOML config: every error names the file (``where``) and the key.
+
+Shared by the sweep files (:func:`tgaco_jax.batch.load_sweep_config`) and the tune files
+(:func:`tgaco_jax.tune.load_tune_config`). Every reader is strict: a bool is not an integer,
+an integer is a number, and a value of the wrong type is a ``ValueError``, never a
+``TypeError`` from deeper down.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+__all__ = ["table", "check_keys", "choice", "integer", "number", "seed_list"]
+
+
+def table(d: Mapping[str, Any], key: str, where: str) -> dict[str, Any]:
+    """The table ``[key]`` of ``d`` (empty when it is missing); not a table is an error."""
+    v = d.get(key, {})
+    if not isinstance(v, Mapping):
+        raise ValueError(f"{where}: [{key}] must be a table")
+    return dict(v)
+
+
+def check_keys(d: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
+    """Every key of ``d`` is one of ``allowed``; the first one that is not is an error."""
+    for k in d:
+        if k not in allowed:
+            raise ValueError(f"{where}: unknown key {k!r}; allowed: {', '.join(sorted(allowed))}")
+
+
+def choice(v: Any, allowed: Sequence[str], where: str, key: str) -> str:
+    """``v`` if it is one of ``allowed`` (listed in the error in their order)."""
+    if v not in allowed:
+        raise ValueError(f"{where}: {key} {v!r} is not allowed; allowed: {', '.join(allowed)}")
+    return v
+
+
+def integer(v: Any, where: str, key: str, lo: int = 1) -> int:
+    """``v`` as an integer ``>= lo`` (a bool or a float is an error)."""
+    if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+        raise ValueError(f"{where}: {key} must be an integer >= {lo}, got {v!r}")
+    return int(v)
+
+
+def number(v: Any, where: str, key: str, *, positive: bool = True) -> float:
+    """``v`` as a finite float (and ``> 0`` when ``positive``); a bool is an error."""
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(float(v)):
+        raise ValueError(f"{where}: {key} must be a finite number, got {v!r}")
+    if positive and float(v) <= 0:
+        raise ValueError(f"{where}: {key} must be positive, got {v!r}")
+    return float(v)
+
+
+def seed_list(v: Any, where: str, key: str) -> tuple[int, ...]:
+    """A count ``n`` (the seeds ``0..n-1``) or a list of distinct non-negative integers."""
+    if isinstance(v, int) and not isinstance(v, bool):
+        v = list(range(v)) if v >= 1 else []
+    if (
+        not isinstance(v, list)
+        or not v
+        or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in v)
+    ):
+        raise ValueError(
+            f"{where}: {key} must be a non-empty list of non-negative integer seeds, got {v!r}"
+        )
+    if len(set(v)) != len(v):
+        raise ValueError(f"{where}: {key} repeats a seed: {v!r}")
+    return tuple(int(s) for s in v)
