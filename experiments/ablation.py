@@ -35,8 +35,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import re
-import shlex
 import sys
 import tempfile
 import time
@@ -45,10 +43,38 @@ from typing import Any
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # experiments/_report.py
+from _report import (  # noqa: E402
+    above_below,
+    command_line,
+    env_line,
+    fill,
+    md_table,
+    mean_std,
+    num,
+    pm,
+    write_results_json,
+)
+
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_CONFIG = ROOT / "configs" / "ablation.toml"
 DEFAULT_OUT = ROOT / "experiments" / "results"
 FIGURE = "ablation_ratios.png"
+#: One bar colour a variant, in the config's order.
+COLORS = (
+    "#7f7f7f",
+    "#1f77b4",
+    "#aec7e8",
+    "#ff7f0e",
+    "#9467bd",
+    "#8c564b",
+    "#e377c2",
+    "#17becf",
+    "#9edae5",
+    "#bcbd22",
+    "#dbdb8d",
+    "#c49c94",
+)
 
 
 # ---------------------------------------------------------------- configuration
@@ -110,7 +136,7 @@ def load_spec(path: Path, *, quick: bool, seeds: int | None) -> dict[str, Any]:
 # ---------------------------------------------------------------- running
 
 
-def _record(res, objective: dict[str, Any], *, wall_s: float) -> dict[str, Any]:
+def _record(res: Any, objective: dict[str, Any], *, wall_s: float) -> dict[str, Any]:
     """The figures of one :class:`PlanResult` (inf/NaN become None in the JSON).
 
     ``objective`` is Eq. (1) recomputed from the path with the exact weights of
@@ -168,7 +194,9 @@ def run_references(map_name: str, spec: dict[str, Any]) -> dict[str, dict[str, A
     return out
 
 
-def run_variant(map_name: str, variant: dict[str, Any], seed: int, spec: dict[str, Any]):
+def run_variant(
+    map_name: str, variant: dict[str, Any], seed: int, spec: dict[str, Any]
+) -> dict[str, Any]:
     """One colony run through the public API, as a user would call it."""
     from tgaco_jax import plan
 
@@ -224,14 +252,6 @@ def run_all(spec: dict[str, Any], *, progress: bool = True) -> dict[str, Any]:
 # ---------------------------------------------------------------- summaries
 
 
-def mean_std(values) -> tuple[float, float]:
-    """Mean and sample standard deviation (0 for one value; NaN for none)."""
-    a = np.asarray(list(values), np.float64)
-    if a.size == 0:
-        return math.nan, math.nan
-    return float(a.mean()), float(a.std(ddof=1)) if a.size > 1 else 0.0
-
-
 def summarize(maps: dict[str, Any], spec: dict[str, Any]) -> dict[str, dict[str, Any]]:
     """Per map and variant: mean ± std of every figure and the three ratios."""
     base = spec["targets"]["time_baseline"]
@@ -276,40 +296,25 @@ def evaluate_targets(
     t = spec["targets"]
     v = t["variant"]
     out = []
-    for m in t["f_ratio_maps"]:
-        if m not in summary:
-            continue
-        s = summary[m][v]
-        ratio = s["f_ratio"] if s["success_rate"] == 1.0 else math.inf
-        out.append(
-            {
-                "target": "a",
-                "map": m,
-                "what": f"mean best f <= {t['f_ratio_max']:g} x optimum (every run succeeding)",
-                "value": ratio,
-                "limit": float(t["f_ratio_max"]),
-                "met": bool(ratio <= t["f_ratio_max"]),
-                "miss": max(0.0, ratio - t["f_ratio_max"]),
-            }
-        )
-    for m in t["distance_ratio_maps"]:
-        if m not in summary:
-            continue
-        s = summary[m][v]
-        worst = s["distance_ratio_max"] if s["success_rate"] == 1.0 else math.inf
-        out.append(
-            {
-                "target": "b",
-                "map": m,
-                "what": f"every run succeeds with distance <= {t['distance_ratio_max']:g} x A*",
-                "value": worst,
-                "mean": s["distance_ratio"],
-                "success_rate": s["success_rate"],
-                "limit": float(t["distance_ratio_max"]),
-                "met": bool(worst <= t["distance_ratio_max"]),
-                "miss": max(0.0, worst - t["distance_ratio_max"]),
-            }
-        )
+    for key, maps_key, what in (
+        ("a", "f_ratio", f"mean best f <= {t['f_ratio_max']:g} x optimum (every run succeeding)"),
+        (
+            "b",
+            "distance_ratio",
+            f"every run succeeds with distance <= {t['distance_ratio_max']:g} x A*",
+        ),
+    ):
+        limit = float(t[f"{maps_key}_max"])
+        for m in (m for m in t[f"{maps_key}_maps"] if m in summary):
+            s = summary[m][v]
+            # (a) the mean of f / optimum, (b) the worst distance / A*; inf where a run failed
+            value = s["f_ratio" if key == "a" else "distance_ratio_max"]
+            value = value if s["success_rate"] == 1.0 else math.inf
+            rec = {"target": key, "map": m, "what": what, "value": value}
+            if key == "b":
+                rec.update(mean=s["distance_ratio"], success_rate=s["success_rate"])
+            rec.update(limit=limit, met=bool(value <= limit), miss=max(0.0, value - limit))
+            out.append(rec)
     for m in summary:
         s = summary[m][v]
         geo = maps[m]["geodesic_field_s"]
@@ -332,55 +337,52 @@ def evaluate_targets(
 # ---------------------------------------------------------------- markdown
 
 
-def _pm(ms, nd: int = 2) -> str:
-    m, s = ms
-    return "—" if not math.isfinite(m) else f"{m:.{nd}f} ± {s:.{nd}f}"
-
-
-def _r(x: float, nd: int = 3) -> str:
-    return "—" if not math.isfinite(x) else f"{x:.{nd}f}"
-
-
 def _switch_text(v: dict[str, Any]) -> str:
     bits = [f"`{k} = {json.dumps(x)}`" for k, x in {**v["params"], **v["config"]}.items()]
     return ", ".join(bits) if bits else "defaults"
 
 
+MAP_HEAD = (
+    "### {m}\n\n"
+    "Exact optimum: f = {opt[objective]:.3f} (distance {opt[distance]:.2f}, angle "
+    "{opt[total_angle_deg]:.0f}°, {opt[turns]} turns; {opt[runtime_s]:.2f} s). A*: distance "
+    "{ast[distance]:.3f} (f = {ast[objective]:.2f}, {ast[turns]} turns; {ast[runtime_s]:.3f} s). "
+    "Geodesic field (geo_field, outside runtime_s): {field_ms:.1f} ms.\n"
+)
+MAP_COLUMNS = (
+    *("variant", "best f", "distance", "total angle (°)", "turns", "success", "steady s"),
+    *("compile s", "f / opt", "dist / A*", "time / tgaco", "at opt", "found at it."),
+)
+
+
 def map_table(m: str, d: dict[str, Any], summ: dict[str, Any], spec: dict[str, Any]) -> str:
+    """One map: the references, then a row a variant and a row a reference."""
     opt, ast = d["references"]["optimal"], d["references"]["astar"]
-    lines = [
-        f"### {m}",
-        "",
-        f"Exact optimum: f = {opt['objective']:.3f} (distance {opt['distance']:.2f}, "
-        f"angle {opt['total_angle_deg']:.0f}°, {opt['turns']} turns; {opt['runtime_s']:.2f} s). "
-        f"A*: distance {ast['distance']:.3f} (f = {ast['objective']:.2f}, "
-        f"{ast['turns']} turns; {ast['runtime_s']:.3f} s). "
-        f"Geodesic field (geo_field, outside runtime_s): {1e3 * d['geodesic_field_s']:.1f} ms.",
-        "",
-        "| variant | best f | distance | total angle (°) | turns | success | steady s | "
-        "compile s | f / opt | dist / A* | time / tgaco | at opt | found at it. |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
-    ]
+    rows = []
     for v in spec["variants"]:
         s = summ[v["name"]]
         name = f"**{v['name']}**" if v["name"] == spec["targets"]["variant"] else v["name"]
-        lines.append(
-            f"| {name} | {_pm(s['objective'])} | {_pm(s['distance'])} | "
-            f"{_pm(s['total_angle_deg'], 0)} | {_pm(s['turns'], 1)} | "
-            f"{100 * s['success_rate']:.0f} % | {_pm(s['runtime_s'], 3)} | {s['compile_s']:.1f} | "
-            f"{_r(s['f_ratio'])} | {_r(s['distance_ratio'])} | {_r(s['time_ratio'], 2)} | "
-            f"{s['optimal_hits']}/{s['n_runs']} | {_pm(s['best_found_iter'], 1)} |"
+        rows.append(
+            (name, pm(s["objective"]), pm(s["distance"]), pm(s["total_angle_deg"], 0))
+            + (pm(s["turns"], 1), f"{100 * s['success_rate']:.0f} %", pm(s["runtime_s"], 3))
+            + (f"{s['compile_s']:.1f}", num(s["f_ratio"]), num(s["distance_ratio"]))
+            + (num(s["time_ratio"], 2), f"{s['optimal_hits']}/{s['n_runs']}")
+            + (pm(s["best_found_iter"], 1),)
         )
     for ref, r in (("optimal", opt), ("astar", ast)):
-        lines.append(
-            f"| {ref} | {r['objective']:.2f} | {r['distance']:.2f} | {r['total_angle_deg']:.0f} | "
-            f"{r['turns']} | 100 % | {r['runtime_s']:.3f} | 0 | "
-            f"{r['objective'] / opt['objective']:.3f} | {r['distance'] / ast['distance']:.3f} | | | |"
+        rows.append(
+            (ref, f"{r['objective']:.2f}", f"{r['distance']:.2f}", f"{r['total_angle_deg']:.0f}")
+            + (r["turns"], "100 %", f"{r['runtime_s']:.3f}", 0)
+            + (f"{r['objective'] / opt['objective']:.3f}", f"{r['distance'] / ast['distance']:.3f}")
+            + ("", "", "")
         )
-    return "\n".join(lines)
+    head = fill(MAP_HEAD, m=m, opt=opt, ast=ast, field_ms=1e3 * d["geodesic_field_s"])
+    return "\n".join([head, *md_table(MAP_COLUMNS, rows, "l" + "r" * 12)])
 
 
-def gap_text(m: str, summ: dict[str, Any], d: dict[str, Any], name: str, spec) -> str:
+def gap_text(
+    m: str, summ: dict[str, Any], d: dict[str, Any], name: str, spec: dict[str, Any]
+) -> str:
     """Where the f gap of a variant to the optimum comes from: λ1·Δdistance vs λ2·Δangle."""
     s, opt = summ[name], d["references"]["optimal"]
     if s["n_success"] == 0:
@@ -396,28 +398,32 @@ def gap_text(m: str, summ: dict[str, Any], d: dict[str, Any], name: str, spec) -
     )
 
 
+def _target_row(t: dict[str, Any]) -> tuple[str, ...]:
+    """One target: what it asks, what was measured, met or missed by how much."""
+    val = num(t["value"], 3, missing="fails")
+    if t["target"] == "b" and math.isfinite(t["value"]):
+        val = f"worst {t['value']:.3f} (mean {t['mean']:.3f})"
+    if t["target"] == "c":
+        val = f"{t['value']:.2f} ({t['with_field']:.2f} with the field)"
+    if t["met"]:
+        verdict = "**met**"
+    elif not math.isfinite(t["value"]):
+        verdict = "**missed**: not every run succeeded"
+    else:
+        over = above_below(t["value"], t["limit"], 1)
+        verdict = f"**missed** by {t['miss']:.3f} ({over} the limit)"
+    return (f"({t['target']})", t["map"], t["what"], val, verdict)
+
+
 def targets_text(targets: list[dict[str, Any]], spec: dict[str, Any]) -> list[str]:
+    """The issue's targets, one row each."""
     v = spec["targets"]["variant"]
-    lines = [
+    header = ("target", "map", "requirement", "measured", "verdict")
+    return [
         f"## Targets of issue 8 (variant `{v}`)",
         "",
-        "| target | map | requirement | measured | verdict |",
-        "|---|---|---|---:|---|",
+        *md_table(header, [_target_row(t) for t in targets], "lllrl"),
     ]
-    for t in targets:
-        val = "fails" if not math.isfinite(t["value"]) else f"{t['value']:.3f}"
-        if t["target"] == "b" and math.isfinite(t["value"]):
-            val = f"worst {t['value']:.3f} (mean {t['mean']:.3f})"
-        if t["target"] == "c":
-            val = f"{t['value']:.2f} ({t['with_field']:.2f} with the field)"
-        if t["met"]:
-            verdict = "**met**"
-        elif not math.isfinite(t["value"]):
-            verdict = "**missed**: not every run succeeded"
-        else:
-            verdict = f"**missed** by {t['miss']:.3f} ({100 * t['miss'] / t['limit']:.1f} % over)"
-        lines.append(f"| ({t['target']}) | {t['map']} | {t['what']} | {val} | {verdict} |")
-    return lines
 
 
 def _get(summ: dict[str, Any], name: str) -> dict[str, Any] | None:
@@ -446,165 +452,203 @@ def _weights(spec: dict[str, Any], name: str) -> dict[str, float]:
     return w
 
 
-def discussion(doc: dict[str, Any]) -> list[str]:
-    """Why each target is met or missed, and what each switch does: every number is computed."""
-    spec, maps, summary, targets = doc["spec"], doc["maps"], doc["summary"], doc["targets"]
-    tv = spec["targets"]["variant"]
-    base = spec["targets"]["time_baseline"]
-    lines = ["## Why (every figure below is computed from the runs above)", ""]
-    for t in targets:
-        if t["met"] and t["target"] != "c":
-            continue
-        m, summ, d = t["map"], summary[t["map"]], maps[t["map"]]
-        s, opt, ast = summ[tv], d["references"]["optimal"], d["references"]["astar"]
-        if t["target"] == "a":
-            lines.append(f"- **(a) missed on {m}**: {gap_text(m, summ, d, tv, spec)}.")
-            if s["n_success"]:
-                lam = spec["objective"]
-                d_part = lam["lambda1"] * (s["distance"][0] - opt["distance"])
-                a_part = lam["lambda2"] * (s["total_angle_deg"][0] - opt["total_angle_deg"])
-                if a_part > d_part and s["distance"][0] < opt["distance"]:
-                    lines.append(
-                        f"  The gap is in the angle term: the optimum of f flies "
-                        f"{100 * (opt['distance'] / ast['distance'] - 1):.0f} % farther than A* "
-                        f"to make only {opt['turns']} turns, while {tv}'s paths are "
-                        f"{s['distance_ratio']:.3f}× A* with {s['turns'][0]:.1f} turns: the "
-                        "geodesic pull ranks moves by the remaining *shortest* distance and draws "
-                        "the ants towards a shorter route with more turns, which f does not prefer."
-                    )
-                else:
-                    lines.append(
-                        f"  Distance part {d_part:+.2f}, angle part {a_part:+.2f}: {tv}'s paths "
-                        f"are {s['distance_ratio']:.3f}× A* (the optimum's "
-                        f"{opt['distance'] / ast['distance']:.3f}×)."
-                    )
-                few = s["distinct_paths"] <= s["n_success"] // 2
-                w_s = _weights(spec, tv)["straightness"]
-                lines.append(
-                    f"  {s['optimal_hits']} of its {s['n_runs']} runs found the optimum; the "
-                    f"{s['n_runs']} seeds ended on {s['distinct_paths']} distinct paths (the final "
-                    f"best first found at iteration {s['best_found_iter'][0]:.1f} on average)"
-                    + (
-                        f": the straightness bonus (e^{w_s:g} ≈ {math.exp(w_s):.0f} on the straight "
-                        "move) and the pull dominate the choice, so the seeds explore little and "
-                        "the pheromone does not move the colony off these few routes."
-                        if few
-                        else "."
-                    )
-                )
-            alone = [
-                f"{n} {_fr(summ[n])} ({summ[n]['optimal_hits']}/{summ[n]['n_runs']} at the optimum)"
-                for n in summ
-                if n.startswith("+straightness")
-            ]
-            if alone:
-                walls = [
-                    f"{n} on {w}: {_fr(summary[w][n])}"
-                    for w in spec["targets"]["distance_ratio_maps"]
-                    if w in summary
-                    for n in summary[w]
-                    if n.startswith("+straightness")
-                ]
-                lines.append(
-                    f"  The straightness reward alone: {'; '.join(alone)}; but it does not get "
-                    "through walls"
-                    + (f" ({'; '.join(walls)})" if walls else " (walls maps not in this run)")
-                    + "."
-                )
-            trade = [n for n in summ if n.startswith(f"{tv} geodesic")]
-            if trade:
-                parts = []
-                for n in trade:
-                    per = [f"{w} {_fr(summary[w][n])}" for w in summary if n in summary[w]]
-                    per += [
-                        f"{w} worst dist / A* {summary[w][n]['distance_ratio_max']:.3f}"
-                        for w in spec["targets"]["distance_ratio_maps"]
-                        if w in summary and summary[w][n]["n_success"]
-                    ]
-                    parts.append(f"{n}: {', '.join(per)}")
-                lines.append(
-                    "  The geodesic weight trades one target for the other: "
-                    + "; ".join(parts)
-                    + f". The preset's weight sits between them ({tv}: "
-                    + ", ".join(f"{w} {_fr(summary[w][tv])}" for w in summary)
-                    + ")."
-                )
-        elif t["target"] == "b":
-            lines.append(
-                f"- **(b) missed on {m}**: success {100 * s['success_rate']:.0f} %, worst "
-                f"distance {s['distance_ratio_max']:.3f}× A* (mean {s['distance_ratio']:.3f}×)."
-            )
-        elif t["target"] == "c":
-            b = summ[base]
-            note = (
-                f" Caveat: {base} succeeds in {100 * b['success_rate']:.0f} % of the runs on "
-                f"{m}; failing ants walk to the step budget, so its time is mostly that of "
-                "failing walks."
-                if b["success_rate"] < 1.0
-                else ""
-            )
-            verdict = "met" if t["met"] else f"missed by {t['miss']:.2f}"
-            lines.append(
-                f"- **(c) {verdict} on {m}**: {tv} {s['runtime_s'][0]:.3f} s vs {base} "
-                f"{b['runtime_s'][0]:.3f} s steady ({t['value']:.2f}×; medians "
-                f"{s['runtime_median_s']:.3f} vs {b['runtime_median_s']:.3f} s); the geodesic "
-                f"field adds {1e3 * d['geodesic_field_s']:.0f} ms a call "
-                f"({t['with_field']:.2f}×).{note}"
-            )
-    lines += ["", "What each switch does on its own and in the mix:", ""]
-
-    def across(n: str) -> str:
-        return "; ".join(f"{m} {_fr(summary[m].get(n))}" for m in summary)
-
-    def times(n: str) -> str:
-        return ", ".join(f"{summary[m][n]['time_ratio']:.2f}×" for m in summary if n in summary[m])
-
-    for n in [v["name"] for v in spec["variants"]]:
-        if n == base:
-            continue
-        lines.append(f"- `{n}`: {across(n)}; steady time {times(n)} {base} ({', '.join(summary)}).")
-    if all("all" in summary[m] for m in summary):
-        same, fr, tr = [], [], []
-        for m in summary:
-            ra, rp = maps[m]["runs"]["all"], maps[m]["runs"][tv]
-            k = sum(a["path"] == p["path"] for a, p in zip(ra, rp, strict=True))
-            same.append(f"{m} {k}/{len(ra)}")
-            sa, sp = summary[m]["all"], summary[m][tv]
-            fr.append(f"{m} {_fr(sa)} vs {_fr(sp)}")
-            tr.append(f"{sa['runtime_s'][0] / sp['runtime_s'][0]:.2f}×")
-        better = [
-            m
-            for m in summary
-            if summary[m]["all"]["success_rate"] >= summary[m][tv]["success_rate"]
-            and summary[m]["all"]["f_ratio"] < summary[m][tv]["f_ratio"] - 0.01
+def _why_a(t: dict[str, Any], doc: dict[str, Any]) -> list[str]:
+    """Target (a) missed: where the f gap comes from, and what the other variants do there."""
+    spec, summary = doc["spec"], doc["summary"]
+    tv, m = spec["targets"]["variant"], t["map"]
+    summ, d = summary[m], doc["maps"][m]
+    s, opt, ast = summ[tv], d["references"]["optimal"], d["references"]["astar"]
+    lines = [f"- **(a) missed on {m}**: {gap_text(m, summ, d, tv, spec)}."]
+    if s["n_success"]:
+        lam = spec["objective"]
+        d_part = lam["lambda1"] * (s["distance"][0] - opt["distance"])
+        a_part = lam["lambda2"] * (s["total_angle_deg"][0] - opt["total_angle_deg"])
+        facts = {"tv": tv, "s": s, "opt": opt, "ast": ast, "d_part": d_part, "a_part": a_part}
+        if a_part > d_part and s["distance"][0] < opt["distance"]:
+            facts["farther"] = above_below(opt["distance"], ast["distance"], what="A*'s length")
+            lines.append(fill(WHY_ANGLE, facts))
+        else:
+            lines.append(fill(WHY_PARTS, facts, opt_ratio=opt["distance"] / ast["distance"]))
+        w_s = _weights(spec, tv)["straightness"]
+        few = s["distinct_paths"] <= s["n_success"] // 2
+        lines.append(
+            fill(WHY_SEEDS, s, found=s["best_found_iter"][0])
+            + (fill(WHY_FEW, w=w_s, e=math.exp(w_s)) if few else ".")
+        )
+    alone = [
+        f"{n} {_fr(summ[n])} ({summ[n]['optimal_hits']}/{summ[n]['n_runs']} at the optimum)"
+        for n in summ
+        if n.startswith("+straightness")
+    ]
+    if alone:
+        walls = [
+            f"{n} on {w}: {_fr(summary[w][n])}"
+            for w in spec["targets"]["distance_ratio_maps"]
+            if w in summary
+            for n in summary[w]
+            if n.startswith("+straightness")
         ]
         lines.append(
-            f"- `all` vs `{tv}` (`all` = the preset's two weights plus edge pheromone and "
-            f"postopt): the same final path for the same seed in {', '.join(same)} runs; "
-            f"{'; '.join(fr)}; `all` takes {', '.join(tr)} the time of `{tv}`. "
-            + (
-                f"The two extra switches improve f by more than 0.01 on {', '.join(better)} only."
-                if better
-                else "The two extra switches never improve f by more than 0.01 on any map, "
-                "so they do not pay for their time (the preset leaves them off)."
-            )
+            f"  The straightness reward alone: {'; '.join(alone)}; on the walls maps"
+            + (f": {'; '.join(walls)}" if walls else " (not in this run)")
+            + "."
         )
-    lines += [
-        "",
-        f"Scores: f is recomputed from each path with the exact weights (λ1 = "
-        f"{spec['objective']['lambda1']:g}, λ2 = {spec['objective']['lambda2']:g}, float64), as "
-        "`plan` scores every planner's path (the planner's own figure is kept as "
-        "`objective_reported` in the JSON).",
-    ]
+    trade = [n for n in summ if n.startswith(f"{tv} geodesic")]
+    if trade:
+        lines.append(_trade_text(trade, doc))
     return lines
 
 
-def _env_text(env: dict[str, Any]) -> str:
+WHY_ANGLE = (
+    "  The gap is in the angle term: the optimum of f flies a path {farther} to make only "
+    "{opt[turns]} turns, while {tv}'s paths are {s[distance_ratio]:.3f}× A* with "
+    "{s[turns][0]:.1f} turns: the geodesic pull ranks moves by the remaining *shortest* "
+    "distance and draws the ants towards a shorter route with more turns, which f does not prefer."
+)
+WHY_PARTS = (
+    "  Distance part {d_part:+.2f}, angle part {a_part:+.2f}: {tv}'s paths are "
+    "{s[distance_ratio]:.3f}× A* (the optimum's {opt_ratio:.3f}×)."
+)
+WHY_SEEDS = (
+    "  {optimal_hits} of its {n_runs} runs found the optimum; the {n_runs} seeds ended on "
+    "{distinct_paths} distinct paths (the final best first found at iteration {found:.1f} on "
+    "average)"
+)
+WHY_FEW = (
+    ": the straightness bonus (e^{w:g} ≈ {e:.0f} on the straight move) and the pull dominate "
+    "the choice, so the seeds explore little and the pheromone does not move the colony off "
+    "these few routes."
+)
+
+
+def _trade_text(trade: list[str], doc: dict[str, Any]) -> str:
+    """The geodesic-weight variants: f / opt on every map against the worst distance / A*."""
+    spec, summary = doc["spec"], doc["summary"]
+    tv = spec["targets"]["variant"]
+    parts = []
+    for n in trade:
+        per = [f"{w} {_fr(summary[w][n])}" for w in summary if n in summary[w]]
+        per += [
+            f"{w} worst dist / A* {summary[w][n]['distance_ratio_max']:.3f}"
+            for w in spec["targets"]["distance_ratio_maps"]
+            if w in summary and summary[w][n]["n_success"]
+        ]
+        parts.append(f"{n}: {', '.join(per)}")
     return (
-        f"Environment: tgaco-jax {env['tgaco_jax']}, jax {env['jax']} / jaxlib {env['jaxlib']}, "
-        f"numpy {env['numpy']}, Python {env['python']}, {env['platform']}, "
-        f"{env['processor']}, {env['cpu_count']} cores, devices {env['devices']}."
+        "  The geodesic weight trades one target for the other: "
+        + "; ".join(parts)
+        + f". The preset's weight ({tv}): "
+        + ", ".join(f"{w} {_fr(summary[w][tv])}" for w in summary)
+        + "."
     )
+
+
+WHY_B = (
+    "- **(b) missed on {map}**: success {rate:.0f} %, worst distance "
+    "{s[distance_ratio_max]:.3f}× A* (mean {s[distance_ratio]:.3f}×)."
+)
+WHY_C = (
+    "- **(c) {verdict} on {map}**: {tv} {s[runtime_s][0]:.3f} s vs {base} {b[runtime_s][0]:.3f} s "
+    "steady ({t[value]:.2f}×; medians {s[runtime_median_s]:.3f} vs {b[runtime_median_s]:.3f} s); "
+    "the geodesic field adds {field_ms:.0f} ms a call ({t[with_field]:.2f}×).{note}"
+)
+WHY_C_NOTE = (
+    " Caveat: {base} succeeds in {rate:.0f} % of the runs on {map}; failing ants walk to the "
+    "step budget, so its time is mostly that of failing walks."
+)
+
+
+def _why_bc(t: dict[str, Any], doc: dict[str, Any]) -> str:
+    """Target (b) missed, or target (c) met or missed, in one line."""
+    spec = doc["spec"]
+    tv, base, m = spec["targets"]["variant"], spec["targets"]["time_baseline"], t["map"]
+    s, b = doc["summary"][m][tv], doc["summary"][m][base]
+    if t["target"] == "b":
+        return fill(WHY_B, map=m, s=s, rate=100 * s["success_rate"])
+    note = fill(WHY_C_NOTE, base=base, rate=100 * b["success_rate"], map=m)
+    return fill(
+        WHY_C,
+        verdict="met" if t["met"] else f"missed by {t['miss']:.2f}",
+        map=m,
+        tv=tv,
+        base=base,
+        s=s,
+        b=b,
+        t=t,
+        field_ms=1e3 * doc["maps"][m]["geodesic_field_s"],
+        note=note if b["success_rate"] < 1.0 else "",
+    )
+
+
+def _all_vs_preset(doc: dict[str, Any]) -> str:
+    """``all`` (every switch) against the preset: same paths, f and time."""
+    spec, maps, summary = doc["spec"], doc["maps"], doc["summary"]
+    tv = spec["targets"]["variant"]
+    same, fr, tr = [], [], []
+    for m in summary:
+        ra, rp = maps[m]["runs"]["all"], maps[m]["runs"][tv]
+        k = sum(a["path"] == p["path"] for a, p in zip(ra, rp, strict=True))
+        same.append(f"{m} {k}/{len(ra)}")
+        sa, sp = summary[m]["all"], summary[m][tv]
+        fr.append(f"{m} {_fr(sa)} vs {_fr(sp)}")
+        tr.append(f"{sa['runtime_s'][0] / sp['runtime_s'][0]:.2f}×")
+    better = [
+        m
+        for m in summary
+        if summary[m]["all"]["success_rate"] >= summary[m][tv]["success_rate"]
+        and summary[m]["all"]["f_ratio"] < summary[m][tv]["f_ratio"] - 0.01
+    ]
+    return (
+        f"- `all` vs `{tv}` (`all` = the preset's two weights plus edge pheromone and "
+        f"postopt): the same final path for the same seed in {', '.join(same)} runs; "
+        f"{'; '.join(fr)}; `all` takes {', '.join(tr)} the time of `{tv}`. "
+        + (
+            f"The two extra switches improve f by more than 0.01 on {', '.join(better)} only."
+            if better
+            else "The two extra switches never improve f by more than 0.01 on any map, "
+            "so they do not pay for their time (the preset leaves them off)."
+        )
+    )
+
+
+SWITCH_LINE = "- `{name}`: {across}; steady time {times} {base} ({maps})."
+
+
+def discussion(doc: dict[str, Any]) -> list[str]:
+    """Why each target is met or missed, and what each switch does: every number is computed."""
+    spec, summary = doc["spec"], doc["summary"]
+    base = spec["targets"]["time_baseline"]
+    lines = ["## Why (every figure below is computed from the runs above)", ""]
+    for t in doc["targets"]:
+        if t["met"] and t["target"] != "c":
+            continue
+        lines += _why_a(t, doc) if t["target"] == "a" else [_why_bc(t, doc)]
+    lines += ["", "What each switch does on its own and in the mix:", ""]
+    for n in [v["name"] for v in spec["variants"]]:
+        if n == base:
+            continue
+        lines.append(
+            fill(
+                SWITCH_LINE,
+                name=n,
+                across="; ".join(f"{m} {_fr(summary[m].get(n))}" for m in summary),
+                times=", ".join(
+                    f"{summary[m][n]['time_ratio']:.2f}×" for m in summary if n in summary[m]
+                ),
+                base=base,
+                maps=", ".join(summary),
+            )
+        )
+    if all("all" in summary[m] for m in summary):
+        lines.append(_all_vs_preset(doc))
+    lam = spec["objective"]
+    return lines + [
+        "",
+        f"Scores: f is recomputed from each path with the exact weights (λ1 = "
+        f"{lam['lambda1']:g}, λ2 = {lam['lambda2']:g}, float64), as "
+        "`plan` scores every planner's path (the planner's own figure is kept as "
+        "`objective_reported` in the JSON).",
+    ]
 
 
 def _presets_text(spec: dict[str, Any]) -> str:
@@ -627,7 +671,7 @@ def markdown(doc: dict[str, Any]) -> str:
         "",
         f"Command: `{doc['command']}` (config `{cfg_text}`), {doc['elapsed_s']:.0f} s in all.",
         "",
-        _env_text(doc["environment"]),
+        env_line(doc["environment"]),
         "",
         f"Every colony: {spec['n_ants']} ants × {spec['n_iters']} iterations, seeds 0–{spec['seeds'] - 1}, "
         f"corner rule strict, Eq. (1) with λ1 = {spec['objective']['lambda1']:g}, "
@@ -646,11 +690,14 @@ def markdown(doc: dict[str, Any]) -> str:
     lines += [
         "Variants (`tgaco_jax.plan(map, algorithm=..., params={...}, config={...}, seed=s)`):",
         "",
-        "| variant | algorithm | what | overrides |",
-        "|---|---|---|---|",
+        *md_table(
+            ("variant", "algorithm", "what", "overrides"),
+            [
+                (v["name"], f"`{v['algorithm']}`", v["label"], _switch_text(v))
+                for v in spec["variants"]
+            ],
+        ),
     ]
-    for v in spec["variants"]:
-        lines.append(f"| {v['name']} | `{v['algorithm']}` | {v['label']} | {_switch_text(v)} |")
     lines += [
         "",
         "Columns: mean ± sample std over the seeds; best f, distance, angle and turns over the "
@@ -694,20 +741,6 @@ def plot_ratios(summary: dict[str, dict[str, Any]], spec: dict[str, Any], file: 
 
     maps = list(summary)
     variants = [v["name"] for v in spec["variants"]]
-    colors = [
-        "#7f7f7f",
-        "#1f77b4",
-        "#aec7e8",
-        "#ff7f0e",
-        "#9467bd",
-        "#8c564b",
-        "#e377c2",
-        "#17becf",
-        "#9edae5",
-        "#bcbd22",
-        "#dbdb8d",
-        "#c49c94",
-    ]
     t = spec["targets"]
     # (key, std key, label, target line, top of the axis: taller bars are cut and labelled)
     panels = (
@@ -733,7 +766,7 @@ def plot_ratios(summary: dict[str, dict[str, Any]], spec: dict[str, Any], file: 
                 width * 0.92,
                 yerr=np.nan_to_num(errs[ok]),
                 capsize=2,
-                color=colors[vi % len(colors)],
+                color=COLORS[vi % len(COLORS)],
                 label=v if pi == 0 else None,
                 hatch="//" if v == spec["targets"]["variant"] else None,
                 edgecolor="black" if v == spec["targets"]["variant"] else None,
@@ -770,30 +803,6 @@ def plot_ratios(summary: dict[str, dict[str, Any]], spec: dict[str, Any], file: 
 # ---------------------------------------------------------------- main
 
 
-def _clean(v: Any) -> Any:
-    if isinstance(v, dict):
-        return {str(k): _clean(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_clean(x) for x in v]
-    if isinstance(v, float | np.floating):
-        return float(v) if math.isfinite(v) else None
-    if isinstance(v, np.integer):
-        return int(v)
-    if isinstance(v, np.bool_):
-        return bool(v)
-    return v
-
-
-def json_text(doc: dict[str, Any]) -> str:
-    """Indented JSON with every list of plain numbers on one line (paths, histories)."""
-    text = json.dumps(_clean(doc), indent=1, allow_nan=False)
-    return re.sub(
-        r"\[\s+([-+0-9.eE,\s]+?)\s+\]",
-        lambda mt: "[" + ", ".join(x.strip() for x in mt.group(1).split(",")) + "]",
-        text,
-    )
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="tiny settings (the test suite)")
@@ -828,8 +837,7 @@ def main(argv: list[str] | None = None) -> int:
         out = Path(tempfile.mkdtemp(prefix="ablation_quick_"))
     else:
         out = DEFAULT_OUT
-    argv_used = sys.argv[1:] if argv is None else list(argv)
-    command = shlex.join(["python", "experiments/ablation.py", *argv_used])
+    command = command_line("ablation.py", argv)
 
     t0 = time.perf_counter()
     maps = run_all(spec, progress=not args.no_progress)
@@ -847,7 +855,7 @@ def main(argv: list[str] | None = None) -> int:
         "targets": targets,
     }
     write_text_atomic(out / "ablation.md", markdown(doc))
-    write_text_atomic(out / "ablation.json", json_text(doc) + "\n")
+    write_results_json(out / "ablation.json", doc, indent=1)
     plot_ratios(summary, spec, out / "figures" / FIGURE)
     print(f"wrote {out / 'ablation.md'}, {out / 'ablation.json'}, {out / 'figures' / FIGURE}")
     return 0

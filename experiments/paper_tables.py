@@ -31,13 +31,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
-import shlex
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -45,6 +43,9 @@ import tgaco_jax.batch as batch
 from tgaco_jax.api import plan
 from tgaco_jax.batch import SweepResult, SweepSpec, load_sweep_config, sweep
 from tgaco_jax.provenance import environment, write_text_atomic
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # experiments/_report.py
+from _report import command_line, env_table, md_table, mean_std, pm, write_results_json  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE1_CONFIG = ROOT / "configs" / "table1.toml"
@@ -73,6 +74,9 @@ PAPER_TABLE2 = {
 }
 #: The A* distance of the paper's own 20³ map (Table 3), assuming it is the map of Tables 1-2.
 PAPER_ASTAR_20 = 33.7
+
+#: The Table 1 figure: our runs, the paper's.
+OURS_COLOR, PAPER_COLOR = "#1f77b4", "#ff7f0e"
 
 QUICK = {"n_ants": 6, "n_iters": 3, "seeds": [0, 1]}
 
@@ -133,20 +137,13 @@ def set_values(res: SweepResult, i: int, name: str) -> np.ndarray:
     )
 
 
-def mean_std(v: np.ndarray) -> tuple[float, float]:
-    """Mean and sample std (ddof 1) of ``v``; NaN for an empty array, std 0 for one value."""
-    if len(v) == 0:
-        return math.nan, math.nan
-    return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0
-
-
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
     """Spearman's rank correlation of ``x`` and ``y`` (average ranks for ties); NaN if flat."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     if len(x) < 2:
         return math.nan
 
-    def ranks(a):
+    def ranks(a: np.ndarray) -> np.ndarray:
         order = np.argsort(a, kind="stable")
         r = np.empty(len(a))
         r[order] = np.arange(len(a), dtype=float)
@@ -217,30 +214,6 @@ def trend_of(res: SweepResult, axis: str) -> dict[str, Any]:
 # ---------------------------------------------------------------- output
 
 
-def _clean(v: Any) -> Any:
-    """``v`` with every non-finite float as ``None`` and numpy scalars as Python numbers."""
-    if isinstance(v, dict):
-        return {str(k): _clean(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_clean(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return _clean(v.tolist())
-    if isinstance(v, np.generic):
-        v = v.item()
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    return v
-
-
-def json_text(doc: dict[str, Any]) -> str:
-    """Indented JSON with one line per run (``doc["runs"]``): readable and compact."""
-    doc = _clean(doc)
-    runs = doc.pop("runs")
-    head = json.dumps(doc, indent=2, ensure_ascii=False)
-    body = ",\n".join("    " + json.dumps(r, ensure_ascii=False) for r in runs)
-    return head[:-2] + ',\n  "runs": [\n' + body + "\n  ]\n}\n"
-
-
 def sweep_doc(
     res: SweepResult,
     n_compiles: int,
@@ -287,10 +260,6 @@ def sweep_doc(
     }
 
 
-def _pm(m: float, s: float, nd: int = 2) -> str:
-    return "—" if not math.isfinite(m) else f"{m:.{nd}f} ± {s:.{nd}f}"
-
-
 def _base_text(spec: SweepSpec, skip: tuple[str, ...] = ()) -> str:
     """The parameters every set shares, as ``name = value`` pairs."""
     varied = {k for s in spec.param_sets for k in s if s[k] != spec.param_sets[0][k]}
@@ -325,29 +294,33 @@ def _timing_text(res: SweepResult, n_compiles: int, env: dict[str, Any]) -> str:
 
 
 def _env_text(env: dict[str, Any]) -> str:
-    rows = "\n".join(
-        f"| {k} | {v if not isinstance(v, list) else ', '.join(v)} |" for k, v in env.items()
-    )
-    return (
-        "## Environment\n\n`tgaco_jax.provenance.environment()`:\n\n| key | value |\n|---|---|\n"
-        + rows
-        + "\n"
-    )
+    head = "## Environment\n\n`tgaco_jax.provenance.environment()`:\n\n"
+    return head + "\n".join(env_table(env)) + "\n"
+
+
+class RunInfo(NamedTuple):
+    """How a sweep was run: its compilations, the command and the environment."""
+
+    n_compiles: int
+    command: str
+    env: dict[str, Any]
+
+
+def _page(title: str, res: SweepResult, run: RunInfo, body: list[str]) -> str:
+    """A table's markdown: the header, ``body``, the timing and the environment."""
+    head = _header(title, run.command, res.spec)
+    tail = ["\n" + _timing_text(res, run.n_compiles, run.env), "\n" + _env_text(run.env)]
+    return "".join([head, *body, *tail])
 
 
 def table1_markdown(
-    res: SweepResult,
-    n_compiles: int,
-    command: str,
-    env: dict[str, Any],
-    astar: dict[str, float],
-    trends: dict[str, dict[str, Any]],
+    res: SweepResult, run: RunInfo, astar: dict[str, float], trends: dict[str, dict[str, Any]]
 ) -> str:
     """Table 1 laid out like the paper's, with the paper's numbers beside ours."""
     spec = res.spec
     axes = axes_of(res)
     n_seeds = len(spec.seeds)
-    out = [_header("Table 1: mean path length against α, β and ρ", command, spec)]
+    out = []
     out.append(
         f"\nBase (the paper's defaults, §4.1): α = 1, β = 5, ρ = 0.5; the rest: "
         f"{_base_text(spec, skip=('alpha', 'beta', 'rho'))}. "
@@ -363,7 +336,7 @@ def table1_markdown(
     out.append("|---|" + "---:|" * ncol + "\n")
     for axis, pts in axes.items():
         out.append(f"| **{SYMBOL[axis]}** | " + " | ".join(f"**{v:g}**" for v, _ in pts) + " |\n")
-        cells = [_pm(*mean_std(set_values(res, i, "distance"))) for _, i in pts]
+        cells = [pm(mean_std(set_values(res, i, "distance"))) for _, i in pts]
         out.append("| Mean path length (ours) | " + " | ".join(cells) + " |\n")
         out.append(
             "| Mean path length (paper) | "
@@ -378,25 +351,7 @@ def table1_markdown(
             + " |\n"
         )
 
-    out.append("\n## Every parameter set\n\n")
-    out.append(
-        "| set | success | path length | min | total angle (deg) | turns | objective | paper length |\n"
-        "|---|---:|---:|---:|---:|---:|---:|---:|\n"
-    )
-    rows = {row["label"]: row for row in res.summary()}
-    for axis, pts in axes.items():
-        for v, i in pts:
-            row = rows[spec.labels[i]]
-            dist = set_values(res, i, "distance")
-            out.append(
-                f"| {SYMBOL[axis]} = {v:g} | {100 * row['success_rate']:.0f}% "
-                f"| {_pm(*mean_std(dist))} | {dist.min() if len(dist) else math.nan:.2f} "
-                f"| {_pm(*mean_std(set_values(res, i, 'total_angle_deg')), nd=1)} "
-                f"| {_pm(*mean_std(set_values(res, i, 'turns')), nd=1)} "
-                f"| {_pm(*mean_std(set_values(res, i, 'objective')))} "
-                f"| {PAPER_TABLE1[axis][v]:.2f} |\n"
-            )
-
+    out.append("\n## Every parameter set\n\n" + "\n".join(every_set_table(res)) + "\n")
     out.append("\n![mean path length against α, β, ρ](figures/table1_params.png)\n")
     out.append("\n## Do we reproduce the paper's trends?\n\n")
     out.append(
@@ -404,20 +359,42 @@ def table1_markdown(
         "(Welch); r_s = Spearman rank correlation of length and parameter value, over the five "
         f"means and over all {n_seeds * 5} runs. The paper's trend is reproduced when Δ has "
         "the paper's sign and |Δ| > 2 SE.\n\n"
-        "| axis | paper's trend | paper Δ | our Δ ± SE | r_s means (paper) | r_s runs | best value: ours (paper) | verdict |\n"
-        "|---|---|---:|---:|---:|---:|---:|---|\n"
     )
-    for axis, t in trends.items():
-        pd = t["paper"][-1] - t["paper"][0]
-        out.append(
-            f"| {SYMBOL[axis]} | {TREND_WORDS[axis]} | {pd:+.2f} | {t['end_diff']:+.2f} ± {t['end_diff_se']:.2f} "
-            f"| {t['spearman_means']:+.2f} ({t['spearman_paper']:+.2f}) | {t['spearman_runs']:+.2f} "
-            f"| {t['best_value']:g} ({t['paper_best']:g}) | {t['verdict']} |\n"
-        )
+    out.append("\n".join(trends_table(trends)) + "\n")
     out.append("\n" + table1_discussion(res, astar, trends) + "\n")
-    out.append("\n" + _timing_text(res, n_compiles, env))
-    out.append("\n" + _env_text(env))
-    return "".join(out)
+    return _page("Table 1: mean path length against α, β and ρ", res, run, out)
+
+
+def every_set_table(res: SweepResult) -> list[str]:
+    """Table 1's parameter sets, one row each: success, length, angle, turns, objective."""
+    spec = res.spec
+    summary = {row["label"]: row for row in res.summary()}
+    rows = []
+    for axis, pts in axes_of(res).items():
+        for v, i in pts:
+            dist = set_values(res, i, "distance")
+            rows.append(
+                (f"{SYMBOL[axis]} = {v:g}", f"{100 * summary[spec.labels[i]]['success_rate']:.0f}%")
+                + (pm(mean_std(dist)), f"{dist.min() if len(dist) else math.nan:.2f}")
+                + (pm(mean_std(set_values(res, i, "total_angle_deg")), 1),)
+                + (pm(mean_std(set_values(res, i, "turns")), 1),)
+                + (pm(mean_std(set_values(res, i, "objective"))), f"{PAPER_TABLE1[axis][v]:.2f}")
+            )
+    header = ("set", "success", "path length", "min", "total angle (deg)", "turns", "objective")
+    return md_table((*header, "paper length"), rows, "lrrrrrrr")
+
+
+def trends_table(trends: dict[str, dict[str, Any]]) -> list[str]:
+    """Each axis: the paper's trend and ours, with the verdict."""
+    rows = [
+        (SYMBOL[axis], TREND_WORDS[axis], f"{t['paper'][-1] - t['paper'][0]:+.2f}")
+        + (f"{t['end_diff']:+.2f} ± {t['end_diff_se']:.2f}",)
+        + (f"{t['spearman_means']:+.2f} ({t['spearman_paper']:+.2f})", f"{t['spearman_runs']:+.2f}")
+        + (f"{t['best_value']:g} ({t['paper_best']:g})", t["verdict"])
+        for axis, t in trends.items()
+    ]
+    header = ("axis", "paper's trend", "paper Δ", "our Δ ± SE", "r_s means (paper)", "r_s runs")
+    return md_table((*header, "best value: ours (paper)", "verdict"), rows, "llrrrrrl")
 
 
 def table1_discussion(
@@ -452,7 +429,7 @@ def table1_discussion(
     if len(base) > 1:
         parts.append(
             f"The default setting α = 1, β = 5, ρ = 0.5 appears once on each axis; with the same "
-            f"seeds our {len(base)} copies are identical runs ({_pm(*mean_std(set_values(res, base[0], 'distance')))}), "
+            f"seeds our {len(base)} copies are identical runs ({pm(mean_std(set_values(res, base[0], 'distance')))}), "
             "while the paper's three copies read 35.25, 35.87 and 35.43: a spread of 0.6 that "
             "is the paper's own run-to-run noise, of the size of several of its steps."
         )
@@ -494,17 +471,12 @@ def table1_discussion(
 
 
 def table2_markdown(
-    res: SweepResult,
-    n_compiles: int,
-    command: str,
-    env: dict[str, Any],
-    astar: dict[str, float],
-    optimum: dict[str, dict[str, float]],
+    res: SweepResult, run: RunInfo, astar: dict[str, float], optimum: dict[str, dict[str, float]]
 ) -> str:
     """Table 2 laid out like the paper's, with the paper's numbers beside ours."""
     spec = res.spec
     n_seeds = len(spec.seeds)
-    out = [_header("Table 2: distance-only against the comprehensive objective", command, spec)]
+    out = []
     out.append(
         f"\nShared parameters: {_base_text(spec)}. The A* shortest distance of `{spec.map}` is "
         f"**{astar['distance']:.2f}** (total angle {astar['total_angle_deg']:.1f}°, "
@@ -525,10 +497,10 @@ def table2_markdown(
         name = label[0].upper() + label[1:]
         out.append(
             f"| {name} (λ1 = {p['lambda1']:g}, λ2 = {p['lambda2']:g}), ours "
-            f"| {_pm(*mean_std(set_values(res, i, 'distance')))} "
-            f"| {_pm(*mean_std(set_values(res, i, 'total_angle_deg')), nd=1)} "
-            f"| {_pm(*mean_std(set_values(res, i, 'turns')), nd=1)} "
-            f"| {_pm(*mean_std(set_values(res, i, 'objective')))} | {100 * row['success_rate']:.0f}% |\n"
+            f"| {pm(mean_std(set_values(res, i, 'distance')))} "
+            f"| {pm(mean_std(set_values(res, i, 'total_angle_deg')), 1)} "
+            f"| {pm(mean_std(set_values(res, i, 'turns')), 1)} "
+            f"| {pm(mean_std(set_values(res, i, 'objective')))} | {100 * row['success_rate']:.0f}% |\n"
         )
         if label in PAPER_TABLE2:
             d, a, t = PAPER_TABLE2[label]
@@ -547,9 +519,7 @@ def table2_markdown(
         "\n## Does the comprehensive objective cut angle and turns at a small cost in distance?\n\n"
     )
     out.append("\n" + table2_discussion(res, optimum) + "\n")
-    out.append("\n" + _timing_text(res, n_compiles, env))
-    out.append("\n" + _env_text(env))
-    return "".join(out)
+    return _page("Table 2: distance-only against the comprehensive objective", res, run, out)
 
 
 def table2_discussion(res: SweepResult, optimum: dict[str, dict[str, float]]) -> str:
@@ -610,6 +580,36 @@ def table2_discussion(res: SweepResult, optimum: dict[str, dict[str, float]]) ->
     return "\n".join(lines) + "\n\n" + v
 
 
+def _legend_handles(map_name: str, n_seeds: int, astar_distance: float) -> list[Any]:
+    """The legend of the Table 1 figure: ours, each run, our A*, the paper's, its A*."""
+    from matplotlib.lines import Line2D
+
+    ours_c, paper_c = OURS_COLOR, PAPER_COLOR
+    return [
+        Line2D(
+            [],
+            [],
+            color=ours_c,
+            lw=2,
+            marker="o",
+            label=f"ours ({map_name}): mean ± std, {n_seeds} seeds",
+        ),
+        Line2D([], [], color=ours_c, lw=0, marker="o", alpha=0.4, ms=4, label="ours: each run"),
+        Line2D([], [], color=ours_c, lw=1, ls=":", label=f"A* on {map_name}: {astar_distance:.2f}"),
+        Line2D(
+            [], [], color=paper_c, lw=2, ls="--", marker="s", label="paper, Table 1 (its own map)"
+        ),
+        Line2D(
+            [],
+            [],
+            color=paper_c,
+            lw=1,
+            ls=":",
+            label=f"A* on the paper's map: {PAPER_ASTAR_20} (Table 3)",
+        ),
+    ]
+
+
 def plot_table1(res: SweepResult, file: Path, astar_distance: float) -> Path:
     """Mean path length against α, β and ρ: one column per axis; top row the lengths (ours
     ± std with every run as a dot, the paper's as a second line, each map's A* dotted),
@@ -619,9 +619,8 @@ def plot_table1(res: SweepResult, file: Path, astar_distance: float) -> Path:
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
-    from matplotlib.lines import Line2D
 
-    ours_c, paper_c = "#1f77b4", "#ff7f0e"
+    ours_c, paper_c = OURS_COLOR, PAPER_COLOR
     axes_pts = axes_of(res)
     n_ax = len(axes_pts)
     fig = Figure(figsize=(4.3 * n_ax, 7.4), dpi=130)
@@ -662,30 +661,7 @@ def plot_table1(res: SweepResult, file: Path, astar_distance: float) -> Path:
             ax.grid(True, alpha=0.3)
     grid[0, 0].set_ylabel("mean path length")
     grid[1, 0].set_ylabel("path length / A* distance of its map")
-    map_name = res.spec.map
-    handles = [
-        Line2D(
-            [],
-            [],
-            color=ours_c,
-            lw=2,
-            marker="o",
-            label=f"ours ({map_name}): mean ± std, {n_seeds} seeds",
-        ),
-        Line2D([], [], color=ours_c, lw=0, marker="o", alpha=0.4, ms=4, label="ours: each run"),
-        Line2D([], [], color=ours_c, lw=1, ls=":", label=f"A* on {map_name}: {astar_distance:.2f}"),
-        Line2D(
-            [], [], color=paper_c, lw=2, ls="--", marker="s", label="paper, Table 1 (its own map)"
-        ),
-        Line2D(
-            [],
-            [],
-            color=paper_c,
-            lw=1,
-            ls=":",
-            label=f"A* on the paper's map: {PAPER_ASTAR_20} (Table 3)",
-        ),
-    ]
+    handles = _legend_handles(res.spec.map, n_seeds, astar_distance)
     fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=8.5, frameon=False)
     cfg = res.spec.config
     fig.suptitle(
@@ -714,8 +690,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--width", type=int, help="runs a device advances in lockstep; 0 = all")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
-    argv = sys.argv[1:] if argv is None else argv
-    command = shlex.join(["python", "experiments/paper_tables.py", *argv])
+    command = command_line("paper_tables.py", argv)
     if args.out is None:
         args.out = (
             Path(tempfile.mkdtemp(prefix="paper_tables_"))
@@ -737,9 +712,13 @@ def main(argv: list[str] | None = None) -> int:
         "paper": {"table1": PAPER_TABLE1, "best": PAPER_BEST, "astar_20": PAPER_ASTAR_20},
         "trends": trends,
     }
-    write_text_atomic(out / "table1.json", json_text(sweep_doc(res1, n1, command, env, extra1)))
+    write_results_json(
+        out / "table1.json", sweep_doc(res1, n1, command, env, extra1), one_line="runs"
+    )
     plot_table1(res1, out / "figures" / "table1_params.png", astar["distance"])
-    write_text_atomic(out / "table1.md", table1_markdown(res1, n1, command, env, astar, trends))
+    write_text_atomic(
+        out / "table1.md", table1_markdown(res1, RunInfo(n1, command, env), astar, trends)
+    )
 
     res2, n2 = run_sweep(spec2, args.width, progress)
     optimum = {
@@ -748,8 +727,12 @@ def main(argv: list[str] | None = None) -> int:
     }
     astar2 = astar if spec2.map == spec1.map else astar_reference(spec2.map)
     extra2 = {"astar": astar2, "optimum": optimum, "paper": {"table2": PAPER_TABLE2}}
-    write_text_atomic(out / "table2.json", json_text(sweep_doc(res2, n2, command, env, extra2)))
-    write_text_atomic(out / "table2.md", table2_markdown(res2, n2, command, env, astar2, optimum))
+    write_results_json(
+        out / "table2.json", sweep_doc(res2, n2, command, env, extra2), one_line="runs"
+    )
+    write_text_atomic(
+        out / "table2.md", table2_markdown(res2, RunInfo(n2, command, env), astar2, optimum)
+    )
 
     print(
         f"Table 1: {spec1.n_runs} runs, {n1} compilation(s), compile {res1.compile_s:.1f} s, run {res1.runtime_s:.1f} s"
