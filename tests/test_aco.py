@@ -24,7 +24,7 @@ from tgaco_jax.params import preset
 
 SHAPE = (6, 6, 6)
 SIZE = {"n_ants": 8, "n_iters": 4}
-HS = settings(max_examples=20, deadline=None)
+HS = settings(max_examples=20)
 
 
 @st.composite

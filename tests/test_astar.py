@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from tgaco_jax.metrics import check_path
@@ -60,7 +60,7 @@ def small_problem(draw):
     return occ, tuple(int(v) for v in free[i]), tuple(int(v) for v in free[j])
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=30)
 @given(small_problem())
 def test_astar_cost_equals_reference_dijkstra_under_every_rule(problem):
     """A*'s length is the brute-force shortest length, and its path is valid, for each rule."""
@@ -78,7 +78,7 @@ def test_astar_cost_equals_reference_dijkstra_under_every_rule(problem):
             assert check_path(res.path, occ, s, g, rule=rule) is None
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=30)
 @given(small_problem())
 def test_astar_is_deterministic_and_reuses_legal_mask(problem):
     """Two runs, with and without a precomputed mask, return the very same path."""

@@ -22,7 +22,7 @@ from tgaco_jax.params import Config
 
 SHAPE = (6, 6, 6)
 CFG = Config(n_ants=8, n_iters=3)
-HS = settings(max_examples=25, deadline=None)
+HS = settings(max_examples=25)
 SQ2, SQ3 = math.sqrt(2.0), math.sqrt(3.0)
 
 

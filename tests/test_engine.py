@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 
 from tgaco_jax.engine import pheromone as ph
 from tgaco_jax.engine.heuristics import TG_DELTA, sign_pattern, target_guidance
+from tgaco_jax.engine.plugins import plugins_for
 from tgaco_jax.engine.walk import (
     FAILED,
     NO_MOVE,
@@ -34,7 +35,6 @@ from tgaco_jax.engine.walk import (
     walk_step,
 )
 from tgaco_jax.metrics import ANGLE_TOL_DEG, LENGTH_TOL, check_path
-from tgaco_jax.engine.plugins import plugins_for
 from tgaco_jax.params import Config, make_colony_params, split_params
 from tgaco_jax.problem import make_problem
 from tgaco_jax.world import CORNER_RULES, MOVES, corner_offsets, make_world
@@ -44,7 +44,7 @@ N_CELLS = SHAPE[0] * SHAPE[1] * SHAPE[2]
 N_STEPS = 16
 MOVE_INDEX = {tuple(int(v) for v in m): i for i, m in enumerate(MOVES)}
 SQ2, SQ3 = math.sqrt(2.0), math.sqrt(3.0)
-HS = settings(max_examples=25, deadline=None)
+HS = settings(max_examples=25)
 
 
 # --------------------------------------------------------------------------- helpers

@@ -306,7 +306,7 @@ SHAPE = (5, 4, 4)
 cells = st.tuples(*(st.integers(0, n - 1) for n in SHAPE))
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25)
 @given(
     occ=hnp.arrays(np.bool_, SHAPE, elements=st.booleans()),
     start=cells,

@@ -19,9 +19,9 @@ import numpy as np
 import pytest
 
 from tgaco_jax.engine import walk as W
+from tgaco_jax.engine.plugins import plugins_for
 from tgaco_jax.maps import random_boxes
 from tgaco_jax.metrics import check_path, objective
-from tgaco_jax.engine.plugins import plugins_for
 from tgaco_jax.params import Config, make_colony_params, split_params
 from tgaco_jax.problem import make_problem
 from tgaco_jax.world import MOVES, make_world

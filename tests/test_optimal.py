@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from tgaco_jax.metrics import check_path, objective, path_metrics
@@ -17,7 +17,7 @@ from tgaco_jax.world import CORNER_RULES, MOVES, corner_offsets
 
 SHAPE = (5, 5, 4)
 TINY = (4, 4, 3)
-SETTINGS = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=30)
 
 
 def _angle_deg(a, b) -> float:

@@ -13,7 +13,7 @@ import json
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from tgaco_jax.metrics import check_path
@@ -115,7 +115,7 @@ def assert_safe(result, occ: np.ndarray) -> None:
 # ---------------------------------------------------------------------------------------
 
 
-@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@settings(max_examples=20)
 @given(seed=st.integers(0, 2**31 - 1), density=st.sampled_from([0.15, 0.25, 0.35]))
 def test_smoothed_trajectory_never_collides_and_never_turns_more(seed, density):
     """On random maps, a returned trajectory is clear (independent dense check) and turns less."""

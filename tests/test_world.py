@@ -207,7 +207,7 @@ def test_corner_offsets_match_the_naive_definition(rule):
         assert set(got) == naive_required(d, rule)
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25)
 @given(occ=hnp.arrays(np.bool_, (4, 3, 3)), rule=st.sampled_from(CORNER_RULES))
 def test_legal_mask_matches_a_naive_per_cell_reference(occ, rule):
     """Every bit of legal_move_mask equals the naive per-cell, per-move check."""

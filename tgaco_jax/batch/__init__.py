@@ -19,7 +19,7 @@ The modules: :mod:`~tgaco_jax.batch.spec` (what a sweep is, its TOML file),
 """
 
 from .plan import DEFAULT_BUDGET_MB, ChunkPlan, default_width, plan_chunks, run_memory_bytes
-from .runner import _COMPILED, TRACE_COUNT, run_batch  # noqa: F401 (_COMPILED: tests clear it)
+from .runner import _COMPILED, RunParams, run_batch, run_params  # noqa: F401 (_COMPILED: tests clear it)
 from .spec import SweepResult, SweepSpec, build_param_sets, load_sweep_config
 from .sweeps import summary_markdown, sweep
 
@@ -31,7 +31,8 @@ __all__ = [
     "load_sweep_config",
     "run_memory_bytes",
     "DEFAULT_BUDGET_MB",
-    "TRACE_COUNT",
+    "RunParams",
+    "run_params",
     "build_param_sets",
     "default_width",
     "summary_markdown",

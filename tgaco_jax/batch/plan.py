@@ -30,7 +30,9 @@ def run_memory_bytes(shape, config: Config) -> int:
     s = config.steps_for(shape)
     words = (n + 31) // 32
     ant = 4 * (words + 2 * (s + 1) + 16)
-    tau = 4 * n * (26 if config.pheromone == "edge" else 1)
+    from ..engine.plugins import plugins_for
+
+    tau = 4 * n * plugins_for(config).pheromone.values_per_cell
     best = 4 * 2 * (s + 1)
     hist = 4 * 8 * config.n_iters
     return 2 * (config.n_ants * ant + tau + best + hist)

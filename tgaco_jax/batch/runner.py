@@ -11,20 +11,21 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from ..engine.colony import ColonyOutput, ColonyWorld, device_world, run
-from ..params import Config, Params, make_params
+from ..params import ColonyParams, Config, make_colony_params, split_params
 from ..planners.colony import colony_result, world_geo
+from ..problem import Problem, ProblemArrays, make_problem, stack_problems
 from ..result import PlanResult
 from .plan import default_width
 
 __all__ = [
-    "TRACE_COUNT",
+    "RunParams",
     "ColonyOutput",
     "ColonyWorld",
     "run_batch",
@@ -34,8 +35,28 @@ __all__ = [
     "stack_worlds",
 ]
 
-#: Incremented each time the batched program is traced (tests: "compile once").
-TRACE_COUNT = {"sweep": 0}
+
+
+class RunParams(NamedTuple):
+    """The dynamic inputs of a batch of runs: one problem and one set of colony parameters
+    per run (float32 vectors with one entry per run)."""
+
+    problem: ProblemArrays
+    colony: ColonyParams
+
+
+def run_params(sets: Sequence[Mapping[str, float]], *, where: str = "params") -> RunParams:
+    """:class:`RunParams` from full flat parameter dicts (colony parameters and problem fields)."""
+    split = [split_params(s) for s in sets]
+    problems = [make_problem(p, where=where) for _, p in split]
+    cols = {k: np.array([c[k] for c, _ in split], np.float32) for k in ColonyParams._fields}
+    return RunParams(stack_problems(problems), make_colony_params(cols, where=where))
+
+
+def problems_of(sets: Sequence[Mapping[str, float]], *, where: str = "params") -> list[Problem]:
+    """The host :class:`Problem` of every full flat parameter dict (float64: results are
+    scored with these)."""
+    return [make_problem(split_params(s)[1], where=where) for s in sets]
 
 
 def prepare_device_world(world, config: Config, geodesics: Sequence[float]) -> ColonyWorld:
@@ -57,13 +78,12 @@ def _device_runs(keys, params, map_idx, valid, worlds, config: Config, width: in
     ``valid bool[n]`` marks the padding of the last chunk; with width 1 a padded slot is
     skipped by a ``lax.cond`` and costs nothing.
     """
-    TRACE_COUNT["sweep"] += 1
     n = keys.shape[0]
     single = worlds.legal.shape[0] == 1
 
     def one_run(k, p, m):
         w = jax.tree.map(lambda a: a[0] if single else a[m], worlds)
-        return run(k, w, p, config)
+        return run(k, w, p.problem, p.colony, config)
 
     def one(kpmv):
         k, p, m, v = kpmv
@@ -83,7 +103,7 @@ _MAX_COMPILED = 32
 def run_batch(
     world_dev,
     keys,
-    params: Params,
+    params: RunParams,
     config: Config,
     *,
     devices=None,
@@ -91,7 +111,8 @@ def run_batch(
     valid=None,
     map_idx=None,
 ):
-    """Run a batch of (key, params) pairs sharded over ``devices``: ``(output, compile_s)``.
+    """Run a batch of (key, params) pairs sharded over ``devices``: ``(output, compile_s,
+    traces)``; ``traces`` is how often the batched program was traced (0 when cached).
 
     The batch axis is split over the devices with ``shard_map``; each device runs its share
     with :func:`_device_runs` (``width`` runs at a time, see :func:`default_width`). The
@@ -121,17 +142,22 @@ def run_batch(
     ck = (
         config,
         tuple(world_dev.legal.shape),
-        tuple(world_dev.geo.shape),
+        None if world_dev.geo is None else tuple(world_dev.geo.shape),
         b,
         tuple(d.id for d in devices),
         width,
     )
     exe = _COMPILED.get(ck)
-    compile_s = 0.0
+    compile_s, traces = 0.0, []
     if exe is None:
         t0 = time.perf_counter()
+
+        def device_runs(k, p, m, v, w):
+            traces.append(1)
+            return _device_runs(k, p, m, v, w, config, width)
+
         fn = jax.shard_map(
-            lambda k, p, m, v, w: _device_runs(k, p, m, v, w, config, width),
+            device_runs,
             mesh=mesh,
             in_specs=(spec_b, spec_b, spec_b, spec_b, spec_r),
             out_specs=spec_b,
@@ -142,7 +168,8 @@ def run_batch(
         if len(_COMPILED) >= _MAX_COMPILED:  # keep a few programs, not every one ever made
             _COMPILED.pop(next(iter(_COMPILED)))
         _COMPILED[ck] = exe
-    return jax.block_until_ready(exe(keys, params, map_idx, valid, world_dev)), compile_s
+    out = jax.block_until_ready(exe(keys, params, map_idx, valid, world_dev))
+    return out, compile_s, len(traces)
 
 
 def run_chunk(
@@ -157,23 +184,22 @@ def run_chunk(
     width: int,
     map_idx=None,
     where: str = "params",
-) -> tuple[ColonyOutput, Params, float, float]:
+) -> tuple[ColonyOutput, float, float, int]:
     """Runs ``lo .. lo + size`` of a list (run ``i``: parameter dict ``sets[i]``, colony seed
     ``seeds[i]``, map ``map_idx[i]`` of a stacked ``world_dev``) in one :func:`run_batch`.
 
     A chunk past the end of the list is padded with copies of its last run, which are
-    skipped. Returns the host output and the stacked parameters of the real runs (the
-    padding cut off), and the call's compile and run seconds.
+    skipped. Returns the host output of the real runs (the padding cut off), the call's
+    compile and run seconds and its trace count.
     """
     n = len(sets)
     idx = np.arange(lo, lo + size)
     valid = idx < n
     idx = np.minimum(idx, n - 1)  # pad the last chunk (skipped, see _device_runs)
-    cols = {k: np.array([sets[i][k] for i in idx], np.float32) for k in Params._fields}
-    params = make_params(cols, where=where)
+    params = run_params([sets[i] for i in idx], where=where)
     keys = jax.vmap(jax.random.key)(jnp.asarray(np.asarray(seeds)[idx]))
     t0 = time.perf_counter()
-    out, cs = run_batch(
+    out, cs, traces = run_batch(
         world_dev,
         keys,
         params,
@@ -187,26 +213,22 @@ def run_chunk(
     host = jax.device_get(out)
     k = int(valid.sum())
     cut = jax.tree.map(lambda a: np.asarray(a)[:k], host)
-    return cut, jax.tree.map(lambda a: a[:k], params), cs, dt
+    return cut, cs, dt, traces
 
 
 def chunk_results(
     algorithm: str,
     out: ColonyOutput,
-    params: Params,
     world,
     config: Config,
-    weights: Sequence[tuple[float, float]],
+    problems: Sequence[Problem],
     *,
     runtime_s: float,
 ) -> list[PlanResult]:
-    """The :class:`PlanResult` of every run of a host output (run ``j``: ``params[j]``,
-    scored with the weights ``(λ1, λ2) = weights[j]``), each with ``runtime_s``."""
+    """The :class:`PlanResult` of every run of a host output (run ``j`` scored with
+    ``problems[j]``), each with ``runtime_s``."""
     results = []
-    for j, w in enumerate(weights):
+    for j, prob in enumerate(problems):
         out_j = jax.tree.map(lambda x, j=j: x[j], out)
-        p_j = jax.tree.map(lambda x, j=j: x[j], params)
-        results.append(
-            colony_result(algorithm, out_j, world, p_j, config, runtime_s=runtime_s, weights=w)
-        )
+        results.append(colony_result(algorithm, out_j, world, prob, config, runtime_s=runtime_s))
     return results

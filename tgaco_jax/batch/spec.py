@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ..grid import check_rule
 from ..params import (
     PAPER_DEFAULTS,
     PARAM_RANGES,
@@ -44,6 +45,7 @@ class SweepSpec:
     start: list[int] | None = None
     goal: list[int] | None = None
     meta: dict[str, Any] = field(default_factory=dict)  # axis of each set, description, ...
+    rule: str = "strict"  # the corner rule of the map (DESIGN §1)
 
     @property
     def n_runs(self) -> int:
@@ -58,6 +60,7 @@ class SweepSpec:
             "goal": self.goal,
             "algorithm": self.algorithm,
             "config": self.config.__dict__,
+            "rule": self.rule,
             "param_sets": self.param_sets,
             "seeds": self.seeds,
         }
@@ -89,6 +92,7 @@ class SweepResult:
     n_chunks: int
     chunk_size: int
     n_devices: int
+    traces: int = 0  # how often the batched program was traced (0: every chunk was cached)
 
     def column(self, name: str) -> np.ndarray:
         """``float[B]`` of a result field (``objective``, ``distance``, ``turns``, ...)."""
@@ -177,6 +181,7 @@ _SWEEP_KEYS = (
     "base",
     "axes",
     "cases",
+    "rule",
 )
 
 
@@ -246,4 +251,5 @@ def load_sweep_config(path: str | Path) -> SweepSpec:
         start=d.get("start"),
         goal=d.get("goal"),
         meta={"description": d.get("description", ""), "mode": mode, "set_meta": meta},
+        rule=check_rule(d.get("rule", "strict")),
     )

@@ -9,10 +9,11 @@ from typing import Any
 import jax
 import numpy as np
 
+from ..grid import check_rule
 from ..params import (
     PAPER_DEFAULTS,
+    ColonyParams,
     Config,
-    Params,
     check_params,
     check_seed,
     config_from_dict,
@@ -20,7 +21,7 @@ from ..params import (
 )
 from ..planners.colony import COLONY_ALGORITHMS
 from .plan import DEFAULT_BUDGET_MB, plan_chunks
-from .runner import chunk_results, prepare_device_world, run_chunk
+from .runner import chunk_results, prepare_device_world, problems_of, run_chunk
 from .spec import SweepResult, SweepSpec
 from .store import open_store, record_result, run_record, write_chunk
 
@@ -36,6 +37,7 @@ def _spec_from_arguments(
     config: Config | Mapping[str, Any] | None,
     algorithm: str,
     labels: Sequence[str] | None,
+    rule: str | None,
 ) -> SweepSpec:
     """The :class:`SweepSpec` of :func:`sweep`'s arguments (sets on the algorithm's preset)."""
     if algorithm not in COLONY_ALGORITHMS:
@@ -47,7 +49,7 @@ def _spec_from_arguments(
         raise ValueError("params_batch is empty; give at least one parameter set")
     sets = []
     for i, s in enumerate(params_batch):
-        if isinstance(s, Params):
+        if isinstance(s, ColonyParams):
             s = {k: float(v) for k, v in s._asdict().items()}
         check_params(s, where=f"params_batch[{i}]")
         sets.append({**PAPER_DEFAULTS, **par0, **{k: float(v) for k, v in s.items()}})
@@ -66,6 +68,7 @@ def _spec_from_arguments(
         algorithm=algorithm,
         start=None if start is None else [int(v) for v in np.asarray(start)],
         goal=None if goal is None else [int(v) for v in np.asarray(goal)],
+        rule=check_rule(rule or getattr(map_spec, "rule", None) or "strict"),
     )
 
 
@@ -82,9 +85,9 @@ def _run_chunks(
     width: int,
     out_path: Path | None,
     progress: bool,
-) -> tuple[float, float, int]:
+) -> tuple[float, float, int, int]:
     """Run every chunk with a missing record, filling ``records`` (and the store) as each
-    chunk finishes: ``(compile_s, runtime_s, n_chunks)``."""
+    chunk finishes: ``(compile_s, runtime_s, n_chunks, traces)``."""
     n_runs = len(records)
     n_chunks = -(-n_runs // chunk)
     todo = [c for c in range(n_chunks) if any(records[i] is None for i in _span(c, chunk, n_runs))]
@@ -96,17 +99,19 @@ def _run_chunks(
         bar.update(sum(len(_span(c, chunk, n_runs)) for c in range(n_chunks) if c not in todo))
     run_sets = [spec.param_sets[k] for k in set_idx]
     compile_s = t_run = 0.0
+    traces = 0
     try:
         for c in todo:
             lo, hi = c * chunk, min((c + 1) * chunk, n_runs)
-            out, params, cs, dt = run_chunk(
+            out, cs, dt, tr = run_chunk(
                 dev_world, run_sets, run_seeds, lo, chunk, spec.config, devices=devices, width=width
             )
             compile_s += cs
             t_run += dt
-            weights = [(s["lambda1"], s["lambda2"]) for s in run_sets[lo:hi]]
+            traces += tr
+            problems = problems_of(run_sets[lo:hi])
             results = chunk_results(
-                spec.algorithm, out, params, world, spec.config, weights, runtime_s=dt / (hi - lo)
+                spec.algorithm, out, world, spec.config, problems, runtime_s=dt / (hi - lo)
             )
             recs = [
                 run_record(r, int(set_idx[i]), int(run_seeds[i]))
@@ -120,7 +125,7 @@ def _run_chunks(
     finally:
         if bar is not None:
             bar.close()
-    return compile_s, t_run, n_chunks
+    return compile_s, t_run, n_chunks, traces
 
 
 def _span(c: int, chunk: int, n_runs: int) -> range:
@@ -144,11 +149,14 @@ def sweep(
     resume: bool = False,
     progress: bool = True,
     labels: Sequence[str] | None = None,
+    rule: str | None = None,
 ) -> SweepResult:
     """Run every (parameter set × seed) pair as one vmapped, jitted, sharded computation.
 
     Args:
-      map_spec: as for :func:`tgaco_jax.plan` (name, file, ``MapData`` or array).
+      map_spec: as for :func:`tgaco_jax.plan` (name, file, ``MapData``, ``World`` or array).
+      rule: the corner rule (default: a ``World``'s own, else ``strict``; a
+        :class:`SweepSpec` brings its own).
       start, goal: endpoints (default: the map's own).
       params_batch: a list of parameter dicts (missing keys take the algorithm's
         defaults), or a :class:`SweepSpec` (then ``seeds``/``config``/``algorithm``/map
@@ -173,13 +181,13 @@ def sweep(
         spec = params_batch
     else:
         spec = _spec_from_arguments(
-            map_spec, start, goal, params_batch, seeds, config, algorithm, labels
+            map_spec, start, goal, params_batch, seeds, config, algorithm, labels, rule
         )
     md, world = prepare_world(
         spec.map if from_spec else map_spec,
         spec.start if start is None else start,
         spec.goal if goal is None else goal,
-        spec.config.rule,
+        spec.rule,
     )
     dev_world = prepare_device_world(world, spec.config, [s["geodesic"] for s in spec.param_sets])
     devices = list(devices or jax.devices())
@@ -200,7 +208,7 @@ def sweep(
             out_path, spec, md, world, resume=resume, set_idx=set_idx, run_seeds=run_seeds
         )
     records: list[dict[str, Any] | None] = [stored.get(i) for i in range(spec.n_runs)]
-    compile_s, t_run, n_chunks = _run_chunks(
+    compile_s, t_run, n_chunks, traces = _run_chunks(
         spec,
         world,
         dev_world,
@@ -223,6 +231,7 @@ def sweep(
         n_chunks=n_chunks,
         chunk_size=chunk,
         n_devices=len(devices),
+        traces=traces,
     )
 
 

@@ -1,0 +1,104 @@
+"""The defects the restructure fixed stay fixed, and the golden results stay what they were.
+
+* the corner rule lives in the world alone: a world made under any rule plans under it;
+* the random draws are a function of (key, iteration, ant, step): the chunk size, a sweep's
+  width and the number of devices leave every path and figure unchanged;
+* the planners still return the golden results recorded before the restructure
+  (``experiments/golden.py``; a subset here, the whole record with the script).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import tgaco_jax as tj
+from tgaco_jax.metrics import check_path
+from tgaco_jax.world import CORNER_RULES, make_world
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL = {"n_ants": 8, "n_iters": 4}
+
+# A 4×4×4 map with one blocked cell beside the body diagonal (0,0,0) → (1,1,1): the move is
+# legal under "sides" and "none" (its axis neighbours are free) but not under "strict".
+NOTCH = np.zeros((4, 4, 4), bool)
+NOTCH[1, 1, 0] = True
+
+
+@pytest.mark.parametrize("rule", CORNER_RULES)
+@pytest.mark.parametrize("algorithm", ["tgaco", "aco", "tgaco-plus", "astar", "optimal"])
+def test_a_world_plans_under_its_own_rule(rule, algorithm):
+    """plan(World made under any rule) searches and checks under that rule, for every planner."""
+    world = make_world(NOTCH, (0, 0, 0), (1, 1, 1), rule)
+    res = tj.plan(world, algorithm=algorithm, config=SMALL if algorithm != "astar" else None)
+    assert res.success, res.message
+    assert check_path(res.path, world, problem=tj.Problem()) is None
+    one_move = len(res.path) == 2  # the body diagonal itself
+    assert one_move == (rule != "strict")
+    strict = make_world(NOTCH, (0, 0, 0), (1, 1, 1), "strict")
+    assert (check_path(res.path, strict) is None) == (rule == "strict")
+
+
+def test_chunk_size_leaves_paths_and_figures_unchanged():
+    """Config.chunk is a speed knob only: chunks of 1, 5 and 16 steps give the same result."""
+    runs = [tj.plan("paper-20", config={**SMALL, "chunk": c}, seed=4) for c in (1, 5, 16)]
+    for r in runs[1:]:
+        np.testing.assert_array_equal(r.path, runs[0].path)
+        assert r.objective == runs[0].objective
+        for k in r.history:
+            np.testing.assert_array_equal(r.history[k], runs[0].history[k])
+
+
+def test_sweep_width_leaves_paths_and_figures_unchanged():
+    """A sweep run equals plan() whether the runs go one by one, three or all in lockstep."""
+    sets = [{"alpha": 1.0}, {"beta": 5.0, "lambda2": 0.3}]
+    kw = dict(params_batch=sets, seeds=[0, 3], config=SMALL, progress=False)
+    by_width = {w: tj.sweep("paper-20", width=w, **kw) for w in (1, 3, 0)}
+    for i, (s, seed) in enumerate([(s, seed) for s in sets for seed in (0, 3)]):
+        single = tj.plan("paper-20", params=s, config=SMALL, seed=seed)
+        for res in by_width.values():
+            np.testing.assert_array_equal(res.results[i].path, single.path)
+            assert res.results[i].objective == single.objective
+
+
+@pytest.mark.slow
+def test_device_count_leaves_paths_and_figures_unchanged():
+    """The same sweep on 1 and on 2 CPU devices gives the same paths and objectives."""
+    code = (
+        "import json, tgaco_jax as tj, jax\n"
+        "r = tj.sweep('paper-20', params_batch=[{'alpha': 1.0}, {'rho': 0.4}], seeds=[0, 1, 2],"
+        " config={'n_ants': 8, 'n_iters': 4}, progress=False)\n"
+        "print(json.dumps([len(jax.devices()), [[r.path.tolist(), r.objective] for r in r.results]]))"
+    )
+    out = {}
+    for n in (1, 2):
+        env = {**os.environ, "XLA_FLAGS": f"--xla_force_host_platform_device_count={n}"}
+        p = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        )
+        out[n] = json.loads(p.stdout.strip().splitlines()[-1])
+    assert out[1][0] == 1 and out[2][0] == 2
+    assert out[1][1] == out[2][1]
+
+
+GOLDEN = ROOT / "tests" / "golden" / "golden.json"
+
+
+@pytest.mark.parametrize("key", ["tgaco/paper-20/0", "tgaco-plus/walls-20/1", "astar/paper-30/0"])
+def test_golden_results_are_unchanged(key):
+    """A few of the recorded golden plans come out exactly as recorded (every path and figure)."""
+    sys.path.insert(0, str(ROOT / "experiments"))
+    try:
+        import golden
+    finally:
+        sys.path.pop(0)
+    algorithm, name, seed = key.split("/")
+    want = json.loads(GOLDEN.read_text())["plans"][key]
+    got = golden.record(tj.plan(name, algorithm=algorithm, seed=int(seed)))
+    assert golden.compare(want, got) == []
