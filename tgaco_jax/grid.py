@@ -33,6 +33,7 @@ __all__ = [
     "check_rule",
     "corner_offsets",
     "octile",
+    "octile_xyz",
     "flat_index",
     "flat_offsets",
     "unflatten",
@@ -116,18 +117,38 @@ def corner_offsets(move: Sequence[int], rule: str) -> list[tuple[int, int, int]]
     return sorted(e for e in itertools.product(*choices) if e != (0, 0, 0))
 
 
-def octile(delta):
-    """The 3D octile distance of offsets ``delta`` (``int[..., 3]``, NumPy or JAX).
+_SQRT2 = 2.0**0.5
+_SQRT3 = 3.0**0.5
 
-    With the sorted absolute offsets ``a ≥ b ≥ c``: ``a + (√2−1)·b + (√3−√2)·c``, the length
-    of the shortest 26-move path on an empty grid: an admissible, consistent lower bound of
-    Σ l_i, exact where nothing is in the way.
+
+def octile_xyz(dx, dy, dz):
+    """The 3D octile distance of the offset ``(dx, dy, dz)``: Python numbers, NumPy or JAX arrays.
+
+    With the sorted absolute offsets ``a ≥ b ≥ c``: ``√3·c + √2·(b − c) + (a − b)``, the
+    length of the shortest 26-move path on an empty grid (``c`` body diagonals, ``b − c``
+    face diagonals, ``a − b`` axis moves): an admissible, consistent lower bound of Σ l_i,
+    exact where nothing is in the way. Written with ``abs`` and arithmetic only (no sort, no
+    reduction over a size-3 axis), so one function serves the pure-Python searches, NumPy and
+    the compiled walk.
     """
-    d = abs(delta)
-    a = d.max(-1)
-    c = d.min(-1)
-    b = d.sum(-1) - a - c
-    return a + (2.0**0.5 - 1.0) * b + (3.0**0.5 - 2.0**0.5) * c
+    ax, ay, az = abs(dx), abs(dy), abs(dz)
+    hi = _max(ax, _max(ay, az))
+    lo = _min(ax, _min(ay, az))
+    mid = ax + ay + az - hi - lo
+    return _SQRT3 * lo + _SQRT2 * (mid - lo) + (hi - mid)
+
+
+def _max(a, b):
+    return (a + b + abs(a - b)) * 0.5
+
+
+def _min(a, b):
+    return (a + b - abs(a - b)) * 0.5
+
+
+def octile(delta):
+    """:func:`octile_xyz` of offsets ``delta`` (``[..., 3]``, NumPy or JAX)."""
+    return octile_xyz(delta[..., 0], delta[..., 1], delta[..., 2])
 
 
 def flat_index(cells, shape: Sequence[int]):

@@ -20,7 +20,7 @@ from .grid import (
     check_rule,
     corner_offsets,
 )
-from .problem import ANGLE_TOL_DEG, LENGTH_TOL, Problem
+from .problem import ANGLE_TOL_DEG, LENGTH_TOL, Problem, pitch_mask, turn_mask
 from .world import World, as_occupancy
 
 __all__ = [
@@ -247,12 +247,12 @@ def check_path(
             )
     if len(m) > 1:
         theta = TURN_DEG[m[:-1], m[1:]]
-        over = theta > max_turn_deg + ANGLE_TOL_DEG
+        over = ~turn_mask(max_turn_deg, theta)
         if over.any():
             j = int(np.argmax(over))
             return f"turn {j} at cell {tuple(int(v) for v in p[j + 1])} is {theta[j]:.2f} deg > max_turn_deg {max_turn_deg:g}"
     pitch = MOVE_PITCH_DEG[m]
-    over = pitch > max_pitch_deg + ANGLE_TOL_DEG
+    over = ~pitch_mask(max_pitch_deg, pitch)
     if over.any():
         i = int(np.argmax(over))
         return f"step {i} from {tuple(int(v) for v in p[i])} pitches {pitch[i]:.2f} deg > max_pitch_deg {max_pitch_deg:g}"

@@ -30,6 +30,8 @@ __all__ = [
     "LENGTH_TOL",
     "make_problem",
     "stack_problems",
+    "pitch_mask",
+    "turn_mask",
 ]
 
 #: Tolerances shared by the validity check and the engine's candidate masks, so that a
@@ -55,6 +57,25 @@ PROBLEM_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "max_pitch_deg": (0.0, 90.0, True, True),
     "l_max": (0.0, math.inf, False, True),
 }
+
+
+def pitch_mask(max_pitch_deg, pitch=None):
+    """Eq. (3) on single moves: ``bool[26]``, True where a move's pitch is within the limit.
+
+    ``pitch`` defaults to :data:`~tgaco_jax.grid.MOVE_PITCH_DEG` (float64); the compiled
+    walk passes its float32 copy and a traced limit. Every planner and the check use this.
+    """
+    if pitch is None:
+        from .grid import MOVE_PITCH_DEG as pitch
+    return pitch <= max_pitch_deg + ANGLE_TOL_DEG
+
+
+def turn_mask(max_turn_deg, turn=None):
+    """Eq. (2) on pairs of moves: True where the turn ``θ`` is within the limit (the shape of
+    ``turn``, default :data:`~tgaco_jax.grid.TURN_DEG`, ``bool[26, 26]``)."""
+    if turn is None:
+        from .grid import TURN_DEG as turn
+    return turn <= max_turn_deg + ANGLE_TOL_DEG
 
 
 class ProblemArrays(NamedTuple):

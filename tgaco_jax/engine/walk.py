@@ -21,8 +21,17 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..grid import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVE_TYPE, MOVES, NO_MOVE, TURN_EXT, TYPE_LENGTHS
-from ..problem import ANGLE_TOL_DEG, LENGTH_TOL
+from ..grid import (
+    MOVE_LENGTHS,
+    MOVE_PITCH_DEG,
+    MOVE_TYPE,
+    MOVES,
+    NO_MOVE,
+    TURN_EXT,
+    TYPE_LENGTHS,
+    octile_xyz,
+)
+from ..problem import LENGTH_TOL, pitch_mask, turn_mask
 from .plugins import Plugins
 
 __all__ = [
@@ -50,8 +59,6 @@ __all__ = [
 
 WALKING, REACHED, FAILED = 0, 1, 2
 
-_SQ2M1 = np.float32(np.sqrt(2.0) - 1.0)
-_SQ3MSQ2 = np.float32(np.sqrt(3.0) - np.sqrt(2.0))
 _TRIU = np.triu(np.ones((26, 26), np.float32))  # (26, 26) c = w @ _TRIU is cumsum(w)
 _MX, _MY, _MZ = (np.ascontiguousarray(MOVES[:, a]) for a in range(3))  # (26,) each
 
@@ -99,8 +106,8 @@ def make_tables(legal3d, goal, problem, geo=None) -> WalkTables:
     flat_off = jnp.asarray(MOVES @ np.array([Y * Z, Z, 1]), jnp.int32)
     goal = jnp.asarray(goal, jnp.int32)
     goal_flat = (goal[0] * Y + goal[1]) * Z + goal[2]
-    turn_ok = jnp.asarray(TURN_EXT[:, :26]) <= problem.max_turn_deg + ANGLE_TOL_DEG
-    pitch_ok = jnp.asarray(MOVE_PITCH_DEG, jnp.float32) <= problem.max_pitch_deg + ANGLE_TOL_DEG
+    turn_ok = turn_mask(problem.max_turn_deg, jnp.asarray(TURN_EXT[:, :26]))
+    pitch_ok = pitch_mask(problem.max_pitch_deg, jnp.asarray(MOVE_PITCH_DEG, jnp.float32))
     return WalkTables(
         legal=legal3d.reshape(-1),
         flat_off=flat_off,
@@ -148,17 +155,13 @@ def init_ant(start, shape, n_steps: int) -> AntState:
 def _octile_after_moves(r):
     """The 3D octile distance to the goal after each of the 26 moves, ``float32[26]``.
 
-    ``r = goal − current``. With the sorted offsets a ≥ b ≥ c the octile distance is
-    ``a + (√2−1)·b + (√3−√2)·c``, an exact lower bound of the remaining Σ l_i. Written per
-    axis on ``[26]`` vectors (no reductions over a size-3 axis), which XLA fuses well.
+    ``r = goal − current``: :func:`~tgaco_jax.grid.octile_xyz` of ``r − move`` per axis on
+    ``[26]`` vectors (no reductions over a size-3 axis), which XLA fuses well.
     """
-    ax = jnp.abs(r[0] - _MX).astype(jnp.float32)
-    ay = jnp.abs(r[1] - _MY).astype(jnp.float32)
-    az = jnp.abs(r[2] - _MZ).astype(jnp.float32)
-    hi = jnp.maximum(ax, jnp.maximum(ay, az))
-    lo = jnp.minimum(ax, jnp.minimum(ay, az))
-    mid = ax + ay + az - hi - lo
-    return hi + _SQ2M1 * mid + _SQ3MSQ2 * lo
+    ax = (r[0] - _MX).astype(jnp.float32)
+    ay = (r[1] - _MY).astype(jnp.float32)
+    az = (r[2] - _MZ).astype(jnp.float32)
+    return octile_xyz(ax, ay, az).astype(jnp.float32)
 
 
 def candidate_mask(ant: AntState, tab: WalkTables):

@@ -30,15 +30,15 @@ import numpy as np
 
 from ..grid import (
     MOVE_LENGTHS,
-    MOVE_PITCH_DEG,
     N_MOVES,
     check_rule,
     flat_offsets,
     move_bits,
     octile,
+    octile_xyz,
     unflatten,
 )
-from ..problem import ANGLE_TOL_DEG
+from ..problem import pitch_mask
 from ..result import PlanResult, failed_result, result_from_path
 from ..world import as_occupancy, check_cell, legal_move_mask
 
@@ -52,17 +52,12 @@ __all__ = [
     "search_cells",
 ]
 
-_SQRT2 = math.sqrt(2.0)
-_SQRT3 = math.sqrt(3.0)
-
-
 def octile_distance(cells, goal) -> np.ndarray:
     """The 3D octile distance from ``cells`` (``int[..., 3]``) to ``goal`` (``int[3]``).
 
-    With the sorted absolute differences ``a ≥ b ≥ c``:
-    ``h = √3·c + √2·(b − c) + (a − b)``, the length of the shortest 26-connected path on an
-    empty grid. It is admissible and consistent for the step lengths 1, √2, √3 of
-    DESIGN §1, and tight (exact) where no obstacle is in the way.
+    :func:`tgaco_jax.grid.octile`: the length of the shortest 26-connected path on an empty
+    grid, admissible and consistent for the step lengths 1, √2, √3 of DESIGN §1, and tight
+    (exact) where no obstacle is in the way.
     """
     return octile(np.asarray(cells, dtype=np.int64) - np.asarray(goal, dtype=np.int64))
 
@@ -117,7 +112,6 @@ def search_cells(
     start_i = (sx * Y + sy) * Z + sz
     goal_i = (gx * Y + gy) * Z + gz
     inf = math.inf
-    sqrt2, sqrt3 = _SQRT2, _SQRT3
     # Sparse per-query state (dicts): a query costs what it touches, not the map size.
     dist: dict[int, float] = {start_i: 0.0}
     hval: dict[int, float] = {}
@@ -153,16 +147,7 @@ def search_cells(
                 if dn == inf:  # first reached: its octile distance to the goal
                     x, r = divmod(nb, YZ)
                     y, z = divmod(r, Z)
-                    a = abs(x - gx)
-                    b = abs(y - gy)
-                    c = abs(z - gz)
-                    if a < b:
-                        a, b = b, a
-                    if b < c:
-                        b, c = c, b
-                    if a < b:
-                        a, b = b, a
-                    hn = sqrt3 * c + sqrt2 * (b - c) + (a - b)
+                    hn = octile_xyz(x - gx, y - gy, z - gz)
                     hval[nb] = hn
                 else:
                     hn = hval[nb]
@@ -238,7 +223,7 @@ def plan_astar(world, problem, *, params=None, config=None, seed: int = 0) -> Pl
     """The registry's A*: the shortest path on ``world`` under the pitch limit of ``problem``,
     scored with the problem's Eq. (1). ``params``, ``config`` and ``seed`` are unused."""
     # the pitch limit is a property of single moves: mask them out, and A* stays exact
-    pitch_ok = MOVE_PITCH_DEG <= problem.max_pitch_deg + ANGLE_TOL_DEG
+    pitch_ok = pitch_mask(problem.max_pitch_deg)
     legal = world.legal & np.uint32(move_bits(pitch_ok))
     res = astar(world.occupancy, world.start, world.goal, rule=world.rule, legal=legal)
     if not res.success and not pitch_ok.all():

@@ -48,22 +48,21 @@ import numpy as np
 
 from ..grid import (
     MOVE_LENGTHS,
-    MOVE_PITCH_DEG,
     MOVES,
     N_MOVES,
     NO_MOVE,
     TURN_DEG,
     flat_offsets,
     move_bits,
+    octile_xyz,
     unflatten,
 )
-from ..problem import ANGLE_TOL_DEG, make_problem
+from ..problem import make_problem, pitch_mask, turn_mask
 from ..result import PlanResult, failed_result, result_from_path
 from .astar import prepare_query, search_cells
 
 __all__ = ["optimal", "plan_optimal"]
 
-_EPS_DEG = ANGLE_TOL_DEG  # limits mean what they mean to metrics.check_path
 _NO_DIR = NO_MOVE  # the direction index of the start state (no incoming move)
 _N_DIRS = N_MOVES + 1
 
@@ -71,12 +70,13 @@ _N_DIRS = N_MOVES + 1
 def _allowed_masks(max_turn_deg: float, max_pitch_deg: float) -> list[int]:
     """For each incoming direction (and the start's "none"), the bit mask of next moves
     within the pitch limit (Eq. 3) and the turn limit (Eq. 2)."""
-    pitch_ok = MOVE_PITCH_DEG <= max_pitch_deg + _EPS_DEG  # (26,)
+    pitch_ok = pitch_mask(max_pitch_deg)  # (26,)
+    turn_ok = turn_mask(max_turn_deg)  # (26, 26)
     out = []
     for d in range(_N_DIRS):
         ok = pitch_ok.copy()
         if d != _NO_DIR:
-            ok &= TURN_DEG[d] <= max_turn_deg + _EPS_DEG
+            ok &= turn_ok[d]
         out.append(move_bits(ok))
     return out
 
@@ -119,7 +119,6 @@ def _state_search(
     goal_c = (gx * Y + gy) * Z + gz
     start_s = start_c * _N_DIRS + _NO_DIR
     inf = math.inf
-    sqrt2, sqrt3 = math.sqrt(2.0), math.sqrt(3.0)
     degrees, atan2, sqrt = math.degrees, math.atan2, math.sqrt
     shrink = 1.0 - 1e-12  # a hair below the angle bound keeps rounding from breaking consistency
 
@@ -128,14 +127,7 @@ def _state_search(
         x, r = divmod(c, YZ)
         y, z = divmod(r, Z)
         vx, vy, vz = gx - x, gy - y, gz - z
-        a, b, e = abs(vx), abs(vy), abs(vz)
-        if a < b:
-            a, b = b, a
-        if b < e:
-            b, e = e, b
-        if a < b:
-            a, b = b, a
-        return lambda1 * (sqrt3 * e + sqrt2 * (b - e) + (a - b)), vx, vy, vz
+        return lambda1 * octile_xyz(vx, vy, vz), vx, vy, vz
 
     # Sparse per-query state (dicts): memory grows with the states touched, not 27·X·Y·Z.
     cinfo: dict[int, tuple[float, int, int, int]] = {}
