@@ -152,9 +152,9 @@ def run_chunk(
     lo: int,
     size: int,
     config: Config,
-    *,
     devices,
     width: int,
+    *,
     map_idx=None,
     where: str = "params",
 ) -> tuple[ColonyOutput, Params, float, float]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -69,23 +70,57 @@ def _spec_from_arguments(
     )
 
 
+@dataclass
+class _Setup:
+    """A sweep ready to run: its map on the host and the device, and its chunking."""
+
+    spec: SweepSpec
+    md: Any  # the MapData (its name goes into the manifest)
+    world: Any  # the prepared World
+    dev_world: Any  # its device arrays
+    devices: list
+    chunk: int  # runs per batched call
+    width: int
+    set_idx: np.ndarray  # int[B], the parameter set of each run
+    run_seeds: np.ndarray  # int[B], the seed of each run
+
+
+def _setup(spec: SweepSpec, map_spec, start, goal, *, budget_mb, devices, width) -> _Setup:
+    """Prepare the map (``map_spec``, else the spec's) and plan the chunks."""
+    from ..api import prepare_world
+
+    md, world = prepare_world(
+        spec.map if map_spec is None else map_spec,
+        spec.start if start is None else start,
+        spec.goal if goal is None else goal,
+        spec.config.rule,
+    )
+    dev_world = prepare_device_world(world, spec.config, [s["geodesic"] for s in spec.param_sets])
+    devices = list(devices or jax.devices())
+    chunk, width = plan_chunks(
+        world.occupancy.shape,
+        spec.config,
+        spec.n_runs,
+        budget_mb=budget_mb,
+        devices=devices,
+        width=width,
+    )
+    set_idx = np.repeat(np.arange(len(spec.param_sets)), len(spec.seeds))
+    run_seeds = np.tile(np.asarray(spec.seeds, np.int64), len(spec.param_sets))
+    return _Setup(spec, md, world, dev_world, devices, chunk, width, set_idx, run_seeds)
+
+
+def _span(c: int, chunk: int, n_runs: int) -> range:
+    """The run indices of chunk ``c``."""
+    return range(c * chunk, min((c + 1) * chunk, n_runs))
+
+
 def _run_chunks(
-    spec: SweepSpec,
-    world,
-    dev_world,
-    chunk: int,
-    records: list[dict[str, Any] | None],
-    *,
-    set_idx: np.ndarray,
-    run_seeds: np.ndarray,
-    devices,
-    width: int,
-    out_path: Path | None,
-    progress: bool,
+    su: _Setup, records: list[dict[str, Any] | None], out_path: Path | None, progress: bool
 ) -> tuple[float, float, int]:
     """Run every chunk with a missing record, filling ``records`` (and the store) as each
     chunk finishes: ``(compile_s, runtime_s, n_chunks)``."""
-    n_runs = len(records)
+    spec, chunk, n_runs = su.spec, su.chunk, len(records)
     n_chunks = -(-n_runs // chunk)
     todo = [c for c in range(n_chunks) if any(records[i] is None for i in _span(c, chunk, n_runs))]
     bar = None
@@ -94,22 +129,28 @@ def _run_chunks(
 
         bar = tqdm(total=n_runs, unit="run", desc=f"sweep {spec.name}", dynamic_ncols=True)
         bar.update(sum(len(_span(c, chunk, n_runs)) for c in range(n_chunks) if c not in todo))
-    run_sets = [spec.param_sets[k] for k in set_idx]
+    run_sets = [spec.param_sets[k] for k in su.set_idx]
     compile_s = t_run = 0.0
     try:
         for c in todo:
             lo, hi = c * chunk, min((c + 1) * chunk, n_runs)
             out, params, cs, dt = run_chunk(
-                dev_world, run_sets, run_seeds, lo, chunk, spec.config, devices=devices, width=width
+                su.dev_world, run_sets, su.run_seeds, lo, chunk, spec.config, su.devices, su.width
             )
             compile_s += cs
             t_run += dt
             weights = [(s["lambda1"], s["lambda2"]) for s in run_sets[lo:hi]]
             results = chunk_results(
-                spec.algorithm, out, params, world, spec.config, weights, runtime_s=dt / (hi - lo)
+                spec.algorithm,
+                out,
+                params,
+                su.world,
+                spec.config,
+                weights,
+                runtime_s=dt / (hi - lo),
             )
             recs = [
-                run_record(r, int(set_idx[i]), int(run_seeds[i]))
+                run_record(r, int(su.set_idx[i]), int(su.run_seeds[i]))
                 for i, r in zip(range(lo, hi), results, strict=True)
             ]
             records[lo:hi] = recs
@@ -121,11 +162,6 @@ def _run_chunks(
         if bar is not None:
             bar.close()
     return compile_s, t_run, n_chunks
-
-
-def _span(c: int, chunk: int, n_runs: int) -> range:
-    """The run indices of chunk ``c``."""
-    return range(c * chunk, min((c + 1) * chunk, n_runs))
 
 
 def sweep(
@@ -166,63 +202,47 @@ def sweep(
 
     Each run's result equals ``plan(map, start, goal, params=set, config=config, seed=seed)``.
     """
-    from ..api import prepare_world
-
     from_spec = isinstance(params_batch, SweepSpec)
-    if from_spec:
-        spec = params_batch
-    else:
-        spec = _spec_from_arguments(
+    spec = (
+        params_batch
+        if from_spec
+        else _spec_from_arguments(
             map_spec, start, goal, params_batch, seeds, config, algorithm, labels
         )
-    md, world = prepare_world(
-        spec.map if from_spec else map_spec,
-        spec.start if start is None else start,
-        spec.goal if goal is None else goal,
-        spec.config.rule,
     )
-    dev_world = prepare_device_world(world, spec.config, [s["geodesic"] for s in spec.param_sets])
-    devices = list(devices or jax.devices())
-    chunk, width = plan_chunks(
-        world.occupancy.shape,
-        spec.config,
-        spec.n_runs,
+    su = _setup(
+        spec,
+        None if from_spec else map_spec,
+        start,
+        goal,
         budget_mb=budget_mb,
         devices=devices,
         width=width,
     )
-    set_idx = np.repeat(np.arange(len(spec.param_sets)), len(spec.seeds))
-    run_seeds = np.tile(np.asarray(spec.seeds, np.int64), len(spec.param_sets))
     out_path = Path(out_dir) if out_dir is not None else None
     stored: dict[int, dict[str, Any]] = {}  # run index -> record, from earlier (interrupted) runs
     if out_path is not None:
         stored = open_store(
-            out_path, spec, md, world, resume=resume, set_idx=set_idx, run_seeds=run_seeds
+            out_path,
+            spec,
+            su.md,
+            su.world,
+            resume=resume,
+            set_idx=su.set_idx,
+            run_seeds=su.run_seeds,
         )
     records: list[dict[str, Any] | None] = [stored.get(i) for i in range(spec.n_runs)]
-    compile_s, t_run, n_chunks = _run_chunks(
-        spec,
-        world,
-        dev_world,
-        chunk,
-        records,
-        set_idx=set_idx,
-        run_seeds=run_seeds,
-        devices=devices,
-        width=width,
-        out_path=out_path,
-        progress=progress,
-    )
+    compile_s, t_run, n_chunks = _run_chunks(su, records, out_path, progress)
     return SweepResult(
         spec=spec,
         results=[record_result(r) for r in records],  # type: ignore[arg-type]
-        set_index=set_idx,
-        seeds=run_seeds,
+        set_index=su.set_idx,
+        seeds=su.run_seeds,
         compile_s=compile_s,
         runtime_s=t_run,
         n_chunks=n_chunks,
-        chunk_size=chunk,
-        n_devices=len(devices),
+        chunk_size=su.chunk,
+        n_devices=len(su.devices),
     )
 
 
