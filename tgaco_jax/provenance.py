@@ -11,7 +11,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-__all__ = ["environment", "write_json_atomic", "write_text_atomic"]
+__all__ = ["environment", "write_bytes_atomic", "write_json_atomic", "write_text_atomic"]
 
 
 def _version(pkg: str) -> str | None:
@@ -39,21 +39,30 @@ def environment() -> dict[str, Any]:
     }
 
 
-def write_text_atomic(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` atomically (a temporary file, then a rename)."""
+def _write_atomic(path: str | os.PathLike, data: str | bytes, mode: str) -> None:
     p = Path(path)
     if p.is_dir():
         raise ValueError(f"{p}: is a folder; give a file name")
     p.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
+        with os.fdopen(fd, mode) as f:
+            f.write(data)
         os.replace(tmp, p)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (a temporary file, then a rename)."""
+    _write_atomic(path, text, "w")
+
+
+def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (a temporary file, then a rename)."""
+    _write_atomic(path, data, "wb")
 
 
 def write_json_atomic(path: str | os.PathLike, obj: Any) -> None:
