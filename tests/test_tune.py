@@ -3,7 +3,6 @@ name file and key, a resumed tune equals an uninterrupted one, one compile per t
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import tomllib
@@ -17,7 +16,9 @@ from hypothesis import strategies as st
 from tgaco_jax import batch as B
 from tgaco_jax import tune as T
 from tgaco_jax.api import plan
+from tgaco_jax.cli import main as cli_main
 from tgaco_jax.params import PARAM_RANGES, check_params, make_params
+from tgaco_jax.tune import run as tune_run
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -227,7 +228,7 @@ def test_a_few_steps_improve_the_training_objective(tiny_spec, tiny_family, monk
         seen.extend(sets)
         return real(spec, family, sets, *a, **k)
 
-    monkeypatch.setattr(T, "evaluate", spy)
+    monkeypatch.setattr(tune_run, "evaluate", spy)  # what the ES steps and the report call
     B._COMPILED.clear()
     n0 = B.TRACE_COUNT["sweep"]
     res = T.tune(tiny_spec, progress=False, evaluate_report=True, plot=False)
@@ -283,22 +284,18 @@ def test_resume_refuses_another_tune(tmp_path, tiny_spec):
 
 
 def test_cli_writes_the_report(tmp_path, capsys):
-    """`tune --config FILE --out DIR` through add_cli: exit 0, JSON, plot and report written."""
-    parser = argparse.ArgumentParser(prog="tgaco")
-    sub = parser.add_subparsers(dest="command")
-    T.add_cli(sub)
+    """`tgaco tune --config FILE --out DIR`: exit 0, JSON, plot and report written."""
     cfg = _write(tmp_path, _edit(TINY, "steps = 4", "steps = 2"))
-    args = parser.parse_args(
-        ["tune", "--config", str(cfg), "--out", str(tmp_path / "o"), "--no-progress"]
+    assert (
+        cli_main(["tune", "--config", str(cfg), "--out", str(tmp_path / "o"), "--no-progress"]) == 0
     )
-    assert args.func(args) == 0
     out = capsys.readouterr().out
     assert "paper defaults" in out and "Table 1 best" in out
     d = json.loads((tmp_path / "o" / "tune.json").read_text())
     assert len(d["history"]) == 2 and d["environment"]["jax"]
     assert (tmp_path / "o" / "tune_convergence.png").stat().st_size > 10_000
     assert (tmp_path / "o" / "report.md").exists()
-    assert T.main(["--config", str(tmp_path / "missing.toml")]) == 2
+    assert cli_main(["tune", "--config", str(tmp_path / "missing.toml")]) == 2
     assert "missing.toml" in capsys.readouterr().err
 
 

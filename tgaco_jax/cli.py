@@ -119,6 +119,34 @@ def _add_sweep(sub) -> None:
     p.set_defaults(func=_cmd_sweep)
 
 
+def _add_tune(sub) -> None:
+    from .batch import DEFAULT_BUDGET_MB
+
+    p = sub.add_parser(
+        "tune",
+        help="tune the dynamic parameters for a map family (evolution strategies + optax)",
+        description=(
+            "Tune TGACO's dynamic parameters on generated training maps with evolution strategies "
+            "and report tuned vs paper defaults vs the Table 1 grid's best on kept-apart maps."
+        ),
+    )
+    p.add_argument("--config", required=True, help="tune TOML file (e.g. configs/tune.toml)")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="output folder: state.npz after every step, tune.json, tune_convergence.png, report.md",
+    )
+    p.add_argument("--resume", action="store_true", help="continue the interrupted tune in DIR")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--budget-mb",
+        type=float,
+        default=DEFAULT_BUDGET_MB,
+        help=f"memory budget of one batched call, MiB (default {DEFAULT_BUDGET_MB})",
+    )
+    p.set_defaults(func=_cmd_tune)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="tgaco", description="3D UAV path planning on voxel grids with TGACO (JAX)."
@@ -127,8 +155,6 @@ def build_parser() -> argparse.ArgumentParser:
     _add_plan(sub)
     _add_maps(sub)
     _add_sweep(sub)
-    from .tune import add_cli as _add_tune
-
     _add_tune(sub)
     return parser
 
@@ -334,6 +360,33 @@ def _cmd_sweep(args) -> int:
     )
     write_text_atomic(Path(args.out) / "summary.md", head + table)
     print(head + table, end="")
+    return 0
+
+
+def _cmd_tune(args) -> int:
+    from .tune import report_markdown, tune
+
+    if args.resume and not args.out:
+        raise ValueError("--resume needs --out DIR, the folder of the interrupted tune")
+    if not args.budget_mb > 0:
+        raise ValueError(f"--budget-mb must be positive, got {args.budget_mb:g}")
+    res = tune(
+        args.config,
+        out_dir=args.out,
+        resume=args.resume,
+        progress=not args.no_progress,
+        budget_mb=args.budget_mb,
+    )
+    s = res.spec
+    print(
+        f"tune {s.name}: {s.steps} ES steps x {2 * s.pairs + 1} candidates x {len(s.train_maps)} maps "
+        f"x {s.seeds_per_map} seeds; {s.config.n_ants} ants x {s.config.n_iters} iterations; "
+        f"compile {res.compile_s:.1f} s, runs {res.run_s:.1f} s"
+    )
+    print("tuned: " + ", ".join(f"{k}={v:.4g}" for k, v in res.tuned.items()))
+    print(report_markdown(res), end="")
+    for k, v in res.paths.items():
+        print(f"{k}: {v}")
     return 0
 
 

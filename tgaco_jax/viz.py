@@ -9,6 +9,8 @@ Agg canvas is used (no ``pyplot``, no global state, no display needed).
   takes about a second).
 * :func:`plot_convergence` draws one line per planner; a history array of shape
   ``[n_seeds, n_iters]`` becomes its mean with a ±1 std band.
+* :func:`plot_tune` draws a tune's fitness per ES step and the trajectory of every tuned
+  parameter.
 """
 
 from __future__ import annotations
@@ -20,9 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .params import PAPER_DEFAULTS
 from .world import as_occupancy
 
-__all__ = ["plot_paths", "plot_convergence", "surface_voxels"]
+__all__ = ["plot_paths", "plot_convergence", "plot_tune", "surface_voxels"]
 
 # Colours of the paths (colour-blind-friendly "tab10" without green and red, which mark
 # start and goal).
@@ -305,5 +308,68 @@ def plot_convergence(
         ax.set_title(title)
     fig.tight_layout()
     out = Path(file)
+    fig.savefig(out, format="png")
+    return out
+
+
+def plot_tune(result, file: str | os.PathLike, *, dpi: int = 120) -> Path:
+    """Convergence of a tune, saved as PNG: the fitness per step (the centre's mean
+    ``f / f_ref`` on the training maps, and the best and mean of the candidates), and the
+    trajectory of every tuned parameter (each in its own panel).
+
+    ``result`` is a :class:`tgaco_jax.tune.TuneResult` (its ``history``, ``report``,
+    ``tuned`` and ``spec``).
+    """
+    h = result.history
+    if not h:
+        raise ValueError("plot_tune: the tune has no steps yet")
+    steps = np.array([r["step"] + 1 for r in h])
+    last = len(h) + 1  # the tuned (final) values: after the last step's update
+    names = [n for n in h[0]["params"] if n != "mu1" or "mu_balance" not in result.spec.space.names]
+    n = len(names)
+    cols = 3
+    rows = 1 + -(-n // cols)
+    fig = _figure((4.0 * cols, 3.0 * rows), dpi)
+    ax = fig.add_subplot(rows, 1, 1)
+    ax.plot(steps, [r["fitness"] for r in h], "o-", color="#1f77b4", lw=2, label="centre z")
+    ax.plot(
+        steps,
+        [r["candidates_mean"] for r in h],
+        "--",
+        color="#7f7f7f",
+        label="candidates z ± σε, mean",
+    )
+    ax.plot(
+        steps, [r["candidates_best"] for r in h], ":", color="#ff7f0e", label="candidates, best"
+    )
+    for r in result.report:
+        if r["maps"] == "train" and r["method"] in ("paper defaults", "tuned"):
+            tuned = r["method"] == "tuned"
+            ax.plot(
+                [last],
+                [r["score_mean"]],
+                "*" if tuned else "s",
+                ms=12 if tuned else 7,
+                color="#2ca02c" if tuned else "#d62728",
+                label=f"{r['method']}, re-evaluated (grid seeds)",
+            )
+    ax.set_xlabel("ES step (each on fresh training colony seeds)")
+    ax.set_ylabel("mean f / f_ref, training maps")
+    ax.set_title(f"tune {result.spec.name}: fitness (lower is better)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    for i, name in enumerate(names):
+        a = fig.add_subplot(rows, cols, cols + i + 1)
+        a.plot(steps, [r["params"][name] for r in h], "o-", ms=3, color="#9467bd")
+        a.plot([last], [result.tuned[name]], "*", ms=10, color="#2ca02c")
+        a.axhline(PAPER_DEFAULTS[name], color="#d62728", lw=1, ls="--", alpha=0.7)
+        balance = name == "mu2" and "mu_balance" in result.spec.space.names
+        what = "mu2 (μ1 = 1 − μ2)" if balance else name
+        a.set_title(f"{what}; dashed: paper, star: tuned", fontsize=9)
+        a.set_xlabel("ES step", fontsize=8)
+        a.grid(True, alpha=0.3)
+    fig.tight_layout()
+    out = Path(file)
+    out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, format="png")
     return out
