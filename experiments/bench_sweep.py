@@ -26,7 +26,7 @@ def child(config: str) -> None:
     import jax
 
     from tgaco_jax.api import plan
-    from tgaco_jax.batch import TRACE_COUNT, load_sweep_config, sweep
+    from tgaco_jax.batch import load_sweep_config, sweep
 
     spec = load_sweep_config(config)
     # the loop: warm the compile cache with one call, then time every run
@@ -39,7 +39,6 @@ def child(config: str) -> None:
         for s in spec.seeds:
             loop_obj.append(plan(spec.map, params=ps, config=spec.config, seed=s).objective)
     loop_s = time.perf_counter() - t0
-    before = TRACE_COUNT["sweep"]
     t0 = time.perf_counter()
     res = sweep(spec.map, params_batch=spec, progress=False)
     sweep_total = time.perf_counter() - t0
@@ -57,7 +56,7 @@ def child(config: str) -> None:
                 "sweep_run_s": res.runtime_s,
                 "sweep_compile_s": res.compile_s,
                 "sweep_total_s": sweep_total,
-                "compiles": TRACE_COUNT["sweep"] - before,
+                "compiles": res.traces,
                 "chunks": res.n_chunks,
                 "chunk_size": res.chunk_size,
                 "same_results": same,

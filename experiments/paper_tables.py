@@ -39,7 +39,6 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-import tgaco_jax.batch as batch
 from tgaco_jax.api import plan
 from tgaco_jax.batch import SweepResult, SweepSpec, load_sweep_config, sweep
 from tgaco_jax.provenance import environment, write_text_atomic
@@ -97,9 +96,8 @@ def load_spec(path: Path, quick: bool) -> SweepSpec:
 
 def run_sweep(spec: SweepSpec, width: int | None, progress: bool) -> tuple[SweepResult, int]:
     """Run a sweep with the public API; returns it and the number of traces it compiled."""
-    before = batch.TRACE_COUNT["sweep"]
     res = sweep(spec.map, params_batch=spec, width=width, progress=progress)
-    return res, batch.TRACE_COUNT["sweep"] - before
+    return res, res.traces
 
 
 def astar_reference(map_name: str) -> dict[str, float]:
@@ -274,7 +272,7 @@ def _header(title: str, command: str, spec: SweepSpec) -> str:
         f"Made by:\n\n```\n{command}\n```\n\n"
         f"Sweep file `{spec.meta.get('file', spec.name)}`: {spec.meta.get('description', '')}\n\n"
         f"Map `{spec.map}`, {spec.algorithm}, {cfg.n_ants} ants × {cfg.n_iters} iterations, "
-        f"corner rule `{cfg.rule}`, {len(spec.param_sets)} parameter sets × {len(spec.seeds)} seeds "
+        f"corner rule `{spec.rule}`, {len(spec.param_sets)} parameter sets × {len(spec.seeds)} seeds "
         f"({', '.join(map(str, spec.seeds))}) = {spec.n_runs} runs. Every set runs with the same seeds.\n"
     )
 
@@ -285,7 +283,7 @@ def _timing_text(res: SweepResult, n_compiles: int, env: dict[str, Any]) -> str:
         "## Timing\n\n"
         f"- compile: {res.compile_s:.2f} s; run: {res.runtime_s:.2f} s "
         f"({per:.3f} s per run, {res.n_chunks} chunk(s) of {res.chunk_size})\n"
-        f"- compilations of the sweep (`tgaco_jax.batch.TRACE_COUNT['sweep']` after − before): "
+        f"- compilations of the sweep (`SweepResult.traces`): "
         f"**{n_compiles}**\n"
         f"- devices: {res.n_devices} ({', '.join(env['devices'])})\n"
         f"- wall-clock times of one run of the script; on a shared CPU they vary with the "

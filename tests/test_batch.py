@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from tgaco_jax.api import plan
-from tgaco_jax.batch import TRACE_COUNT, load_sweep_config, run_memory_bytes, sweep
+from tgaco_jax.batch import load_sweep_config, run_memory_bytes, sweep
 from tgaco_jax.cli import main
 from tgaco_jax.params import Config
 
@@ -74,10 +74,9 @@ def test_sweep_compiles_once_for_new_parameter_values():
     """A second sweep with other values (same shape, config, chunking) does not retrace."""
     occ = _occ()
     sweep(occ, (0, 0, 0), (7, 7, 5), SETS, SEEDS, CFG, progress=False)
-    before = TRACE_COUNT["sweep"]
     other = [{"alpha": 3.0, "beta": 2.0}, {"rho": 0.9}, {"l_max": 30.0}]
-    sweep(occ, (0, 0, 0), (7, 7, 5), other, [1, 2], CFG, progress=False)
-    assert TRACE_COUNT["sweep"] == before
+    again = sweep(occ, (0, 0, 0), (7, 7, 5), other, [1, 2], CFG, progress=False)
+    assert again.traces == 0 and again.compile_s == 0.0
 
 
 def test_two_cpu_devices_shard_the_batch_and_agree_with_single_plans(tmp_path):
@@ -131,11 +130,10 @@ def test_chunks_are_written_atomically_and_resume_skips_them(tmp_path):
     assert not list(out.glob(".*.tmp"))
     # simulate an interruption: drop the last chunk, then resume
     chunks[-1].unlink()
-    before = TRACE_COUNT["sweep"]
     again = sweep(
         occ, (0, 0, 0), (7, 7, 5), SETS, SEEDS, CFG, out_dir=out, resume=True, progress=False
     )
-    assert TRACE_COUNT["sweep"] == before  # the cached executable ran only the missing chunk
+    assert again.traces == 0  # the cached executable ran only the missing chunk
     for a, b in zip(first.results, again.results, strict=True):
         np.testing.assert_array_equal(a.path, b.path)
         assert a.objective == b.objective
@@ -246,11 +244,9 @@ def _write(tmp_path, text):
 def test_bad_sweep_files_name_the_problem_before_anything_compiles(tmp_path, body, message):
     """Each bad sweep file is one ValueError naming the file and the key."""
     f = _write(tmp_path, 'map = "paper-20"\n' + body)
-    before = TRACE_COUNT["sweep"]
     with pytest.raises(ValueError, match=message) as e:
         load_sweep_config(f)
     assert str(f) in str(e.value)
-    assert TRACE_COUNT["sweep"] == before
 
 
 def test_shipped_table_configs_describe_the_paper_tables():

@@ -63,7 +63,10 @@ def test_json_has_every_field_and_figures_come_from_the_path(tmp_path, capsys, a
         "runtime_s",
         "compile_s",
         "message",
+        "rule",
+        "problem",
         "params",
+        "config",
         "environment",
     ):
         assert key in d, key
@@ -72,7 +75,9 @@ def test_json_has_every_field_and_figures_come_from_the_path(tmp_path, capsys, a
     path = np.array(d["path"])
     assert d["success"] and path[0].tolist() == d["start"] and path[-1].tolist() == d["goal"]
     assert check_path(path, md.occupancy, md.start, md.goal, max_turn_deg=180.0) is None
-    m = path_metrics(path, d["params"]["lambda1"], d["params"]["lambda2"])
+    m = path_metrics(path, d["problem"]["lambda1"], d["problem"]["lambda2"])
+    assert d["problem"]["max_turn_deg"] == 90.0 and d["rule"] == "strict"
+    assert (d["params"] is None) == (algorithm in ("astar", "optimal"))
     assert d["distance"] == pytest.approx(m.distance, abs=1e-9)
     assert d["total_angle_deg"] == pytest.approx(m.total_angle_deg, abs=1e-9)
     assert d["turns"] == m.turns

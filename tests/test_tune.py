@@ -16,8 +16,9 @@ from hypothesis import strategies as st
 from tgaco_jax import batch as B
 from tgaco_jax import tune as T
 from tgaco_jax.api import plan
+from tgaco_jax.batch import run_params
 from tgaco_jax.cli import main as cli_main
-from tgaco_jax.params import PARAM_RANGES, check_params, make_params
+from tgaco_jax.params import PARAM_RANGES, check_params
 from tgaco_jax.tune import run as tune_run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -144,11 +145,11 @@ _SPACE = T.tune_spec_from_dict(
     )
 )
 def test_every_raw_vector_maps_into_the_valid_ranges(z):
-    """Any unconstrained z (huge, tiny, ±inf) gives parameters check_params and make_params accept,
+    """Any unconstrained z (huge, tiny, ±inf) gives parameters check_params and run_params accept,
     inside the config's bounds, in float32."""
     p = _SPACE.params(np.array(z))
     check_params(p)
-    make_params(p)
+    run_params([p])
     for d in _SPACE.dims:
         if d.name == "mu_balance":
             v = p["mu2"]
@@ -230,9 +231,8 @@ def test_a_few_steps_improve_the_training_objective(tiny_spec, tiny_family, monk
 
     monkeypatch.setattr(tune_run, "evaluate", spy)  # what the ES steps and the report call
     B._COMPILED.clear()
-    n0 = B.TRACE_COUNT["sweep"]
     res = T.tune(tiny_spec, progress=False, evaluate_report=True, plot=False)
-    assert B.TRACE_COUNT["sweep"] - n0 == 1  # steps, grid and test: one program
+    assert res.traces == 1  # steps, grid and test: one program
     assert len(res.history) == 4 and res.completed
     assert len(seen) == 4 * 7 + (5 + 2) + 3  # 4 steps x (2·3 + 1), grid (5 unique) + 2, test 3
     for p in seen:

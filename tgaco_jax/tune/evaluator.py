@@ -44,6 +44,7 @@ class Evaluator:
         self.compile_s = 0.0
         self.run_s = 0.0
         self.calls = 0
+        self.traces = 0  # how often the batched program was traced (1: compiled once)
 
     def __call__(self, sets: Sequence[Mapping[str, float]], map_idx, seeds) -> ColonyOutput:
         """Run ``sets[i]`` on map ``map_idx[i]`` with colony seed ``seeds[i]`` (host output)."""
@@ -52,7 +53,7 @@ class Evaluator:
         outs = []
         for lo in range(0, len(sets), self.chunk):
             dev, cfg = self.family.dev, self.spec.config  # the stacked maps: run i on map_idx[i]
-            out, cs, dt, _ = run_chunk(
+            out, cs, dt, tr = run_chunk(
                 dev,
                 sets,
                 seeds,
@@ -67,6 +68,7 @@ class Evaluator:
             self.compile_s += cs
             self.run_s += dt
             self.calls += 1
+            self.traces += tr
             outs.append(out)
         return jax.tree.map(lambda *a: np.concatenate(a), *outs)
 

@@ -35,6 +35,7 @@ class TuneResult:
       paths: the files written (``state``, ``json``, ``plot``, ``report``).
       spec: the tune.
       compile_s, run_s: compilation and planning time of all batched calls, seconds.
+      traces: how often the batched program was traced (1: the whole tune compiled once).
       completed: False when the call stopped early (``stop_after``); then no report.
     """
 
@@ -47,6 +48,7 @@ class TuneResult:
     paths: dict[str, Path]
     spec: TuneSpec
     compile_s: float = 0.0
+    traces: int = 0  # how often the batched program was traced (1: one compile)
     run_s: float = 0.0
     completed: bool = True
     family: list[dict[str, Any]] = field(default_factory=list)

@@ -278,7 +278,7 @@ def tune(
         result.paths["state"] = out / "state.npz"
     if result.completed and evaluate_report:
         _report(spec, family, ev, result)
-    result.compile_s, result.run_s = ev.compile_s, ev.run_s
+    result.compile_s, result.run_s, result.traces = ev.compile_s, ev.run_s, ev.traces
     if out is not None and result.completed:
         _write_outputs(result, out, plot)
     return result
