@@ -235,9 +235,11 @@ def test_check_catches_the_turn_limit():
     msg = check_path(p, OPEN, max_turn_deg=45.0)
     assert msg is not None and "turn 0 at cell (1, 0, 0)" in msg and "max_turn_deg 45" in msg
     assert check_path(p, OPEN, max_turn_deg=90.0) is None
-    back = walk((1, 0, 0), (-1, 0, 0))
-    assert check_path(back, OPEN) is None  # the check's own default allows 180°
-    assert check_path(back, OPEN, max_turn_deg=90.0) is not None
+    sharp = walk((1, 0, 0), (-1, 1, 0))  # a 135° turn
+    assert check_path(sharp, OPEN) is None  # the check's own default allows up to 180°
+    assert "is 135.00 deg > max_turn_deg 90" in check_path(sharp, OPEN, max_turn_deg=90.0)
+    back = walk((1, 0, 0), (-1, 0, 0))  # a 180° reversal steps back onto the start
+    assert "revisits cell 0" in check_path(back, OPEN)
 
 
 def test_check_catches_the_pitch_limit():
@@ -271,3 +273,14 @@ def test_check_reports_malformed_paths_instead_of_raising():
     msg = check_path(np.zeros((3, 2), int), OPEN)
     assert msg is not None and "shape" in msg
     assert not is_valid_path(np.zeros((0, 3), int), OPEN)
+
+
+def test_a_path_that_revisits_a_cell_is_rejected_naming_the_step():
+    """check_path: each cell at most once; the first step back onto a visited cell is named."""
+    msg = check_path([[0, 0, 0], [1, 0, 0], [0, 0, 0], [1, 1, 0]], OPEN)
+    assert msg == (
+        "step 1 from (1, 0, 0) to (0, 0, 0) revisits cell 0; a path visits each cell at most once"
+    )
+    loop = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 0, 0]]
+    assert "step 5 from (1, 0, 1) to (1, 0, 0) revisits cell 1" in check_path(loop, OPEN)
+    assert check_path([[0, 0, 0], [1, 0, 0], [1, 1, 0]], OPEN) is None

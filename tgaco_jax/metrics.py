@@ -188,9 +188,9 @@ def check_path(
     """The project's validity check. Returns ``None`` for a valid path, else the first violation.
 
     Checked in order: shape and integer cells; running from ``start`` to ``goal``; every
-    step one of the 26 moves; every cell inside the map and free; no corner cut under
-    ``rule``; every turn ``θ_j ≤ max_turn_deg`` (Eq. 2); every pitch ``≤ max_pitch_deg``
-    (Eq. 3); ``Σ l_i ≤ l_max`` (Eq. 4).
+    cell inside the map and free; every step one of the 26 moves; no cell visited twice; no
+    corner cut under ``rule``; every turn ``θ_j ≤ max_turn_deg`` (Eq. 2); every pitch
+    ``≤ max_pitch_deg`` (Eq. 3); ``Σ l_i ≤ l_max`` (Eq. 4).
 
     ``occupancy`` may be a :class:`~tgaco_jax.world.World`: then its start, goal and corner
     rule are checked (``start``, ``goal`` and ``rule`` must not be given as well). With a
@@ -216,46 +216,85 @@ def check_path(
     except ValueError as e:
         return str(e)
     if start is not None and tuple(p[0]) != tuple(int(v) for v in start):
-        return f"path starts at {tuple(int(v) for v in p[0])}, not at the start {tuple(int(v) for v in start)}"
+        return f"path starts at {_c(p[0])}, not at the start {_c(start)}"
     if goal is not None and tuple(p[-1]) != tuple(int(v) for v in goal):
-        return f"path ends at {tuple(int(v) for v in p[-1])}, not at the goal {tuple(int(v) for v in goal)}"
-    shape = np.array(occ.shape)
-    outside = np.any((p < 0) | (p >= shape), axis=1)
-    inside = np.where(outside[:, None], 0, p)
-    bad = outside | occ[tuple(inside.T)]
-    if bad.any():
-        i = int(np.argmax(bad))
-        c = tuple(int(v) for v in p[i])
-        if outside[i]:
-            return f"cell {i} {c} is outside the map of shape {tuple(occ.shape)}"
-        return f"cell {i} {c} is blocked"
+        return f"path ends at {_c(p[-1])}, not at the goal {_c(goal)}"
+    msg = _cells_problem(p, occ)
+    if msg is not None:
+        return msg
     try:
         m = move_indices(p)
     except ValueError as e:
         return str(e)
-    if len(m):
-        offs = _corner_table(rule)[m]  # (K-1, 7, 3): the cells each step needs free
-        cells = p[:-1, None, :] + offs
-        out = np.any((cells < 0) | (cells >= shape), axis=2)
-        safe = np.where(out[..., None], 0, cells)
-        cut = out | occ[tuple(np.moveaxis(safe, -1, 0))]
-        if cut.any():
-            i, k = (int(v) for v in np.argwhere(cut)[0])
-            return (
-                f"step {i} from {tuple(int(v) for v in p[i])} to {tuple(int(v) for v in p[i + 1])} "
-                f"cuts the corner at {tuple(int(v) for v in cells[i, k])} under rule {rule!r}"
-            )
+    return _revisit_problem(p) or _corner_problem(p, m, occ, rule) or _limit_problem(
+        p, m, max_turn_deg, max_pitch_deg, l_max
+    )
+
+
+def _c(cell) -> tuple[int, ...]:
+    return tuple(int(v) for v in cell)
+
+
+def _cells_problem(p: np.ndarray, occ: np.ndarray) -> str | None:
+    """The first cell outside the map or blocked."""
+    shape = np.array(occ.shape)
+    outside = np.any((p < 0) | (p >= shape), axis=1)
+    inside = np.where(outside[:, None], 0, p)
+    bad = outside | occ[tuple(inside.T)]
+    if not bad.any():
+        return None
+    i = int(np.argmax(bad))
+    if outside[i]:
+        return f"cell {i} {_c(p[i])} is outside the map of shape {tuple(occ.shape)}"
+    return f"cell {i} {_c(p[i])} is blocked"
+
+
+def _revisit_problem(p: np.ndarray) -> str | None:
+    """The first step that returns to a cell the path has visited (a path is simple)."""
+    _, first, inverse = np.unique(p, axis=0, return_index=True, return_inverse=True)
+    earlier = first[inverse.ravel()]  # (K,) the first index of each cell's coordinates
+    again = np.flatnonzero(earlier != np.arange(len(p)))
+    if len(again) == 0:
+        return None
+    k = int(again[0])
+    return (
+        f"step {k - 1} from {_c(p[k - 1])} to {_c(p[k])} revisits cell {int(earlier[k])}; "
+        "a path visits each cell at most once"
+    )
+
+
+def _corner_problem(p: np.ndarray, m: np.ndarray, occ: np.ndarray, rule: str) -> str | None:
+    """The first step that cuts a corner under ``rule``."""
+    if not len(m):
+        return None
+    shape = np.array(occ.shape)
+    offs = _corner_table(rule)[m]  # (K-1, 7, 3): the cells each step needs free
+    cells = p[:-1, None, :] + offs
+    out = np.any((cells < 0) | (cells >= shape), axis=2)
+    safe = np.where(out[..., None], 0, cells)
+    cut = out | occ[tuple(np.moveaxis(safe, -1, 0))]
+    if not cut.any():
+        return None
+    i, k = (int(v) for v in np.argwhere(cut)[0])
+    return (
+        f"step {i} from {_c(p[i])} to {_c(p[i + 1])} "
+        f"cuts the corner at {_c(cells[i, k])} under rule {rule!r}"
+    )
+
+
+def _limit_problem(p, m, max_turn_deg, max_pitch_deg, l_max) -> str | None:
+    """The first turn (Eq. 2), pitch (Eq. 3) or the length (Eq. 4) over its limit."""
     if len(m) > 1:
         theta = TURN_DEG[m[:-1], m[1:]]
         over = ~turn_mask(max_turn_deg, theta)
         if over.any():
             j = int(np.argmax(over))
-            return f"turn {j} at cell {tuple(int(v) for v in p[j + 1])} is {theta[j]:.2f} deg > max_turn_deg {max_turn_deg:g}"
+            return f"turn {j} at cell {_c(p[j + 1])} is {theta[j]:.2f} deg > max_turn_deg {max_turn_deg:g}"
     pitch = MOVE_PITCH_DEG[m]
     over = ~pitch_mask(max_pitch_deg, pitch)
     if over.any():
         i = int(np.argmax(over))
-        return f"step {i} from {tuple(int(v) for v in p[i])} pitches {pitch[i]:.2f} deg > max_pitch_deg {max_pitch_deg:g}"
+        return f"step {i} from {_c(p[i])} pitches {pitch[i]:.2f} deg > max_pitch_deg {max_pitch_deg:g}"
     dist = float(MOVE_LENGTHS[m].sum())
     if dist > l_max + LENGTH_TOL:
         return f"path length {dist:.4f} > l_max {l_max:g}"

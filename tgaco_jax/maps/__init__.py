@@ -20,13 +20,13 @@ from .io import (
     default_endpoints,
     load_3dmap,
     load_3dscen,
-    load_map,
     load_npy,
     load_npz,
     save_3dmap,
     save_3dscen,
     save_map,
 )
+from .load import load_map
 
 __all__ = [
     "BUILTIN_SPECS",

@@ -1,0 +1,60 @@
+"""``load_map``: a built-in map by name, or a map file by path (the one entry point).
+
+It sits above :mod:`~tgaco_jax.maps.io` (file formats) and :mod:`~tgaco_jax.maps.builtin`
+(the shipped maps, stored with :mod:`~tgaco_jax.maps.io`), so neither imports the other's
+caller.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .builtin import builtin_map, builtin_names
+from .io import MAP_SUFFIXES, MapData, PathLike, file_suffix, load_3dmap, load_npy, load_npz
+
+__all__ = ["load_map"]
+
+
+def load_map(spec: PathLike, *, free_is_one: bool = False) -> MapData:
+    """Load a built-in map by name, or a map file by path (``.npy``, ``.npz``, ``.3dmap``).
+
+    A built-in name wins over a file of the same name. Files without start and goal give
+    ``start = goal = None`` (see :func:`default_endpoints`).
+
+    Args:
+      spec: a built-in name (see :func:`tgaco_jax.maps.list_maps`) or a file path.
+      free_is_one: for ``.npy``/``.npz`` files stored in the paper's convention
+        (0 = obstacle, 1 = free). Not allowed for ``.3dmap`` and built-in maps.
+    """
+    if isinstance(spec, str) and spec in builtin_names():
+        if free_is_one:
+            raise ValueError(
+                f"{spec}: free_is_one applies to .npy/.npz files only; built-in maps are True = blocked"
+            )
+        return builtin_map(spec)
+    p = Path(spec)
+    suffix = file_suffix(p)
+    if not p.is_file():
+        known = ", ".join(builtin_names())
+        kind = "map file not found" if p.suffix or p.parent != Path(".") else "unknown map"
+        raise ValueError(
+            f"{kind} {str(spec)!r}: neither an existing file nor a built-in map; built-in maps: {known}"
+        )
+    if suffix == ".npy":
+        return MapData(p.name, load_npy(p, free_is_one=free_is_one), None, None)
+    if suffix == ".npz":
+        return load_npz(p, free_is_one=free_is_one)
+    if suffix == ".3dmap":
+        if free_is_one:
+            raise ValueError(
+                f"{p}: free_is_one applies to .npy/.npz files only; a .3dmap lists blocked voxels"
+            )
+        return MapData(p.name, load_3dmap(p), None, None)
+    if suffix == ".3dscen":
+        raise ValueError(
+            f"{p}: a .3dscen file holds scenarios, not a map; load its .3dmap and read the "
+            "scenarios with load_3dscen"
+        )
+    raise ValueError(
+        f"{p}: unknown map file suffix {p.suffix!r}; allowed: {', '.join(MAP_SUFFIXES)}"
+    )
