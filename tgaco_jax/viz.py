@@ -108,42 +108,55 @@ def plot_paths(
     trajectories = dict(trajectories or {})
     paths = {str(k): _as_points(f"path {k!r}", v) for k, v in paths.items()}
     trajectories = {str(k): _as_points(f"trajectory {k!r}", v) for k, v in trajectories.items()}
-    X, Y, Z = occ.shape
-
     fig = _figure((8.0, 7.0), dpi)
     ax = fig.add_subplot(projection="3d", computed_zorder=False)
+    _draw_obstacles(ax, occ, max_obstacle_points)
+    proxies = _draw_paths(ax, paths, trajectories)
+    _draw_endpoints(ax, paths, trajectories, start, goal)
+    _frame_3d(ax, occ, elev, azim, proxies, title)
+    fig.subplots_adjust(left=0.0, right=0.97, bottom=0.03, top=0.93)
+    out = Path(file)
+    fig.savefig(out, format="png")
+    return out
 
-    # Obstacles: a light, height-shaded cloud of surface voxels.
+
+def _draw_obstacles(ax, occ: np.ndarray, max_points: int) -> None:
+    """Obstacles: a light, height-shaded cloud of surface voxels (a fixed subsample)."""
+    X, Y, Z = occ.shape
     surf = surface_voxels(occ)
-    n_blocked = int(occ.sum())
-    if len(surf) > max_obstacle_points:
-        pick = np.random.default_rng(0).choice(len(surf), max_obstacle_points, replace=False)
+    if len(surf) > max_points:
+        pick = np.random.default_rng(0).choice(len(surf), max_points, replace=False)
         surf = surf[np.sort(pick)]
-    if len(surf):
-        size = float(np.clip(3000.0 / max(X, Y, Z) ** 1.3, 1.0, 60.0))
-        alpha = float(np.clip(0.35 * (2000.0 / len(surf)) ** 0.35, 0.05, 0.35))
-        ax.scatter(
-            surf[:, 0],
-            surf[:, 1],
-            surf[:, 2],
-            c=surf[:, 2],
-            cmap="Greys",
-            vmin=-0.6 * Z,
-            vmax=1.2 * Z,
-            marker="s",
-            s=size,
-            alpha=alpha,
-            linewidths=0,
-            depthshade=False,
-            zorder=1,
-        )
+    if not len(surf):
+        return
+    size = float(np.clip(3000.0 / max(X, Y, Z) ** 1.3, 1.0, 60.0))
+    alpha = float(np.clip(0.35 * (2000.0 / len(surf)) ** 0.35, 0.05, 0.35))
+    ax.scatter(
+        surf[:, 0],
+        surf[:, 1],
+        surf[:, 2],
+        c=surf[:, 2],
+        cmap="Greys",
+        vmin=-0.6 * Z,
+        vmax=1.2 * Z,
+        marker="s",
+        s=size,
+        alpha=alpha,
+        linewidths=0,
+        depthshade=False,
+        zorder=1,
+    )
 
-    # Paths and trajectories, drawn above the obstacles, with a white halo.
+
+def _halo(lw: float) -> list:
     from matplotlib import patheffects
-    from matplotlib.lines import Line2D
 
-    def halo(lw: float) -> list:
-        return [patheffects.Stroke(linewidth=lw + 2.2, foreground="white"), patheffects.Normal()]
+    return [patheffects.Stroke(linewidth=lw + 2.2, foreground="white"), patheffects.Normal()]
+
+
+def _draw_paths(ax, paths, trajectories) -> list:
+    """Paths and trajectories above the obstacles, with a white halo; the legend proxies."""
+    from matplotlib.lines import Line2D
 
     names = list(paths) + [k for k in trajectories if k not in paths]
     color = {name: _COLORS[i % len(_COLORS)] for i, name in enumerate(names)}
@@ -166,33 +179,31 @@ def plot_paths(
             ms=3.0,
             label="_nolegend_" if paired else name,
             zorder=3,
-            path_effects=None if paired else halo(3.0),
+            path_effects=None if paired else _halo(3.0),
             solid_capstyle="round",
         )
     for name, t in trajectories.items():
-        if len(t) == 0:
-            continue
-        ax.plot(
-            t[:, 0],
-            t[:, 1],
-            t[:, 2],
-            color=color[name],
-            lw=3.2,
-            alpha=1.0,
-            label=name,
-            zorder=4,
-            path_effects=halo(3.2),
-            solid_capstyle="round",
-        )
-
+        if len(t):
+            ax.plot(
+                t[:, 0],
+                t[:, 1],
+                t[:, 2],
+                color=color[name],
+                lw=3.2,
+                alpha=1.0,
+                label=name,
+                zorder=4,
+                path_effects=_halo(3.2),
+                solid_capstyle="round",
+            )
     if any(name in trajectories and len(p) for name, p in paths.items()):
-        proxies.insert(
-            0,
-            Line2D(
-                [], [], color="0.45", lw=1.6, alpha=0.7, label="thin: grid path, thick: smoothed"
-            ),
-        )
+        thin = "thin: grid path, thick: smoothed"
+        proxies.insert(0, Line2D([], [], color="0.45", lw=1.6, alpha=0.7, label=thin))
+    return proxies
 
+
+def _draw_endpoints(ax, paths, trajectories, start, goal) -> None:
+    """Start and goal markers; by default the ends of the first path drawn."""
     first = next((p for p in paths.values() if len(p)), None)
     if first is None:
         first = next((t for t in trajectories.values() if len(t)), None)
@@ -217,6 +228,10 @@ def plot_paths(
             zorder=5,
         )
 
+
+def _frame_3d(ax, occ: np.ndarray, elev: float, azim: float, proxies: list, title: str) -> None:
+    """Limits, aspect, camera, panes, the legend and the title of a 3D map picture."""
+    X, Y, Z = occ.shape
     ax.set_xlim(-0.5, X - 0.5)
     ax.set_ylim(-0.5, Y - 0.5)
     ax.set_zlim(-0.5, Z - 0.5)
@@ -231,12 +246,9 @@ def plot_paths(
     handles += proxies
     labels += [h.get_label() for h in proxies]
     ax.legend(handles, labels, loc="upper left", fontsize=9, framealpha=0.9)
+    n_blocked = int(occ.sum())
     subtitle = f"map {X}×{Y}×{Z}, {n_blocked} blocked cells ({100.0 * n_blocked / occ.size:.1f}%)"
     ax.set_title(f"{title}\n{subtitle}" if title else subtitle, fontsize=11)
-    fig.subplots_adjust(left=0.0, right=0.97, bottom=0.03, top=0.93)
-    out = Path(file)
-    fig.savefig(out, format="png")
-    return out
 
 
 def _finite(a: np.ndarray) -> np.ndarray:

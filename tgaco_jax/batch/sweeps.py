@@ -184,11 +184,11 @@ def sweep(
     """Run every (parameter set × seed) pair as one vmapped, jitted, sharded computation.
 
     Args:
-      map_spec: as for :func:`tgaco_jax.plan` (name, file, ``MapData`` or array).
+      map_spec: as for :func:`tgaco_jax.plan` (name, file, ``MapData``, ``World``, array).
       start, goal: endpoints (default: the map's own).
-      params_batch: a list of parameter dicts (missing keys take the algorithm's
-        defaults), or a :class:`SweepSpec` (then ``seeds``/``config``/``algorithm``/map
-        come from the spec).
+      params_batch: a list of flat parameter dicts (colony parameters and problem fields;
+        missing keys take the algorithm's defaults), or a :class:`SweepSpec` (then seeds,
+        config, algorithm, map and rule come from the spec).
       seeds: the seeds; every parameter set runs with every seed.
       config: the static config (default: the algorithm's).
       budget_mb: memory budget of one chunk (all devices together), MiB.
@@ -199,6 +199,7 @@ def sweep(
       resume: reuse the runs already in ``out_dir`` (the sweep and the map must be the
         same; the chunking may differ) and run only the chunks with missing runs.
       progress: show a progress bar (runs done, runs/s, ETA).
+      labels, rule: a name per set; the corner rule (default the World's, else strict).
 
     Each run's result equals ``plan(map, start, goal, params=set, config=config, seed=seed)``.
     """
@@ -210,27 +211,13 @@ def sweep(
             map_spec, start, goal, params_batch, seeds, config, algorithm, labels, rule
         )
     )
-    su = _setup(
-        spec,
-        None if from_spec else map_spec,
-        start,
-        goal,
-        budget_mb=budget_mb,
-        devices=devices,
-        width=width,
-    )
+    map_spec = None if from_spec else map_spec
+    su = _setup(spec, map_spec, start, goal, budget_mb=budget_mb, devices=devices, width=width)
     out_path = Path(out_dir) if out_dir is not None else None
     stored: dict[int, dict[str, Any]] = {}  # run index -> record, from earlier (interrupted) runs
     if out_path is not None:
-        stored = open_store(
-            out_path,
-            spec,
-            su.md,
-            su.world,
-            resume=resume,
-            set_idx=su.set_idx,
-            run_seeds=su.run_seeds,
-        )
+        kw = dict(resume=resume, set_idx=su.set_idx, run_seeds=su.run_seeds)
+        stored = open_store(out_path, spec, su.md, su.world, **kw)
     records: list[dict[str, Any] | None] = [stored.get(i) for i in range(spec.n_runs)]
     compile_s, t_run, n_chunks, traces = _run_chunks(su, records, out_path, progress)
     return SweepResult(

@@ -90,6 +90,60 @@ def _move_costs(lambda1: float, lambda2: float) -> list[list[float]]:
     return out
 
 
+def _successor_table(shape, lambda1: float, lambda2: float):
+    """``successors(bits, d)``: the ``(state offset, cell offset, cost, move)`` of every move
+    in ``bits`` from a state entered by ``d`` (cached per distinct (bits, d))."""
+    offsets = flat_offsets(shape).tolist()
+    costs = _move_costs(lambda1, lambda2)
+    table: dict[int, tuple[tuple[int, int, float, int], ...]] = {}
+
+    def successors(bits: int, d: int) -> tuple[tuple[int, int, float, int], ...]:
+        key = bits * _N_DIRS + d
+        out = table.get(key)
+        if out is None:
+            cd = costs[d]
+            out = table[key] = tuple(
+                (offsets[m] * _N_DIRS + m - d, offsets[m], cd[m], m)
+                for m in range(N_MOVES)
+                if bits >> m & 1
+            )
+        return out
+
+    return successors
+
+
+def _state_heuristic(shape, goal, lambda1: float, lambda2: float):
+    """``h(cell, d) = λ1·octile(cell, goal) + λ2·min(∠(d, goal − cell), 90°)`` (module
+    docstring; 0 turn term for the start's "no move"), the octile term cached per cell."""
+    _, Y, Z = shape
+    YZ = Y * Z
+    gx, gy, gz = (int(v) for v in goal)
+    mv = MOVES.tolist()  # (26, 3) integer move vectors
+    degrees, atan2, sqrt = math.degrees, math.atan2, math.sqrt
+    shrink = 1.0 - 1e-12  # a hair below the angle bound keeps rounding from breaking consistency
+    cinfo: dict[int, tuple[float, int, int, int]] = {}
+
+    def heuristic(c: int, d: int) -> float:
+        ci = cinfo.get(c)
+        if ci is None:
+            x, r = divmod(c, YZ)
+            y, z = divmod(r, Z)
+            vx, vy, vz = gx - x, gy - y, gz - z
+            ci = cinfo[c] = (lambda1 * octile_xyz(vx, vy, vz), vx, vy, vz)
+        hn, vx, vy, vz = ci
+        if d == _NO_DIR:
+            return hn
+        dx, dy, dz = mv[d]
+        cx, cy, cz = dy * vz - dz * vy, dz * vx - dx * vz, dx * vy - dy * vx
+        dot = dx * vx + dy * vy + dz * vz
+        if cx or cy or cz or dot < 0:  # a turn is needed
+            ang = degrees(atan2(sqrt(cx * cx + cy * cy + cz * cz), dot))
+            hn += lambda2 * (ang if ang < 90.0 else 90.0) * shrink
+        return hn
+
+    return heuristic
+
+
 def _state_search(
     lg: np.ndarray,
     start: np.ndarray,
@@ -105,37 +159,22 @@ def _state_search(
     """
     shape = lg.shape
     _, Y, Z = shape
-    YZ = Y * Z
-    gx, gy, gz = (int(v) for v in goal)
     sx, sy, sz = (int(v) for v in start)
+    gx, gy, gz = (int(v) for v in goal)
     mask = memoryview(np.ascontiguousarray(lg).reshape(-1))
-    offsets = flat_offsets(shape).tolist()
-    costs = _move_costs(lambda1, lambda2)
-    mv = MOVES.tolist()  # (26, 3) integer move vectors
-    # (legal & allowed) * 27 + d -> ((state offset, cell offset, cost, move), ...), lazily
-    moves_of: dict[int, tuple[tuple[int, int, float, int], ...]] = {}
-
+    successors = _successor_table(shape, lambda1, lambda2)
+    heuristic = _state_heuristic(shape, goal, lambda1, lambda2)
     start_c = (sx * Y + sy) * Z + sz
     goal_c = (gx * Y + gy) * Z + gz
     start_s = start_c * _N_DIRS + _NO_DIR
     inf = math.inf
-    degrees, atan2, sqrt = math.degrees, math.atan2, math.sqrt
-    shrink = 1.0 - 1e-12  # a hair below the angle bound keeps rounding from breaking consistency
-
-    def cell_info(c: int) -> tuple[float, int, int, int]:
-        """λ1·octile(c, goal) and the vector from c to the goal."""
-        x, r = divmod(c, YZ)
-        y, z = divmod(r, Z)
-        vx, vy, vz = gx - x, gy - y, gz - z
-        return lambda1 * octile_xyz(vx, vy, vz), vx, vy, vz
 
     # Sparse per-query state (dicts): memory grows with the states touched, not 27·X·Y·Z.
-    cinfo: dict[int, tuple[float, int, int, int]] = {}
     dist: dict[int, float] = {start_s: 0.0}
     hval: dict[int, float] = {}
     parent: dict[int, int] = {}
     closed = bytearray(lg.size * _N_DIRS)
-    h0 = cell_info(start_c)[0]
+    h0 = heuristic(start_c, _NO_DIR)
     heap = [(h0, h0, start_s)]
     push, pop = heapq.heappush, heapq.heappop
     expanded = 0
@@ -149,36 +188,15 @@ def _state_search(
         closed[cur] = 1
         expanded += 1
         gc = dist[cur]
-        key = (mask[cell] & allowed[d]) * _N_DIRS + d
-        nbrs = moves_of.get(key)
-        if nbrs is None:
-            bits, cd = key // _N_DIRS, costs[d]
-            nbrs = tuple(
-                (offsets[m] * _N_DIRS + m - d, offsets[m], cd[m], m)
-                for m in range(N_MOVES)
-                if bits >> m & 1
-            )
-            moves_of[key] = nbrs
-        for soff, coff, step, m in nbrs:
+        for soff, coff, step, m in successors(mask[cell] & allowed[d], d):
             nb = cur + soff
             if closed[nb]:
                 continue
             ng = gc + step
             dn = dist.get(nb, inf)
             if ng < dn:
-                if dn == inf:  # first reached: h = λ1·octile + λ2·min(angle to goal, 90°)
-                    c = cell + coff
-                    ci = cinfo.get(c)
-                    if ci is None:
-                        ci = cinfo[c] = cell_info(c)
-                    hn, vx, vy, vz = ci
-                    dx, dy, dz = mv[m]
-                    cx, cy, cz = dy * vz - dz * vy, dz * vx - dx * vz, dx * vy - dy * vx
-                    dot = dx * vx + dy * vy + dz * vz
-                    if cx or cy or cz or dot < 0:  # a turn is needed
-                        ang = degrees(atan2(sqrt(cx * cx + cy * cy + cz * cz), dot))
-                        hn += lambda2 * (ang if ang < 90.0 else 90.0) * shrink
-                    hval[nb] = hn
+                if dn == inf:  # first reached
+                    hn = hval[nb] = heuristic(cell + coff, m)
                 else:
                     hn = hval[nb]
                 dist[nb] = ng
@@ -231,55 +249,50 @@ def optimal(
         limit out of range.
     """
     t0 = time.perf_counter()
-    make_problem(
+    prob = make_problem(
         lambda1=lambda1,
         lambda2=lambda2,
         max_turn_deg=max_turn_deg,
         max_pitch_deg=max_pitch_deg,
         where="optimal",
     )
-    lambda1, lambda2 = float(lambda1), float(lambda2)
     occ, s, g, lg = prepare_query(occupancy, start, goal, rule, legal)
-    allowed = _allowed_masks(float(max_turn_deg), float(max_pitch_deg))
+    allowed = _allowed_masks(prob.max_turn_deg, prob.max_pitch_deg)
     # Cheap pre-check on cells (pitch limit only): an unreachable goal fails at once
     # instead of after exhausting all 27 states of every reachable cell.
     if search_cells(lg, s, g, allowed[_NO_DIR])[0] is None:
-        return failed_result(
-            "optimal",
-            f"goal {tuple(int(v) for v in g)} is not reachable from start "
-            f"{tuple(int(v) for v in s)} under rule {rule!r} with max_pitch_deg "
-            f"{float(max_pitch_deg):g}",
-            runtime_s=time.perf_counter() - t0,
-            extras={"expanded": 0},
-        )
-    shape = occ.shape
-    found, parent, expanded = _state_search(lg, s, g, lambda1, lambda2, allowed)
+        why = f"max_pitch_deg {prob.max_pitch_deg:g}"
+        return _unreachable(s, g, rule, why, time.perf_counter() - t0, 0)
+    found, parent, expanded = _state_search(lg, s, g, prob.lambda1, prob.lambda2, allowed)
     runtime = time.perf_counter() - t0
-    extras = {"expanded": expanded}
     if found < 0:
-        return failed_result(
-            "optimal",
-            f"goal {tuple(int(v) for v in g)} is not reachable from start "
-            f"{tuple(int(v) for v in s)} under rule {rule!r} with max_turn_deg "
-            f"{float(max_turn_deg):g} and max_pitch_deg {float(max_pitch_deg):g}",
-            runtime_s=runtime,
-            extras=extras,
-        )
+        why = f"max_turn_deg {prob.max_turn_deg:g} and max_pitch_deg {prob.max_pitch_deg:g}"
+        return _unreachable(s, g, rule, why, runtime, expanded)
     states = [found]
     while states[-1] in parent:
         states.append(parent[states[-1]])
-    path = unflatten([st // _N_DIRS for st in states[::-1]], shape)
+    path = unflatten([st // _N_DIRS for st in states[::-1]], occ.shape)
     return result_from_path(
         "optimal",
         path,
-        lambda1=lambda1,
-        lambda2=lambda2,
+        problem=prob,
         runtime_s=runtime,
         message=(
-            f"exact optimum of Eq. (1), λ1 = {lambda1:g}, λ2 = {lambda2:g}, rule {rule!r}, "
-            f"max_turn_deg {float(max_turn_deg):g}, max_pitch_deg {float(max_pitch_deg):g}"
+            f"exact optimum of Eq. (1), λ1 = {prob.lambda1:g}, λ2 = {prob.lambda2:g}, "
+            f"rule {rule!r}, max_turn_deg {prob.max_turn_deg:g}, "
+            f"max_pitch_deg {prob.max_pitch_deg:g}"
         ),
-        extras=extras,
+        extras={"expanded": expanded},
+    )
+
+
+def _unreachable(s, g, rule: str, why: str, runtime: float, expanded: int) -> PlanResult:
+    return failed_result(
+        "optimal",
+        f"goal {tuple(int(v) for v in g)} is not reachable from start "
+        f"{tuple(int(v) for v in s)} under rule {rule!r} with {why}",
+        runtime_s=runtime,
+        extras={"expanded": expanded},
     )
 
 
