@@ -226,3 +226,18 @@ def test_shipped_configs_load(capsys):
             capsys,
         )
         assert rc == 0, err
+
+
+def test_a_bug_is_not_reported_as_bad_input(monkeypatch, capsys):
+    """cli.main turns only the project's InputError (and OSError) into exit 2; a TypeError
+    raised by a bug propagates with its traceback instead of posing as bad input."""
+    import tgaco_jax.api
+
+    def broken(*a, **k):
+        raise TypeError("unsupported operand type(s) for +: 'int' and 'str'")
+
+    monkeypatch.setattr(tgaco_jax.api, "plan", broken)
+    with pytest.raises(TypeError, match="unsupported operand"):
+        main(["plan", "--algorithm", "astar"])
+    rc = main(["plan", "--algorithm", "astar", "--start", "99,0,0"])
+    assert rc == 2 and "outside the map" in capsys.readouterr().err

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from .errors import InputError
 from .maps import MapData, default_endpoints, load_map
 from .params import ColonyParams, Config, check_seed, resolve
 from .planners import PLANNERS, checked, get_planner
@@ -110,7 +111,7 @@ def plan(
     if isinstance(params, Mapping):
         for k, v in params.items():
             if np.ndim(v) != 0:
-                raise ValueError(
+                raise InputError(
                     f"params[{k!r}] must be one number for plan(); use tgaco_jax.sweep for several values"
                 )
     colony = planner.kind == "colony"

@@ -19,7 +19,12 @@ _ENABLED: list[str] = []
 
 def cache_dir() -> Path | None:
     """The folder the cache uses (``None`` when it is turned off)."""
-    if os.environ.get("TGACO_COMPILATION_CACHE", "1").strip().lower() in ("0", "false", "no", "off"):
+    if os.environ.get("TGACO_COMPILATION_CACHE", "1").strip().lower() in (
+        "0",
+        "false",
+        "no",
+        "off",
+    ):
         return None
     if os.environ.get("JAX_COMPILATION_CACHE_DIR"):
         return Path(os.environ["JAX_COMPILATION_CACHE_DIR"])

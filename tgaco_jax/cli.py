@@ -10,10 +10,12 @@ import math
 import sys
 from pathlib import Path
 
+from .errors import InputError
+
 __all__ = ["main", "build_parser"]
 
 
-class CLIError(Exception):
+class CLIError(InputError):
     """A usage error: printed as one line, exit code 2."""
 
 
@@ -181,7 +183,7 @@ def _load_settings(args) -> tuple[dict, dict, str | None]:
         d = load_toml(args.config)
         unknown = set(d) - {"params", "problem", "config", "rule", "name", "description"}
         if unknown:
-            raise ValueError(
+            raise InputError(
                 f"{args.config}: unknown table {sorted(unknown)[0]!r}; "
                 "allowed: [params], [problem], [config], rule"
             )
@@ -276,7 +278,7 @@ def _cmd_plan(args) -> int:
     from .result import jsonable
 
     if args.csv and not args.smooth:
-        raise ValueError("--csv needs --smooth")
+        raise InputError("--csv needs --smooth")
     params, config, rule = _load_settings(args)
     colony = args.algorithm in ALGORITHM_PRESETS
     cfg, _, prob = resolve(args.algorithm if colony else "tgaco", params, config)
@@ -353,7 +355,7 @@ def _cmd_sweep(args) -> int:
 
     spec = load_sweep_config(args.config)
     if args.budget_mb <= 0:
-        raise ValueError(f"--budget-mb must be positive, got {args.budget_mb:g}")
+        raise InputError(f"--budget-mb must be positive, got {args.budget_mb:g}")
     res = sweep(
         spec.map,
         params_batch=spec,
@@ -380,9 +382,9 @@ def _cmd_tune(args) -> int:
     from .tune import report_markdown, tune
 
     if args.resume and not args.out:
-        raise ValueError("--resume needs --out DIR, the folder of the interrupted tune")
+        raise InputError("--resume needs --out DIR, the folder of the interrupted tune")
     if not args.budget_mb > 0:
-        raise ValueError(f"--budget-mb must be positive, got {args.budget_mb:g}")
+        raise InputError(f"--budget-mb must be positive, got {args.budget_mb:g}")
     res = tune(
         args.config,
         out_dir=args.out,
@@ -412,10 +414,7 @@ def main(argv: list[str] | None = None) -> int:
             parser.print_help()
             return 2
         return int(args.func(args) or 0)
-    except CLIError as e:
-        print(f"tgaco: error: {e}", file=sys.stderr)
-        return 2
-    except (ValueError, TypeError, OverflowError, OSError) as e:
+    except (InputError, OSError) as e:  # the user's input or file system; anything else is a bug
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
         print(f"tgaco: error: {msg}", file=sys.stderr)
         return 2

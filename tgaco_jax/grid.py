@@ -18,6 +18,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .errors import InputError
+
 __all__ = [
     "MOVES",
     "N_MOVES",
@@ -88,7 +90,7 @@ CORNER_RULES: tuple[str, ...] = ("strict", "sides", "none")
 def check_rule(rule: str) -> str:
     """Return ``rule`` if it is a known corner rule, else raise ``ValueError``."""
     if rule not in CORNER_RULES:
-        raise ValueError(f"unknown corner rule {rule!r}; allowed: {', '.join(CORNER_RULES)}")
+        raise InputError(f"unknown corner rule {rule!r}; allowed: {', '.join(CORNER_RULES)}")
     return rule
 
 

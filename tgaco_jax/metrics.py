@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import InputError
 from .grid import (
     MOVE_LENGTHS,
     MOVE_LOOKUP,
@@ -45,12 +46,12 @@ __all__ += ["ANGLE_TOL_DEG", "LENGTH_TOL"]
 def _as_path(path) -> np.ndarray:
     p = np.asarray(path)
     if p.ndim != 2 or p.shape[1] != 3:
-        raise ValueError(f"a path must be an array of shape (K, 3), got shape {p.shape}")
+        raise InputError(f"a path must be an array of shape (K, 3), got shape {p.shape}")
     if p.shape[0] == 0:
-        raise ValueError("a path must contain at least one cell")
+        raise InputError("a path must contain at least one cell")
     if not np.issubdtype(p.dtype, np.integer):
         if not np.all(np.isfinite(p)) or not np.all(p == np.round(p)):
-            raise ValueError("a path must hold integer cell coordinates")
+            raise InputError("a path must hold integer cell coordinates")
         p = p.astype(np.int64)
     return p.astype(np.int64)
 
@@ -67,7 +68,7 @@ def move_indices(path) -> np.ndarray:
         bad |= (d == 0).all(axis=1)
     if bad.any():
         i = int(np.argmax(bad))
-        raise ValueError(
+        raise InputError(
             f"step {i} from {tuple(int(v) for v in p[i])} to {tuple(int(v) for v in p[i + 1])} "
             "is not one of the 26 moves"
         )
@@ -199,7 +200,7 @@ def check_path(
     """
     if isinstance(occupancy, World):
         if start is not None or goal is not None or rule != "strict":
-            raise ValueError("check_path: a World carries its start, goal and rule; pass none")
+            raise InputError("check_path: a World carries its start, goal and rule; pass none")
         occupancy, start, goal, rule = (
             occupancy.occupancy,
             occupancy.start,
@@ -226,8 +227,10 @@ def check_path(
         m = move_indices(p)
     except ValueError as e:
         return str(e)
-    return _revisit_problem(p) or _corner_problem(p, m, occ, rule) or _limit_problem(
-        p, m, max_turn_deg, max_pitch_deg, l_max
+    return (
+        _revisit_problem(p)
+        or _corner_problem(p, m, occ, rule)
+        or _limit_problem(p, m, max_turn_deg, max_pitch_deg, l_max)
     )
 
 
@@ -294,7 +297,9 @@ def _limit_problem(p, m, max_turn_deg, max_pitch_deg, l_max) -> str | None:
     over = ~pitch_mask(max_pitch_deg, pitch)
     if over.any():
         i = int(np.argmax(over))
-        return f"step {i} from {_c(p[i])} pitches {pitch[i]:.2f} deg > max_pitch_deg {max_pitch_deg:g}"
+        return (
+            f"step {i} from {_c(p[i])} pitches {pitch[i]:.2f} deg > max_pitch_deg {max_pitch_deg:g}"
+        )
     dist = float(MOVE_LENGTHS[m].sum())
     if dist > l_max + LENGTH_TOL:
         return f"path length {dist:.4f} > l_max {l_max:g}"

@@ -27,6 +27,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .errors import InputError, InputTypeError
 from .problem import PROBLEM_DEFAULTS, PROBLEM_RANGES, Problem, make_problem
 
 __all__ = [
@@ -160,17 +161,17 @@ class Config:
         for name in ("n_ants", "n_iters", "chunk"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
-                raise ValueError(f"config.{name} must be a positive integer, got {v!r}")
+                raise InputError(f"config.{name} must be a positive integer, got {v!r}")
         if (
             not isinstance(self.max_steps, int)
             or isinstance(self.max_steps, bool)
             or self.max_steps < 0
         ):
-            raise ValueError(
+            raise InputError(
                 f"config.max_steps must be an integer >= 0 (0 = automatic), got {self.max_steps!r}"
             )
         if not (0.0 <= float(self.early_fraction) <= 1.0):
-            raise ValueError(
+            raise InputError(
                 f"config.early_fraction must be in [0, 1], got {self.early_fraction!r}"
             )
         for name, allowed in (
@@ -182,12 +183,12 @@ class Config:
         ):
             v = getattr(self, name)
             if v not in allowed:
-                raise ValueError(
+                raise InputError(
                     f"config.{name} = {v!r} is not allowed; allowed: {', '.join(allowed)}"
                 )
         for name in ("postopt", "geo_field"):
             if not isinstance(getattr(self, name), bool):
-                raise ValueError(
+                raise InputError(
                     f"config.{name} must be true or false, got {getattr(self, name)!r}"
                 )
 
@@ -222,7 +223,7 @@ ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
 def preset(algorithm: str) -> tuple[Config, dict[str, float]]:
     """The default config and the parameter overrides of a colony algorithm."""
     if algorithm not in ALGORITHM_PRESETS:
-        raise ValueError(
+        raise InputError(
             f"unknown colony algorithm {algorithm!r}; allowed: {', '.join(ALGORITHM_PRESETS)}"
         )
     cfg, par = ALGORITHM_PRESETS[algorithm]
@@ -233,9 +234,9 @@ def check_seed(seed, *, where: str = "seed") -> int:
     """A seed as an int in ``[0, 2**32)`` (``jax.random.key`` keeps 32 bits: larger seeds
     would silently alias smaller ones), else ``ValueError``."""
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
-        raise ValueError(f"{where}: a seed must be an integer, got {seed!r}")
+        raise InputError(f"{where}: a seed must be an integer, got {seed!r}")
     if not 0 <= int(seed) < 2**32:
-        raise ValueError(f"{where}: a seed must be in [0, 2**32), got {seed}")
+        raise InputError(f"{where}: a seed must be in [0, 2**32), got {seed}")
     return int(seed)
 
 
@@ -251,20 +252,20 @@ def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
     """
     for k, v in values.items():
         if k not in PARAM_RANGES:
-            raise ValueError(
+            raise InputError(
                 f"{where}: unknown parameter {k!r}; allowed: {', '.join(PARAM_RANGES)}"
             )
         try:
             a = np.asarray(v, dtype=np.float64)
         except (TypeError, ValueError):
-            raise TypeError(f"{where}: parameter {k!r} must be a number, got {v!r}") from None
+            raise InputTypeError(f"{where}: parameter {k!r} must be a number, got {v!r}") from None
         if np.isnan(a).any():
-            raise ValueError(f"{where}: parameter {k!r} is NaN; allowed: {_range_text(k)}")
+            raise InputError(f"{where}: parameter {k!r} is NaN; allowed: {_range_text(k)}")
         lo, hi, lo_inc, hi_inc = PARAM_RANGES[k]
         ok = (a >= lo if lo_inc else a > lo) & (a <= hi if hi_inc else a < hi)
         if not np.all(ok):
             bad = a[~ok].ravel()[0] if a.ndim else a
-            raise ValueError(
+            raise InputError(
                 f"{where}: parameter {k!r} = {float(bad):g} is out of range; allowed: {_range_text(k)}"
             )
 
@@ -297,7 +298,7 @@ def make_colony_params(
         check_params(source, where=where)
         bad = sorted(set(source) - set(COLONY_RANGES))
         if bad:
-            raise ValueError(
+            raise InputError(
                 f"{where}: {bad[0]!r} is a problem field, not a colony parameter; pass it in "
                 "the Problem"
             )
@@ -305,7 +306,7 @@ def make_colony_params(
     tmin = np.asarray(values["tau_min"], np.float64)
     tmax = np.asarray(values["tau_max"], np.float64)
     if np.any(tmin > tmax):
-        raise ValueError(f"{where}: tau_min must not exceed tau_max")
+        raise InputError(f"{where}: tau_min must not exceed tau_max")
     return ColonyParams(
         **{k: jnp.asarray(np.asarray(values[k], dtype=np.float32)) for k in ColonyParams._fields}
     )
@@ -327,9 +328,9 @@ def load_toml(path: str | Path) -> dict[str, Any]:
         with p.open("rb") as f:
             return tomllib.load(f)
     except FileNotFoundError:
-        raise ValueError(f"{p}: no such file") from None
+        raise InputError(f"{p}: no such file") from None
     except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"{p}: invalid TOML: {e}") from None
+        raise InputError(f"{p}: invalid TOML: {e}") from None
 
 
 def config_from_dict(
@@ -339,18 +340,18 @@ def config_from_dict(
     fields = {f.name for f in dataclasses.fields(Config)}
     for k in d:
         if k == "rule":
-            raise ValueError(
+            raise InputError(
                 f"{where}: 'rule' is not a config key: the corner rule belongs to the map "
                 "(pass rule= to plan, --rule on the command line, or a top-level rule key)"
             )
         if k not in fields:
-            raise ValueError(
+            raise InputError(
                 f"{where}: unknown config key {k!r}; allowed: {', '.join(sorted(fields))}"
             )
     try:
         return (base or Config()).replace(**dict(d))
     except ValueError as e:
-        raise ValueError(f"{where}: {e}") from None
+        raise InputError(f"{where}: {e}") from None
 
 
 def _parse_config_value(item: str, k: str, v: str, where: str):
@@ -362,7 +363,7 @@ def _parse_config_value(item: str, k: str, v: str, where: str):
             return v.lower() in ("true", "1")
         return typ(v)
     except ValueError:
-        raise ValueError(f"{where} {item!r}: {k} must be of type {typ.__name__}") from None
+        raise InputError(f"{where} {item!r}: {k} must be of type {typ.__name__}") from None
 
 
 def parse_overrides(
@@ -377,18 +378,18 @@ def parse_overrides(
     cfg_fields = {f.name for f in dataclasses.fields(Config)}
     for item in items or []:
         if "=" not in item:
-            raise ValueError(f"{where} {item!r}: expected key=value")
+            raise InputError(f"{where} {item!r}: expected key=value")
         k, v = (s.strip() for s in item.split("=", 1))
         if k in PARAM_RANGES:
             try:
                 params[k] = float(v)
             except ValueError:
-                raise ValueError(f"{where} {item!r}: {k} must be a number") from None
+                raise InputError(f"{where} {item!r}: {k} must be a number") from None
         elif k in cfg_fields:
             config[k] = _parse_config_value(item, k, v, where)
         else:
             allowed = sorted(PARAM_RANGES) + sorted(cfg_fields)
-            raise ValueError(f"{where}: unknown key {k!r}; allowed: {', '.join(allowed)}")
+            raise InputError(f"{where}: unknown key {k!r}; allowed: {', '.join(allowed)}")
     check_params(params, where=where)
     return params, config
 
@@ -418,7 +419,7 @@ def resolve(
         col_keys, prob_keys = split_params(params or {})
         colony = make_colony_params({**par, **col_keys})
     if isinstance(problem, Problem) and prob_keys:
-        raise ValueError(
+        raise InputError(
             f"problem field {sorted(prob_keys)[0]!r} given both in params and in problem; "
             "give it once"
         )

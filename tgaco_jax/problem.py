@@ -21,6 +21,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .errors import InputError, InputTypeError
+
 __all__ = [
     "Problem",
     "ProblemArrays",
@@ -110,14 +112,14 @@ class Problem:
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
-                raise TypeError(f"problem.{f.name} must be a number, got {v!r}")
+                raise InputTypeError(f"problem.{f.name} must be a number, got {v!r}")
             v = float(v)
             lo, hi, lo_inc, hi_inc = PROBLEM_RANGES[f.name]
             if math.isnan(v) or not (
                 (v >= lo if lo_inc else v > lo) and (v <= hi if hi_inc else v < hi)
             ):
                 rng = f"{'[' if lo_inc else '('}{lo:g}, {hi:g}{']' if hi_inc else ')'}"
-                raise ValueError(f"problem.{f.name} = {v:g} is out of range; allowed: {rng}")
+                raise InputError(f"problem.{f.name} = {v:g} is out of range; allowed: {rng}")
             object.__setattr__(self, f.name, v)
 
     def replace(self, **changes: float) -> Problem:
@@ -147,14 +149,16 @@ def make_problem(
     for source in (base or {}, changes):
         for k, v in source.items():
             if k not in PROBLEM_RANGES:
-                raise ValueError(
+                raise InputError(
                     f"{where}: unknown problem key {k!r}; allowed: {', '.join(PROBLEM_RANGES)}"
                 )
             values[k] = v
     try:
         return Problem(**values)
     except (TypeError, ValueError) as e:
-        raise type(e)(f"{where}: {e}") from None
+        raise (InputTypeError if isinstance(e, TypeError) else InputError)(
+            f"{where}: {e}"
+        ) from None
 
 
 def stack_problems(problems, *, squeeze: bool = False) -> ProblemArrays:

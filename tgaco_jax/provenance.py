@@ -11,6 +11,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from .errors import InputError
+
 __all__ = ["environment", "write_bytes_atomic", "write_json_atomic", "write_text_atomic"]
 
 
@@ -42,7 +44,7 @@ def environment() -> dict[str, Any]:
 def _write_atomic(path: str | os.PathLike, data: str | bytes, mode: str) -> None:
     p = Path(path)
     if p.is_dir():
-        raise ValueError(f"{p}: is a folder; give a file name")
+        raise InputError(f"{p}: is a folder; give a file name")
     p.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     try:

@@ -12,6 +12,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from .errors import InputError
+
 __all__ = ["table", "check_keys", "choice", "integer", "number", "seed_list"]
 
 
@@ -19,7 +21,7 @@ def table(d: Mapping[str, Any], key: str, where: str) -> dict[str, Any]:
     """The table ``[key]`` of ``d`` (empty when it is missing); not a table is an error."""
     v = d.get(key, {})
     if not isinstance(v, Mapping):
-        raise ValueError(f"{where}: [{key}] must be a table")
+        raise InputError(f"{where}: [{key}] must be a table")
     return dict(v)
 
 
@@ -27,29 +29,29 @@ def check_keys(d: Mapping[str, Any], allowed: Sequence[str], where: str) -> None
     """Every key of ``d`` is one of ``allowed``; the first one that is not is an error."""
     for k in d:
         if k not in allowed:
-            raise ValueError(f"{where}: unknown key {k!r}; allowed: {', '.join(sorted(allowed))}")
+            raise InputError(f"{where}: unknown key {k!r}; allowed: {', '.join(sorted(allowed))}")
 
 
 def choice(v: Any, allowed: Sequence[str], where: str, key: str) -> str:
     """``v`` if it is one of ``allowed`` (listed in the error in their order)."""
     if v not in allowed:
-        raise ValueError(f"{where}: {key} {v!r} is not allowed; allowed: {', '.join(allowed)}")
+        raise InputError(f"{where}: {key} {v!r} is not allowed; allowed: {', '.join(allowed)}")
     return v
 
 
 def integer(v: Any, where: str, key: str, lo: int = 1) -> int:
     """``v`` as an integer ``>= lo`` (a bool or a float is an error)."""
     if isinstance(v, bool) or not isinstance(v, int) or v < lo:
-        raise ValueError(f"{where}: {key} must be an integer >= {lo}, got {v!r}")
+        raise InputError(f"{where}: {key} must be an integer >= {lo}, got {v!r}")
     return int(v)
 
 
 def number(v: Any, where: str, key: str, *, positive: bool = True) -> float:
     """``v`` as a finite float (and ``> 0`` when ``positive``); a bool is an error."""
     if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(float(v)):
-        raise ValueError(f"{where}: {key} must be a finite number, got {v!r}")
+        raise InputError(f"{where}: {key} must be a finite number, got {v!r}")
     if positive and float(v) <= 0:
-        raise ValueError(f"{where}: {key} must be positive, got {v!r}")
+        raise InputError(f"{where}: {key} must be positive, got {v!r}")
     return float(v)
 
 
@@ -62,9 +64,9 @@ def seed_list(v: Any, where: str, key: str) -> tuple[int, ...]:
         or not v
         or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in v)
     ):
-        raise ValueError(
+        raise InputError(
             f"{where}: {key} must be a non-empty list of non-negative integer seeds, got {v!r}"
         )
     if len(set(v)) != len(v):
-        raise ValueError(f"{where}: {key} repeats a seed: {v!r}")
+        raise InputError(f"{where}: {key} repeats a seed: {v!r}")
     return tuple(int(s) for s in v)

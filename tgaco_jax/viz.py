@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import InputError
 from .params import PAPER_DEFAULTS
 from .world import as_occupancy
 
@@ -66,7 +67,7 @@ def _as_points(name: str, array) -> np.ndarray:
     if a.size == 0:
         return np.zeros((0, 3))
     if a.ndim != 2 or a.shape[1] != 3:
-        raise ValueError(f"{name}: expected an array of shape (K, 3), got shape {a.shape}")
+        raise InputError(f"{name}: expected an array of shape (K, 3), got shape {a.shape}")
     return a
 
 
@@ -282,12 +283,12 @@ def plot_convergence(
       The path of the written file.
     """
     if not histories:
-        raise ValueError("plot_convergence: no histories given")
+        raise InputError("plot_convergence: no histories given")
     series: list[tuple[str, np.ndarray, np.ndarray | None, int]] = []
     for name, hist in histories.items():
         if hist is None or key not in hist:
             have = ", ".join(sorted(hist)) if hist else "none"
-            raise ValueError(f"history of {name!r} has no {key!r}; it has: {have}")
+            raise InputError(f"history of {name!r} has no {key!r}; it has: {have}")
         a = _finite(hist[key])
         if a.ndim == 1:
             series.append((str(name), a, None, 1))
@@ -298,7 +299,7 @@ def plot_convergence(
                 std = np.nanstd(a, axis=0)
             series.append((str(name), mean, std, a.shape[0]))
         else:
-            raise ValueError(
+            raise InputError(
                 f"history {name!r}[{key!r}] must be 1D [n_iters] or 2D [n_seeds, n_iters], "
                 f"got shape {a.shape}"
             )
@@ -334,7 +335,7 @@ def plot_tune(result, file: str | os.PathLike, *, dpi: int = 120) -> Path:
     """
     h = result.history
     if not h:
-        raise ValueError("plot_tune: the tune has no steps yet")
+        raise InputError("plot_tune: the tune has no steps yet")
     steps = np.array([r["step"] + 1 for r in h])
     last = len(h) + 1  # the tuned (final) values: after the last step's update
     names = [n for n in h[0]["params"] if n != "mu1" or "mu_balance" not in result.spec.space.names]

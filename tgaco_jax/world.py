@@ -23,6 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .errors import InputError, InputTypeError
 from .grid import (
     CORNER_RULES,
     MOVE_LENGTHS,
@@ -84,21 +85,21 @@ def as_occupancy(array, *, name: str = "map", free_is_one: bool = False) -> np.n
     """
     a = np.asarray(array)
     if a.ndim != 3:
-        raise ValueError(f"{name}: occupancy must be a 3D array, got shape {a.shape}")
+        raise InputError(f"{name}: occupancy must be a 3D array, got shape {a.shape}")
     if min(a.shape) < 1:
-        raise ValueError(f"{name}: occupancy must have at least one cell per axis, got {a.shape}")
+        raise InputError(f"{name}: occupancy must have at least one cell per axis, got {a.shape}")
     if a.dtype == np.bool_:
         occ = a
     elif np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating):
         bad = ~((a == 0) | (a == 1))
         if bad.any():
             idx = tuple(int(i) for i in np.argwhere(bad)[0])
-            raise ValueError(
+            raise InputError(
                 f"{name}: occupancy must be boolean-like (only 0 and 1), found {a[idx]!r} at {idx}"
             )
         occ = a.astype(bool)
     else:
-        raise TypeError(
+        raise InputTypeError(
             f"{name}: occupancy must be a boolean or 0/1 numeric array, got dtype {a.dtype}"
         )
     if free_is_one:
@@ -113,21 +114,21 @@ def parse_cell(value, *, what: str = "cell") -> np.ndarray:
         try:
             vals = [int(p) for p in parts]
         except ValueError:
-            raise ValueError(f"{what}: expected three integers 'x,y,z', got {value!r}") from None
+            raise InputError(f"{what}: expected three integers 'x,y,z', got {value!r}") from None
     else:
         if any(isinstance(v, bool | np.bool_) for v in np.ravel(np.asarray(value, dtype=object))):
-            raise ValueError(f"{what}: coordinates must be integers, not booleans, got {value!r}")
+            raise InputError(f"{what}: coordinates must be integers, not booleans, got {value!r}")
         arr = np.asarray(value)
         if arr.shape != (3,):
-            raise ValueError(f"{what}: expected three integers (x, y, z), got {value!r}")
+            raise InputError(f"{what}: expected three integers (x, y, z), got {value!r}")
         if not np.issubdtype(arr.dtype, np.integer):
             if not np.all(np.asarray(arr, dtype=float) == np.round(np.asarray(arr, dtype=float))):
-                raise ValueError(f"{what}: coordinates must be integers, got {value!r}")
+                raise InputError(f"{what}: coordinates must be integers, got {value!r}")
         vals = [int(v) for v in arr]
     if len(vals) != 3:
-        raise ValueError(f"{what}: expected three integers 'x,y,z', got {value!r}")
+        raise InputError(f"{what}: expected three integers 'x,y,z', got {value!r}")
     if any(abs(v) > 2**31 - 1 for v in vals):
-        raise ValueError(f"{what}: coordinates {tuple(vals)} are too large for any map")
+        raise InputError(f"{what}: coordinates {tuple(vals)} are too large for any map")
     return np.array(vals, dtype=np.int32)
 
 
@@ -136,12 +137,12 @@ def check_cell(occupancy: np.ndarray, cell, *, what: str = "cell") -> np.ndarray
     c = parse_cell(cell, what=what)
     shape = occupancy.shape
     if np.any(c < 0) or np.any(c >= np.array(shape)):
-        raise ValueError(
+        raise InputError(
             f"{what} {tuple(int(v) for v in c)} is outside the map of shape {tuple(shape)}; "
             f"allowed: 0 <= x < {shape[0]}, 0 <= y < {shape[1]}, 0 <= z < {shape[2]}"
         )
     if occupancy[tuple(c)]:
-        raise ValueError(f"{what} {tuple(int(v) for v in c)} is on a blocked cell")
+        raise InputError(f"{what} {tuple(int(v) for v in c)} is on a blocked cell")
     return c
 
 
@@ -178,5 +179,5 @@ def make_world(occupancy, start, goal, rule: str = "strict") -> World:
     s = check_cell(occ, start, what="start")
     g = check_cell(occ, goal, what="goal")
     if np.array_equal(s, g):
-        raise ValueError(f"start and goal are the same cell {tuple(int(v) for v in s)}")
+        raise InputError(f"start and goal are the same cell {tuple(int(v) for v in s)}")
     return World(occupancy=occ, legal=legal_move_mask(occ, rule), start=s, goal=g, rule=rule)

@@ -12,6 +12,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..errors import InputError
 from ..params import Config
 
 __all__ = ["DEFAULT_BUDGET_MB", "ChunkPlan", "run_memory_bytes", "default_width", "plan_chunks"]
@@ -86,22 +87,22 @@ def plan_chunks(
     nd = len(devices)
     per_run = run_memory_bytes(shape, config)
     if not (isinstance(budget_mb, int | float) and math.isfinite(budget_mb) and budget_mb > 0):
-        raise ValueError(f"budget_mb must be a finite positive number of MiB, got {budget_mb!r}")
+        raise InputError(f"budget_mb must be a finite positive number of MiB, got {budget_mb!r}")
     budget = float(budget_mb) * 2**20
     if per_run * nd > budget:
-        raise ValueError(
+        raise InputError(
             f"one run needs about {per_run / 2**20:.0f} MiB ({nd} device(s) run one each), more than the "
             f"budget of {budget_mb:g} MiB; raise the budget or lower n_ants"
         )
     width = default_width(devices) if width is None else int(width)
     if width < 0:
-        raise ValueError(f"width must be >= 0 (0 = the whole chunk), got {width}")
+        raise InputError(f"width must be >= 0 (0 = the whole chunk), got {width}")
     fit_per_dev = int(budget // (per_run * nd))  # runs that may be in flight on one device
     per_dev_total = -(-n_runs // nd)
     if width == 0:
         return ChunkPlan(nd * min(fit_per_dev, per_dev_total), width)
     if width > fit_per_dev:
-        raise ValueError(
+        raise InputError(
             f"width {width} needs about {width * per_run * nd / 2**20:.0f} MiB, more than the budget of "
             f"{budget_mb:g} MiB; lower the width or raise the budget"
         )

@@ -18,6 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..engine.colony import ColonyOutput, ColonyWorld, device_world, run
+from ..errors import InputError
 from ..params import ColonyParams, Config, make_colony_params, split_params
 from ..planners.colony import colony_result, world_geo
 from ..problem import Problem, ProblemArrays, make_problem, stack_problems
@@ -34,7 +35,6 @@ __all__ = [
     "prepare_device_world",
     "stack_worlds",
 ]
-
 
 
 class RunParams(NamedTuple):
@@ -125,7 +125,7 @@ def run_batch(
     width = default_width(devices) if width is None else int(width)
     b = keys.shape[0]
     if b % len(devices):
-        raise ValueError(f"batch of {b} runs is not a multiple of {len(devices)} devices")
+        raise InputError(f"batch of {b} runs is not a multiple of {len(devices)} devices")
     if map_idx is None:
         world_dev = jax.tree.map(lambda a: a[None], world_dev)
         map_idx = np.zeros((b,), np.int32)

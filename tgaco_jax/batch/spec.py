@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
 from ..grid import check_rule
 from ..params import (
     PAPER_DEFAULTS,
@@ -124,11 +125,11 @@ class SweepResult:
 
 def _axis_values(name: str, vals, where: str) -> list[float]:
     if name not in PARAM_RANGES:
-        raise ValueError(
+        raise InputError(
             f"{where}: axis {name!r} is not a parameter; allowed: {', '.join(PARAM_RANGES)}"
         )
     if not isinstance(vals, list | tuple) or len(vals) == 0:
-        raise ValueError(f"{where}: axis {name!r} is empty; give a non-empty list of values")
+        raise InputError(f"{where}: axis {name!r} is empty; give a non-empty list of values")
     check_params({name: list(vals)}, where=f"{where}: axis {name!r}")
     return [float(v) for v in vals]
 
@@ -146,7 +147,7 @@ def build_param_sets(
     """
     check_params(base, where=f"{where}: base")
     if not axes:
-        raise ValueError(f"{where}: no axes; give at least one axis, e.g. alpha = [1, 2]")
+        raise InputError(f"{where}: no axes; give at least one axis, e.g. alpha = [1, 2]")
     ax = {k: _axis_values(k, v, where) for k, v in axes.items()}
     sets, labels, meta = [], [], []
     if mode == "one-at-a-time":
@@ -162,7 +163,7 @@ def build_param_sets(
             labels.append(",".join(f"{k}={v:g}" for k, v in zip(keys, combo, strict=True)))
             meta.append(dict(zip(keys, combo, strict=True)))
     else:
-        raise ValueError(
+        raise InputError(
             f"{where}: mode {mode!r} is not allowed; allowed: one-at-a-time, grid, cases"
         )
     return sets, labels, meta
@@ -188,7 +189,7 @@ _SWEEP_KEYS = (
 def _cases(cases, base: Mapping[str, float], where: str):
     """``(param_sets, labels, set_meta)`` of a ``[[cases]]`` list (mode ``cases``)."""
     if not isinstance(cases, list) or not cases:
-        raise ValueError(f"{where}: mode 'cases' needs a non-empty [[cases]] list")
+        raise InputError(f"{where}: mode 'cases' needs a non-empty [[cases]] list")
     sets, labels, meta = [], [], []
     for i, c in enumerate(cases):
         c = dict(c)
@@ -204,7 +205,7 @@ def _sweep_seeds(seeds, where: str) -> list[int]:
     """A sweep's seeds: a positive count ``n`` (``0..n-1``) or a list of seeds."""
     if isinstance(seeds, int) and not isinstance(seeds, bool):
         if seeds < 1:
-            raise ValueError(
+            raise InputError(
                 f"{where}: seeds must be a positive count or a non-empty list, got {seeds}"
             )
         seeds = list(range(seeds))
@@ -213,7 +214,7 @@ def _sweep_seeds(seeds, where: str) -> list[int]:
         or not seeds
         or not all(isinstance(s, int) and s >= 0 for s in seeds)
     ):
-        raise ValueError(
+        raise InputError(
             f"{where}: seeds must be a positive count or a non-empty list of non-negative integers"
         )
     return [check_seed(x, where=f"{where}: seeds") for x in seeds]
@@ -226,7 +227,7 @@ def load_sweep_config(path: str | Path) -> SweepSpec:
     check_keys(d, _SWEEP_KEYS, where)
     algorithm = d.get("algorithm", "tgaco")
     if algorithm not in COLONY_ALGORITHMS:
-        raise ValueError(
+        raise InputError(
             f"{where}: algorithm {algorithm!r} cannot be swept; allowed: {', '.join(COLONY_ALGORITHMS)}"
         )
     cfg0, par0 = preset(algorithm)

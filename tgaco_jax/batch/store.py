@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..errors import InputError
 from ..provenance import environment, write_json_atomic
 from ..result import PlanResult
 
@@ -103,7 +104,7 @@ def open_store(
     record). A new folder gets the manifest; a folder of another sweep, a folder of this
     sweep without ``resume``, or a path that is not a folder is a ``ValueError``."""
     if out_path.exists() and not out_path.is_dir():
-        raise ValueError(f"{out_path}: exists and is not a folder; choose another --out")
+        raise InputError(f"{out_path}: exists and is not a folder; choose another --out")
     manifest = out_path / "manifest.json"
     fp = spec.fingerprint(world)
     if not manifest.exists():
@@ -112,15 +113,15 @@ def open_store(
     try:
         old = json.loads(manifest.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError):
-        raise ValueError(
+        raise InputError(
             f"{manifest}: not a readable sweep manifest; choose another --out"
         ) from None
     if old.get("fingerprint") != fp:
-        raise ValueError(
+        raise InputError(
             f"{out_path}: holds a different sweep (fingerprint {old.get('fingerprint')}); choose another --out"
         )
     if not resume:
-        raise ValueError(
+        raise InputError(
             f"{out_path}: already holds this sweep; pass --resume to continue it, or choose another --out"
         )
     return _stored_runs(out_path, set_idx, run_seeds)

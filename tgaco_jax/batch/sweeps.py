@@ -10,6 +10,7 @@ from typing import Any
 import jax
 import numpy as np
 
+from ..errors import InputError
 from ..grid import check_rule
 from ..params import (
     PAPER_DEFAULTS,
@@ -42,12 +43,12 @@ def _spec_from_arguments(
 ) -> SweepSpec:
     """The :class:`SweepSpec` of :func:`sweep`'s arguments (sets on the algorithm's preset)."""
     if algorithm not in COLONY_ALGORITHMS:
-        raise ValueError(
+        raise InputError(
             f"unknown colony algorithm {algorithm!r}; allowed: {', '.join(COLONY_ALGORITHMS)}"
         )
     cfg0, par0 = preset(algorithm)
     if not params_batch:
-        raise ValueError("params_batch is empty; give at least one parameter set")
+        raise InputError("params_batch is empty; give at least one parameter set")
     sets = []
     for i, s in enumerate(params_batch):
         if isinstance(s, ColonyParams):
@@ -56,7 +57,7 @@ def _spec_from_arguments(
         sets.append({**PAPER_DEFAULTS, **par0, **{k: float(v) for k, v in s.items()}})
     seeds = [check_seed(s, where="seeds") for s in seeds]
     if not seeds:
-        raise ValueError("seeds must be a non-empty list of non-negative integers")
+        raise InputError("seeds must be a non-empty list of non-negative integers")
     if isinstance(config, Mapping):
         config = config_from_dict(config, base=cfg0)
     return SweepSpec(

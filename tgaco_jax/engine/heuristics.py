@@ -20,6 +20,7 @@ from typing import NamedTuple
 import jax.numpy as jnp
 import numpy as np
 
+from ..errors import InputError
 from ..grid import MOVE_LENGTHS, MOVES
 
 __all__ = [
@@ -86,7 +87,7 @@ def log_eta_table(kind: str, mu1, mu2):
     elif kind == "step":
         eta = jnp.broadcast_to(1.0 / d, (27, 26))
     else:
-        raise ValueError(f"no table heuristic {kind!r}")
+        raise InputError(f"no table heuristic {kind!r}")
     return jnp.log(jnp.maximum(eta, ETA_FLOOR))
 
 

@@ -25,6 +25,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..errors import InputError
 from ..world import as_occupancy, check_cell
 from .io import MapData, load_npz
 
@@ -128,7 +129,7 @@ def builtin_spec(name: str) -> BuiltinSpec:
     for s in BUILTIN_SPECS:
         if s.name == name:
             return s
-    raise ValueError(f"unknown built-in map {name!r}; built-in maps: {', '.join(builtin_names())}")
+    raise InputError(f"unknown built-in map {name!r}; built-in maps: {', '.join(builtin_names())}")
 
 
 def builtin_path(name: str) -> Path:
@@ -141,13 +142,13 @@ def builtin_map(name: str) -> MapData:
     spec = builtin_spec(name)
     path = builtin_path(name)
     if not path.is_file():
-        raise ValueError(
+        raise InputError(
             f"built-in map file {path} is missing; reinstall the package or run "
             "experiments/make_maps.py --write"
         )
     data = load_npz(path)
     if data.occupancy.shape != spec.shape or data.start is None or data.goal is None:
-        raise ValueError(
+        raise InputError(
             f"built-in map file {path} does not match its recipe (shape {spec.shape} with start "
             "and goal); run experiments/make_maps.py"
         )
@@ -167,7 +168,7 @@ def save_builtin(path: str | os.PathLike, spec: BuiltinSpec, occupancy) -> None:
     """Write ``occupancy`` as a built-in map file for ``spec`` (packed bits, recipe stored)."""
     occ = as_occupancy(occupancy, name=str(path))
     if occ.shape != spec.shape:
-        raise ValueError(
+        raise InputError(
             f"{spec.name}: occupancy has shape {occ.shape}, the recipe says {spec.shape}"
         )
     start = check_cell(occ, spec.start, what=f"{spec.name}: start")

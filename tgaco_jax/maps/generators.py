@@ -23,6 +23,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from ..world import MOVES, N_MOVES, check_rule, flat_index, legal_move_mask, parse_cell
 
 __all__ = [
@@ -77,7 +78,7 @@ def _wavefront(legal: np.ndarray, start: np.ndarray, goal: np.ndarray | None) ->
 def _cell_in(shape: tuple[int, int, int], cell, what: str) -> np.ndarray:
     c = parse_cell(cell, what=what)
     if np.any(c < 0) or np.any(c >= np.array(shape)):
-        raise ValueError(
+        raise InputError(
             f"{what} {tuple(int(v) for v in c)} is outside the map of shape {shape}; "
             f"allowed: 0 <= x < {shape[0]}, 0 <= y < {shape[1]}, 0 <= z < {shape[2]}"
         )
@@ -129,7 +130,7 @@ def _shape3(shape, fn: str) -> tuple[int, int, int]:
     except (TypeError, ValueError):
         ok = False
     if not ok:
-        raise ValueError(f"{fn}: shape must be three positive integers (X, Y, Z), got {shape!r}")
+        raise InputError(f"{fn}: shape must be three positive integers (X, Y, Z), got {shape!r}")
     return s  # type: ignore[return-value]
 
 
@@ -140,19 +141,19 @@ class _Setup:
         self.fn = fn
         self.shape = _shape3(shape, fn)
         if isinstance(fill, bool) or not isinstance(fill, int | float | np.number):
-            raise TypeError(f"{fn}: fill must be a number in [0, {_MAX_FILL}], got {fill!r}")
+            raise InputTypeError(f"{fn}: fill must be a number in [0, {_MAX_FILL}], got {fill!r}")
         if not 0.0 <= float(fill) <= _MAX_FILL:
-            raise ValueError(f"{fn}: fill must be in [0, {_MAX_FILL}], got {fill!r}")
+            raise InputError(f"{fn}: fill must be in [0, {_MAX_FILL}], got {fill!r}")
         self.fill = float(fill)
         if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-            raise ValueError(f"{fn}: seed must be a non-negative integer, got {seed!r}")
+            raise InputError(f"{fn}: seed must be a non-negative integer, got {seed!r}")
         self.seed = int(seed)
         check_rule(rule)
         self.rule = rule
         if isinstance(margin, bool) or not isinstance(margin, int | np.integer) or margin < 0:
-            raise ValueError(f"{fn}: margin must be a non-negative integer, got {margin!r}")
+            raise InputError(f"{fn}: margin must be a non-negative integer, got {margin!r}")
         if isinstance(max_tries, bool) or not isinstance(max_tries, int) or max_tries < 1:
-            raise ValueError(f"{fn}: max_tries must be a positive integer, got {max_tries!r}")
+            raise InputError(f"{fn}: max_tries must be a positive integer, got {max_tries!r}")
         self.max_tries = max_tries
         hi = np.array(self.shape, dtype=np.int32) - 1
         self.start = _cell_in(
@@ -160,7 +161,7 @@ class _Setup:
         )
         self.goal = _cell_in(self.shape, hi if goal is None else goal, f"{fn}: goal")
         if np.array_equal(self.start, self.goal):
-            raise ValueError(
+            raise InputError(
                 f"{fn}: start and goal are the same cell {tuple(int(v) for v in self.start)}"
             )
         self.protect = np.zeros(self.shape, dtype=bool)  # bool[X, Y, Z], cells kept free
@@ -179,7 +180,7 @@ class _Setup:
             build(rng, canvas)
             if reachable(canvas.occ, self.start, self.goal, self.rule):
                 return canvas.occ
-        raise ValueError(
+        raise InputError(
             f"{self.fn}: goal {tuple(int(v) for v in self.goal)} not reachable from start "
             f"{tuple(int(v) for v in self.start)} under rule {self.rule!r} after {self.max_tries} "
             f"tries (seed {self.seed}, fill {self.fill:g}); lower fill, change the seed or raise max_tries"
@@ -222,7 +223,7 @@ class _Canvas:
         """Call ``place`` until the target count is reached."""
         while not self.full:
             if self.budget <= 0:
-                raise ValueError(f"{fn}: could not reach the requested fill; lower fill")
+                raise InputError(f"{fn}: could not reach the requested fill; lower fill")
             place()
 
 
@@ -283,7 +284,7 @@ def random_boxes(
     else:
         ms = np.broadcast_to(np.asarray(max_side), (3,))
         if not np.issubdtype(ms.dtype, np.integer) or np.any(ms < 1):
-            raise ValueError(f"random_boxes: max_side must be positive integers, got {max_side!r}")
+            raise InputError(f"random_boxes: max_side must be positive integers, got {max_side!r}")
         side = tuple(int(v) for v in ms)
 
     def build(rng: np.random.Generator, canvas: _Canvas) -> None:
@@ -321,7 +322,7 @@ def city(
     if not (
         0 <= pillar_share <= 1 and 0 <= floating_share <= 1 and pillar_share + floating_share <= 1
     ):
-        raise ValueError(
+        raise InputError(
             f"city: pillar_share and floating_share must be in [0, 1] with sum <= 1, "
             f"got {pillar_share!r} and {floating_share!r}"
         )
@@ -384,23 +385,23 @@ def walls(
     st = _Setup("walls", shape, fill, seed, start, goal, rule, margin, max_tries)
     ax = int(np.argmax(np.abs(st.goal - st.start))) if axis is None else axis
     if ax not in (0, 1, 2):
-        raise ValueError(f"walls: axis must be 0, 1 or 2, got {axis!r}")
+        raise InputError(f"walls: axis must be 0, 1 or 2, got {axis!r}")
     a0, a1 = sorted((int(st.start[ax]), int(st.goal[ax])))
     lo_pos, hi_pos = a0 + margin + 1, a1 - margin - 1  # walls go in [lo_pos, hi_pos]
     span = hi_pos - lo_pos + 1
     if span < 1:
-        raise ValueError(
+        raise InputError(
             f"walls: start and goal are too close along axis {ax} for a wall between their margins"
         )
     nw = max(1, span // 4) if n_walls is None else n_walls
     if not isinstance(nw, int) or not 1 <= nw <= span:
-        raise ValueError(f"walls: n_walls must be an integer in [1, {span}], got {n_walls!r}")
+        raise InputError(f"walls: n_walls must be an integer in [1, {span}], got {n_walls!r}")
     if not isinstance(holes, int) or holes < 1:
-        raise ValueError(f"walls: holes must be a positive integer, got {holes!r}")
+        raise InputError(f"walls: holes must be a positive integer, got {holes!r}")
     h_lo, h_hi = (int(v) for v in hole_size)
     plane = [n for i, n in enumerate(st.shape) if i != ax]  # the two in-plane sizes
     if not 1 <= h_lo <= h_hi:
-        raise ValueError(f"walls: hole_size must be (lo, hi) with 1 <= lo <= hi, got {hole_size!r}")
+        raise InputError(f"walls: hole_size must be (lo, hi) with 1 <= lo <= hi, got {hole_size!r}")
     positions = [lo_pos + (2 * k + 1) * span // (2 * nw) for k in range(nw)]
     side = _default_side(st.shape)
     spread = max(2, min(plane) // 3)  # wanted in-plane distance to the previous wall's holes
@@ -453,9 +454,9 @@ def terrain(
     """
     st = _Setup("terrain", shape, fill, seed, start, goal, rule, margin, max_tries)
     if not isinstance(bumps, int) or bumps < 1:
-        raise ValueError(f"terrain: bumps must be a positive integer, got {bumps!r}")
+        raise InputError(f"terrain: bumps must be a positive integer, got {bumps!r}")
     if not 0 <= floating_share <= 1:
-        raise ValueError(f"terrain: floating_share must be in [0, 1], got {floating_share!r}")
+        raise InputError(f"terrain: floating_share must be in [0, 1], got {floating_share!r}")
     X, Y, Z = st.shape
     gx, gy = np.meshgrid(np.arange(X), np.arange(Y), indexing="ij")  # (X, Y) each
     r = max(1.0, min(X, Y) / 8)

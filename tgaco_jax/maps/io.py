@@ -28,6 +28,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..errors import InputError
 from ..world import as_occupancy, check_cell, parse_cell
 
 __all__ = [
@@ -83,11 +84,11 @@ def load_npy(path: PathLike, *, free_is_one: bool = False) -> np.ndarray:
     try:
         a = np.load(p, allow_pickle=False)
     except FileNotFoundError:
-        raise ValueError(f"{p}: file not found") from None
+        raise InputError(f"{p}: file not found") from None
     except (ValueError, OSError, EOFError) as e:
-        raise ValueError(f"{p}: not a readable .npy array without pickles ({e})") from None
+        raise InputError(f"{p}: not a readable .npy array without pickles ({e})") from None
     if not isinstance(a, np.ndarray):
-        raise ValueError(f"{p}: expected a single .npy array, got {type(a).__name__}")
+        raise InputError(f"{p}: expected a single .npy array, got {type(a).__name__}")
     return as_occupancy(a, name=str(p), free_is_one=free_is_one)
 
 
@@ -96,10 +97,10 @@ def _unpack_bits(npz, where: str) -> np.ndarray:
     shape = tuple(int(v) for v in np.asarray(npz["shape"]).ravel())
     bits = np.asarray(npz["occupancy_bits"])
     if len(shape) != 3 or min(shape) < 1:
-        raise ValueError(f"{where}: 'shape' must hold three positive integers, got {shape}")
+        raise InputError(f"{where}: 'shape' must hold three positive integers, got {shape}")
     n = shape[0] * shape[1] * shape[2]
     if bits.dtype != np.uint8 or bits.ndim != 1 or bits.size != (n + 7) // 8:
-        raise ValueError(
+        raise InputError(
             f"{where}: 'occupancy_bits' must be uint8[{(n + 7) // 8}] for shape {shape}, "
             f"got {bits.dtype}{list(bits.shape)}"
         )
@@ -113,7 +114,7 @@ def _optional_cell(npz, key: str, occ: np.ndarray, where: str) -> np.ndarray | N
     try:
         cell = parse_cell(np.asarray(npz[key]), what=what)
     except OverflowError:
-        raise ValueError(f"{what}: coordinates out of the int32 range: {npz[key]!r}") from None
+        raise InputError(f"{what}: coordinates out of the int32 range: {npz[key]!r}") from None
     return check_cell(occ, cell, what=what)
 
 
@@ -134,11 +135,11 @@ def load_npz(path: PathLike, *, free_is_one: bool = False) -> MapData:
     try:
         npz = np.load(p, allow_pickle=False)
     except FileNotFoundError:
-        raise ValueError(f"{p}: file not found") from None
+        raise InputError(f"{p}: file not found") from None
     except (ValueError, OSError, EOFError, zipfile.BadZipFile) as e:
-        raise ValueError(f"{p}: not a readable .npz archive ({e})") from None
+        raise InputError(f"{p}: not a readable .npz archive ({e})") from None
     if not isinstance(npz, np.lib.npyio.NpzFile):
-        raise ValueError(f"{p}: expected a .npz archive, found a single .npy array")
+        raise InputError(f"{p}: expected a .npz archive, found a single .npy array")
     with npz:
         keys = list(npz.files)
         try:
@@ -149,14 +150,14 @@ def load_npz(path: PathLike, *, free_is_one: bool = False) -> MapData:
             elif len(keys) == 1:
                 raw = npz[keys[0]]
             else:
-                raise ValueError(
+                raise InputError(
                     f"{p}: no 'occupancy' array among {keys}; store the map as 'occupancy' "
                     "(or as the only array of the file)"
                 )
         except ValueError as e:
             if str(e).startswith(where):
                 raise
-            raise ValueError(f"{p}: cannot read the occupancy array ({e})") from None
+            raise InputError(f"{p}: cannot read the occupancy array ({e})") from None
         occ = as_occupancy(raw, name=where, free_is_one=free_is_one)
         start = _optional_cell(npz, "start", occ, where)
         goal = _optional_cell(npz, "goal", occ, where)
@@ -178,24 +179,24 @@ def _read_lines(path: PathLike) -> list[str]:
     try:
         return p.read_text(encoding="ascii", errors="strict").splitlines()
     except FileNotFoundError:
-        raise ValueError(f"{p}: file not found") from None
+        raise InputError(f"{p}: file not found") from None
     except UnicodeDecodeError as e:
-        raise ValueError(f"{p}: not an ASCII text file (byte {e.start})") from None
+        raise InputError(f"{p}: not an ASCII text file (byte {e.start})") from None
     except OSError as e:
-        raise ValueError(f"{p}: cannot read the file ({e})") from None
+        raise InputError(f"{p}: cannot read the file ({e})") from None
 
 
-def _field_error(path, lineno: int, line: str, fields: str, n: int) -> ValueError:
+def _field_error(path, lineno: int, line: str, fields: str, n: int) -> InputError:
     """The error for a data line that does not match the expected integer fields."""
     parts = line.split()
     if len(parts) != n:
-        return ValueError(
+        return InputError(
             f"{path}:{lineno}: expected {n} fields '{fields}', got {len(parts)}: {line.strip()!r}"
         )
     for part in parts:
         if not re.fullmatch(_INT, part):
-            return ValueError(f"{path}:{lineno}: {part!r} is not an integer; expected '{fields}'")
-    return ValueError(f"{path}:{lineno}: cannot parse {line.strip()!r}; expected '{fields}'")
+            return InputError(f"{path}:{lineno}: {part!r} is not an integer; expected '{fields}'")
+    return InputError(f"{path}:{lineno}: cannot parse {line.strip()!r}; expected '{fields}'")
 
 
 def load_3dmap(path: PathLike) -> np.ndarray:
@@ -208,17 +209,17 @@ def load_3dmap(path: PathLike) -> np.ndarray:
     p = Path(path)
     lines = _read_lines(p)
     if not lines or not lines[0].strip():
-        raise ValueError(f"{p}:1: empty first line; expected the header 'voxel X Y Z'")
+        raise InputError(f"{p}:1: empty first line; expected the header 'voxel X Y Z'")
     m = _HEADER.fullmatch(lines[0])
     if m is None:
-        raise ValueError(
+        raise InputError(
             f"{p}:1: bad header {lines[0].strip()!r}; expected 'voxel X Y Z' with three positive integers"
         )
     shape = tuple(int(v) for v in m.groups())
     if min(shape) < 1:
-        raise ValueError(f"{p}:1: map size {shape} must be three positive integers")
+        raise InputError(f"{p}:1: map size {shape} must be three positive integers")
     if shape[0] * shape[1] * shape[2] > _MAX_CELLS:
-        raise ValueError(f"{p}:1: map size {shape} is too large; at most {_MAX_CELLS} cells")
+        raise InputError(f"{p}:1: map size {shape} is too large; at most {_MAX_CELLS} cells")
     linenos: list[int] = []
     coords: list[tuple[str, str, str]] = []
     for i, line in enumerate(lines[1:], start=2):
@@ -236,14 +237,14 @@ def load_3dmap(path: PathLike) -> np.ndarray:
         v = np.array(coords, dtype=np.int64)  # (N, 3)
     except OverflowError:  # some coordinate does not even fit in int64: outside anyway
         k = next(k for k, c in enumerate(coords) if any(abs(int(t)) >= 2**63 - 1 for t in c))
-        raise ValueError(
+        raise InputError(
             f"{p}:{linenos[k]}: voxel {tuple(int(t) for t in coords[k])} is outside the declared "
             f"size {shape}"
         ) from None
     out = ((v < 0) | (v >= np.array(shape))).any(axis=1)
     if out.any():
         k = int(np.argmax(out))
-        raise ValueError(
+        raise InputError(
             f"{p}:{linenos[k]}: voxel {tuple(int(c) for c in v[k])} is outside the declared size "
             f"{shape}; allowed: 0 <= x < {shape[0]}, 0 <= y < {shape[1]}, 0 <= z < {shape[2]}"
         )
@@ -286,9 +287,9 @@ def load_3dscen(path: PathLike, *, shape: Iterable[int] | None = None) -> list[S
     lines = _read_lines(p)
     if not lines or lines[0].split() != ["version", "1"]:
         got = lines[0].strip() if lines else ""
-        raise ValueError(f"{p}:1: bad header {got!r}; expected 'version 1'")
+        raise InputError(f"{p}:1: bad header {got!r}; expected 'version 1'")
     if len(lines) < 2 or not lines[1].strip():
-        raise ValueError(f"{p}:2: missing map name; expected the name of the .3dmap file")
+        raise InputError(f"{p}:2: missing map name; expected the name of the .3dmap file")
     lim = None if shape is None else np.array([int(v) for v in shape], dtype=np.int64)
     out: list[Scenario] = []
     for i, line in enumerate(lines[2:], start=3):
@@ -296,27 +297,27 @@ def load_3dscen(path: PathLike, *, shape: Iterable[int] | None = None) -> list[S
         if not parts:
             continue
         if len(parts) != 8:
-            raise ValueError(
+            raise InputError(
                 f"{p}:{i}: expected 8 fields '{_SCEN_FIELDS}', got {len(parts)}: {line.strip()!r}"
             )
         for part in parts[:6]:
             if not re.fullmatch(_INT, part):
-                raise ValueError(
+                raise InputError(
                     f"{p}:{i}: coordinate {part!r} is not an integer; expected '{_SCEN_FIELDS}'"
                 )
         for part in parts[6:]:
             if not re.fullmatch(_FLOAT, part):
-                raise ValueError(
+                raise InputError(
                     f"{p}:{i}: {part!r} is not a finite number; expected '{_SCEN_FIELDS}'"
                 )
         c = [int(v) for v in parts[:6]]
         if any(abs(v) > _INT32_MAX for v in c):
-            raise ValueError(f"{p}:{i}: coordinate out of the int32 range in {line.strip()!r}")
+            raise InputError(f"{p}:{i}: coordinate out of the int32 range in {line.strip()!r}")
         c = np.array(c, dtype=np.int64)
         if lim is not None:
             for what, cell in (("start", c[:3]), ("goal", c[3:])):
                 if np.any(cell < 0) or np.any(cell >= lim):
-                    raise ValueError(
+                    raise InputError(
                         f"{p}:{i}: {what} {tuple(int(v) for v in cell)} is outside the map of "
                         f"shape {tuple(int(v) for v in lim)}"
                     )
@@ -335,7 +336,7 @@ def save_3dscen(path: PathLike, map_name: str, scenarios: Iterable[Scenario]) ->
     """Write ``scenarios`` as a MovingAI ``.3dmap.3dscen`` file for the map ``map_name``."""
     p = Path(path)
     if not map_name or any(ch in map_name for ch in "\r\n"):
-        raise ValueError(f"{p}: map name must be one non-empty line, got {map_name!r}")
+        raise InputError(f"{p}: map name must be one non-empty line, got {map_name!r}")
     with p.open("w", encoding="ascii", newline="\n") as f:
         f.write(f"version 1\n{map_name}\n")
         for k, s in enumerate(scenarios):
@@ -377,7 +378,7 @@ def save_map(
     p = Path(path)
     suffix = file_suffix(p)
     if suffix not in MAP_SUFFIXES:
-        raise ValueError(
+        raise InputError(
             f"{p}: unknown map file suffix {p.suffix!r}; allowed: {', '.join(MAP_SUFFIXES)}"
         )
     occ = as_occupancy(occupancy, name=str(p))
@@ -410,7 +411,7 @@ def default_endpoints(occupancy) -> tuple[np.ndarray, np.ndarray]:
     goal = np.array(occ.shape, dtype=np.int32) - 1
     for what, c in (("start", start), ("goal", goal)):
         if occ[tuple(c)]:
-            raise ValueError(
+            raise InputError(
                 f"default {what} corner {tuple(int(v) for v in c)} is blocked; "
                 "choose free endpoints with --start/--goal"
             )

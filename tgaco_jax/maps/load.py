@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..errors import InputError
 from .builtin import builtin_map, builtin_names
 from .io import MAP_SUFFIXES, MapData, PathLike, file_suffix, load_3dmap, load_npy, load_npz
 
@@ -28,7 +29,7 @@ def load_map(spec: PathLike, *, free_is_one: bool = False) -> MapData:
     """
     if isinstance(spec, str) and spec in builtin_names():
         if free_is_one:
-            raise ValueError(
+            raise InputError(
                 f"{spec}: free_is_one applies to .npy/.npz files only; built-in maps are True = blocked"
             )
         return builtin_map(spec)
@@ -37,7 +38,7 @@ def load_map(spec: PathLike, *, free_is_one: bool = False) -> MapData:
     if not p.is_file():
         known = ", ".join(builtin_names())
         kind = "map file not found" if p.suffix or p.parent != Path(".") else "unknown map"
-        raise ValueError(
+        raise InputError(
             f"{kind} {str(spec)!r}: neither an existing file nor a built-in map; built-in maps: {known}"
         )
     if suffix == ".npy":
@@ -46,15 +47,15 @@ def load_map(spec: PathLike, *, free_is_one: bool = False) -> MapData:
         return load_npz(p, free_is_one=free_is_one)
     if suffix == ".3dmap":
         if free_is_one:
-            raise ValueError(
+            raise InputError(
                 f"{p}: free_is_one applies to .npy/.npz files only; a .3dmap lists blocked voxels"
             )
         return MapData(p.name, load_3dmap(p), None, None)
     if suffix == ".3dscen":
-        raise ValueError(
+        raise InputError(
             f"{p}: a .3dscen file holds scenarios, not a map; load its .3dmap and read the "
             "scenarios with load_3dscen"
         )
-    raise ValueError(
+    raise InputError(
         f"{p}: unknown map file suffix {p.suffix!r}; allowed: {', '.join(MAP_SUFFIXES)}"
     )

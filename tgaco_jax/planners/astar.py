@@ -28,6 +28,7 @@ import time
 
 import numpy as np
 
+from ..errors import InputError
 from ..grid import (
     MOVE_LENGTHS,
     N_MOVES,
@@ -52,6 +53,7 @@ __all__ = [
     "search_cells",
 ]
 
+
 def octile_distance(cells, goal) -> np.ndarray:
     """The 3D octile distance from ``cells`` (``int[..., 3]``) to ``goal`` (``int[3]``).
 
@@ -66,11 +68,11 @@ def check_legal(legal, shape: tuple[int, ...]) -> np.ndarray:
     """Validate a precomputed legal-move mask for a map of ``shape``; return it as ``uint32``."""
     lg = np.asarray(legal)
     if lg.shape != tuple(shape):
-        raise ValueError(
+        raise InputError(
             f"legal-move mask has shape {lg.shape}, but the map has shape {tuple(shape)}"
         )
     if not np.issubdtype(lg.dtype, np.integer):
-        raise ValueError(f"legal-move mask must be an integer array, got dtype {lg.dtype}")
+        raise InputError(f"legal-move mask must be an integer array, got dtype {lg.dtype}")
     return lg.astype(np.uint32, copy=False)
 
 
@@ -81,7 +83,7 @@ def prepare_query(occupancy, start, goal, rule: str, legal):
     s = check_cell(occ, start, what="start")
     g = check_cell(occ, goal, what="goal")
     if np.array_equal(s, g):
-        raise ValueError(f"start and goal are the same cell {tuple(int(v) for v in s)}")
+        raise InputError(f"start and goal are the same cell {tuple(int(v) for v in s)}")
     lg = legal_move_mask(occ, rule) if legal is None else check_legal(legal, occ.shape)
     return occ, s, g, lg
 

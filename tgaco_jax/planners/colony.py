@@ -17,6 +17,7 @@ import jax
 import numpy as np
 
 from ..engine.colony import ColonyOutput, device_world, run
+from ..errors import InputError
 from ..params import ColonyParams, Config, resolve
 from ..problem import Problem
 from ..result import PlanResult, failed_result, result_from_path
@@ -98,7 +99,7 @@ def world_geo(world: World, cfg: Config, geodesic_weights):
             "geo", world, lambda: jax.block_until_ready(geodesic_field(world.legal, world.goal))
         )
     if any(float(w) != 0.0 for w in np.ravel(geodesic_weights)):
-        raise ValueError(
+        raise InputError(
             "parameter 'geodesic' is nonzero but config.geo_field is false; set geo_field = true "
             "(a Config object is used as given: pass a dict of changes to keep an algorithm's preset)"
         )

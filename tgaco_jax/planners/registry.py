@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import NamedTuple
 
+from ..errors import InputError
 from ..metrics import check_path
 from ..problem import Problem
 from ..result import PlanResult, failed_result
@@ -43,9 +44,9 @@ PLANNERS: dict[str, Planner] = {}
 def register(planner: Planner) -> Planner:
     """Add ``planner`` to :data:`PLANNERS` (a name may be registered once)."""
     if planner.name in PLANNERS:
-        raise ValueError(f"a planner named {planner.name!r} is already registered")
+        raise InputError(f"a planner named {planner.name!r} is already registered")
     if planner.kind not in ("colony", "exact"):
-        raise ValueError(f"planner kind must be 'colony' or 'exact', got {planner.kind!r}")
+        raise InputError(f"planner kind must be 'colony' or 'exact', got {planner.kind!r}")
     PLANNERS[planner.name] = planner
     return planner
 
@@ -53,7 +54,7 @@ def register(planner: Planner) -> Planner:
 def get_planner(name: str) -> Planner:
     """The planner called ``name``, else ``ValueError`` naming the allowed ones."""
     if name not in PLANNERS:
-        raise ValueError(f"unknown algorithm {name!r}; allowed: {', '.join(PLANNERS)}")
+        raise InputError(f"unknown algorithm {name!r}; allowed: {', '.join(PLANNERS)}")
     return PLANNERS[name]
 
 

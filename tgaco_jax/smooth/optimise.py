@@ -37,6 +37,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
+from ..errors import InputError
 from .verify import OFFSETS8
 
 __all__ = [
@@ -248,13 +249,13 @@ class OptimiserRun(NamedTuple):
 def check_settings(s: OptimiserSettings) -> None:
     """Raise a one-line ``ValueError`` for the first bad option of ``s``."""
     if s.method not in METHODS:
-        raise ValueError(f"unknown method {s.method!r}; allowed: {', '.join(METHODS)}")
+        raise InputError(f"unknown method {s.method!r}; allowed: {', '.join(METHODS)}")
     if int(s.iterations) < 1:
-        raise ValueError(f"iterations must be >= 1, got {s.iterations}")
+        raise InputError(f"iterations must be >= 1, got {s.iterations}")
     if int(s.samples_per_step) < 1:
-        raise ValueError(f"samples_per_step must be >= 1, got {s.samples_per_step}")
+        raise InputError(f"samples_per_step must be >= 1, got {s.samples_per_step}")
     if not 0.0 <= s.margin <= 0.5:
-        raise ValueError(f"margin must be in [0, 0.5], got {s.margin}")
+        raise InputError(f"margin must be in [0, 0.5], got {s.margin}")
     w_length, w_curvature, w_spacing, w_clearance = s.weights
     for name, v in (
         ("w_length", w_length),
@@ -263,9 +264,9 @@ def check_settings(s: OptimiserSettings) -> None:
         ("w_clearance", w_clearance),
     ):
         if not (math.isfinite(v) and v >= 0):
-            raise ValueError(f"{name} must be a finite number >= 0, got {v}")
+            raise InputError(f"{name} must be a finite number >= 0, got {v}")
     if not (math.isfinite(s.learning_rate) and s.learning_rate > 0):
-        raise ValueError(f"learning_rate must be > 0, got {s.learning_rate}")
+        raise InputError(f"learning_rate must be > 0, got {s.learning_rate}")
 
 
 def run_optimiser(

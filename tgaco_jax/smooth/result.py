@@ -9,6 +9,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..errors import InputError
+
 __all__ = ["SmoothResult", "write_trajectory_csv"]
 
 
@@ -73,7 +75,7 @@ def write_trajectory_csv(path: str | os.PathLike, trajectory: ArrayLike) -> None
     """
     t = np.asarray(trajectory, dtype=np.float64)
     if t.ndim != 2 or t.shape[1] != 3:
-        raise ValueError(f"a trajectory must be an array of shape (M, 3), got shape {t.shape}")
+        raise InputError(f"a trajectory must be an array of shape (M, 3), got shape {t.shape}")
     with open(path, "w", encoding="utf-8", newline="") as f:
         f.write("x,y,z\n")
         for x, y, z in t.tolist():

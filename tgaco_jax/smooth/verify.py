@@ -32,6 +32,7 @@ import itertools
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..errors import InputError
 from ..metrics import check_path
 from ..world import as_occupancy
 
@@ -191,13 +192,13 @@ def check_trajectory(
     occ = as_occupancy(occupancy)
     p = np.asarray(trajectory, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] != 3 or len(p) < 1:
-        raise ValueError(f"a trajectory must be an array of shape (M, 3), got shape {p.shape}")
+        raise InputError(f"a trajectory must be an array of shape (M, 3), got shape {p.shape}")
     if not np.all(np.isfinite(p)):
         return "trajectory has non-finite coordinates"
     if len(p) == 1:
         p = np.concatenate([p, p])
     if not 0 < spacing <= 0.5:
-        raise ValueError(f"spacing must be in (0, 0.5], got {spacing}")
+        raise InputError(f"spacing must be in (0, 0.5], got {spacing}")
     exact = _exact_segment_hits(occ, p)
     if len(exact):
         i = int(exact[0])
@@ -260,23 +261,23 @@ def validate_grid_path(path: ArrayLike, occ: np.ndarray, rule: str) -> np.ndarra
     """The grid path as ``int64[K, 3]``, or a one-line ``ValueError`` naming the problem."""
     p = np.asarray(path)
     if p.ndim != 2 or p.shape[1] != 3:
-        raise ValueError(f"invalid path: expected an array of shape (K, 3), got shape {p.shape}")
+        raise InputError(f"invalid path: expected an array of shape (K, 3), got shape {p.shape}")
     if p.dtype == np.bool_ or not (
         np.issubdtype(p.dtype, np.integer) or np.issubdtype(p.dtype, np.floating)
     ):
-        raise ValueError(f"invalid path: expected integer cell coordinates, got dtype {p.dtype}")
+        raise InputError(f"invalid path: expected integer cell coordinates, got dtype {p.dtype}")
     if np.issubdtype(p.dtype, np.floating):
         bad = ~np.isfinite(p) | (p != np.round(p))
         if bad.any():
             i = int(np.argwhere(bad)[0, 0])
-            raise ValueError(
+            raise InputError(
                 f"invalid path: expected integer cell coordinates, row {i} is {p[i].tolist()}"
             )
     if p.shape[0] < 2:
-        raise ValueError(f"invalid path: needs at least 2 cells (start and goal), got {p.shape[0]}")
+        raise InputError(f"invalid path: needs at least 2 cells (start and goal), got {p.shape[0]}")
     why = check_path(p.astype(np.int64), occ, rule=rule)
     if why is not None:
-        raise ValueError(f"invalid path: {why}")
+        raise InputError(f"invalid path: {why}")
     return p.astype(np.int64)
 
 

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..batch.runner import ColonyWorld, prepare_device_world, stack_worlds
+from ..errors import InputError
 from .spec import TuneSpec
 
 __all__ = ["Family", "prepare_family"]
@@ -54,11 +55,11 @@ def prepare_family(spec: TuneSpec) -> Family:
             try:
                 occ = gen(spec.shape, spec.fill, s, rule=spec.rule, **spec.map_options)
             except TypeError as e:
-                raise ValueError(f"{spec.where} [maps] options: {e}") from None
+                raise InputError(f"{spec.where} [maps] options: {e}") from None
             _, world = prepare_world(occ, None, None, spec.rule)
             r, f_ref = _reference(spec, world)
             if not r.success or not math.isfinite(f_ref) or f_ref <= 0:
-                raise ValueError(
+                raise InputError(
                     f"{spec.where} [maps]: {part} map seed {s}: no reference path ({r.message}); "
                     f"change the seeds, the fill or the limits"
                 )

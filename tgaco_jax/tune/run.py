@@ -19,6 +19,7 @@ import numpy as np
 
 from ..batch.plan import DEFAULT_BUDGET_MB
 from ..batch.spec import build_param_sets
+from ..errors import InputError
 from ..params import PAPER_DEFAULTS
 from ..provenance import write_bytes_atomic, write_json_atomic, write_text_atomic
 from ..result import jsonable
@@ -100,14 +101,14 @@ def _load_state(path: Path, fingerprint: str, state0: ESState) -> tuple[int, ESS
     with np.load(path) as s:
         fp = str(s["fingerprint"])
         if fp != fingerprint:
-            raise ValueError(
+            raise InputError(
                 f"{path}: holds a different tune (fingerprint {fp}, this config {fingerprint}); choose another --out"
             )
         n = int(s["n_opt"])
         leaves = [s[f"opt_{i}"] for i in range(n)]
         treedef = jax.tree.structure(state0.opt_state)
         if treedef.num_leaves != n:
-            raise ValueError(f"{path}: the optimizer state does not match the config's optimizer")
+            raise InputError(f"{path}: the optimizer state does not match the config's optimizer")
         ref = jax.tree.leaves(state0.opt_state)
         leaves = [jnp.asarray(a, dtype=r.dtype) for a, r in zip(leaves, ref, strict=True)]
         state = ESState(np.asarray(s["z"], np.float32), jax.tree.unflatten(treedef, leaves))
@@ -119,11 +120,11 @@ def _start(
 ) -> tuple[int, ESState, list]:
     """``(step, state, history)`` to start from: the saved tune with ``resume``, else step 0."""
     if resume and out is None:
-        raise ValueError("resume needs out_dir (--out), the folder of the interrupted tune")
+        raise InputError("resume needs out_dir (--out), the folder of the interrupted tune")
     state_path = out / "state.npz" if out is not None else None
     if state_path is not None and state_path.exists():
         if not resume:
-            raise ValueError(
+            raise InputError(
                 f"{out}: already holds a tune; pass --resume to continue it, or choose another --out"
             )
         return _load_state(state_path, spec.fingerprint(), state0)
@@ -265,7 +266,7 @@ def tune(
         else load_tune_config(config_path_or_spec)
     )
     if stop_after is not None and (isinstance(stop_after, bool) or int(stop_after) < 0):
-        raise ValueError(f"stop_after must be a non-negative integer, got {stop_after!r}")
+        raise InputError(f"stop_after must be a non-negative integer, got {stop_after!r}")
     out = Path(out_dir) if out_dir is not None else None
     es = strategy(spec)
     start, state, history = _start(spec, out, resume, es.init(spec.space.coords(spec.init)))

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
+
 __all__ = ["Z_MAX", "Dim", "ParamSpace"]
 
 #: Every coordinate of the unconstrained vector is clipped to ``[−Z_MAX, Z_MAX]``.
@@ -77,7 +79,7 @@ class Dim:
         x = float(x)
         inside = (x > self.lo) and (x < self.hi)
         if not inside:
-            raise ValueError(
+            raise InputError(
                 f"initial value {x:g} of {self.name!r} must lie strictly inside its bounds "
                 f"({self.lo:g}, {self.hi:g})"
             )
@@ -132,9 +134,9 @@ class ParamSpace:
         """The tuned values (``mu_balance`` as itself) of ``z float[..., d]``, float32-exact."""
         z = np.asarray(z, np.float64)
         if z.shape[-1:] != (len(self.dims),):
-            raise ValueError(f"z must have {len(self.dims)} coordinates, got shape {z.shape}")
+            raise InputError(f"z must have {len(self.dims)} coordinates, got shape {z.shape}")
         if np.isnan(z).any():
-            raise ValueError("z contains NaN")
+            raise InputError("z contains NaN")
         out = {}
         for i, d in enumerate(self.dims):
             v = _snap_f32(d.value(z[..., i]), d.lo, d.hi, d.lo_open)

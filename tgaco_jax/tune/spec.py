@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
 from ..grid import CORNER_RULES
 from ..params import (
     COLONY_DEFAULTS,
@@ -170,13 +171,13 @@ def _dim(name: str, t: Mapping[str, Any], where: str) -> Dim:
             or len(b) != 2
             or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in b)
         ):
-            raise ValueError(f"{w}: bounds must be [lo, hi], got {b!r}")
+            raise InputError(f"{w}: bounds must be [lo, hi], got {b!r}")
         lo, hi = float(b[0]), float(b[1])
         if not math.isfinite(lo) or math.isnan(hi) or not lo < hi:
-            raise ValueError(f"{w}: bounds must be [lo, hi] with finite lo < hi, got {b!r}")
+            raise InputError(f"{w}: bounds must be [lo, hi] with finite lo < hi, got {b!r}")
         if name == "mu_balance":
             if lo < 0.0 or hi > 1.0:
-                raise ValueError(
+                raise InputError(
                     f"{w}: bounds {b!r} must lie in [0, 1] (μ2 = balance, μ1 = 1 − μ2)"
                 )
         else:
@@ -186,7 +187,7 @@ def _dim(name: str, t: Mapping[str, Any], where: str) -> Dim:
         lo_open = not lo_inc
     scale = choice(t.get("scale", "linear"), _SCALES, w, "scale")
     if scale == "log" and (lo <= 0.0 or not math.isfinite(hi)):
-        raise ValueError(f"{w}: scale 'log' needs finite bounds with lo > 0, got [{lo:g}, {hi:g}]")
+        raise InputError(f"{w}: scale 'log' needs finite bounds with lo > 0, got [{lo:g}, {hi:g}]")
     return Dim(name=name, lo=lo, hi=hi, lo_open=lo_open, scale=scale)
 
 
@@ -199,37 +200,37 @@ def _maps(d: Mapping[str, Any], where: str) -> dict[str, Any]:
     check_keys(m, ("generator", "shape", "fill", "train", "test", "options", "rule"), wm)
     gen = m.get("generator", "city")
     if gen not in GENERATORS:
-        raise ValueError(f"{wm}: generator {gen!r} is unknown; allowed: {', '.join(GENERATORS)}")
+        raise InputError(f"{wm}: generator {gen!r} is unknown; allowed: {', '.join(GENERATORS)}")
     shape = m.get("shape", [20, 20, 20])
     if (
         not isinstance(shape, list)
         or len(shape) != 3
         or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 2 for v in shape)
     ):
-        raise ValueError(f"{wm}: shape must be three integers >= 2, got {shape!r}")
+        raise InputError(f"{wm}: shape must be three integers >= 2, got {shape!r}")
     fill = m.get("fill", 0.25)
     if isinstance(fill, bool) or not isinstance(fill, int | float) or not 0.0 <= fill <= 0.9:
-        raise ValueError(f"{wm}: fill must be a number in [0, 0.9], got {fill!r}")
+        raise InputError(f"{wm}: fill must be a number in [0, 0.9], got {fill!r}")
     opts = m.get("options", {})
     if not isinstance(opts, Mapping):
-        raise ValueError(f"{wm}: options must be a table of generator keyword arguments")
+        raise InputError(f"{wm}: options must be a table of generator keyword arguments")
     for k in ("shape", "fill", "seed", "start", "goal"):
         if k in opts:
-            raise ValueError(f"{wm}: options.{k} is not allowed (set by the tune)")
+            raise InputError(f"{wm}: options.{k} is not allowed (set by the tune)")
     for part, example in (
         ("train", "training maps, e.g. train = [0, 1, 2, 3]"),
         ("test", "kept-apart maps, e.g. test = [100, 101]"),
     ):
         if part not in m or m[part] in ([], 0):
-            raise ValueError(f"{wm}: {part} is empty; give the map seeds of the {example}")
+            raise InputError(f"{wm}: {part} is empty; give the map seeds of the {example}")
     train = seed_list(m["train"], wm, "train")
     test = seed_list(m["test"], wm, "test")
     both = sorted(set(train) & set(test))
     if both:
-        raise ValueError(f"{wm}: train and test share map seeds {both}; they must be disjoint")
+        raise InputError(f"{wm}: train and test share map seeds {both}; they must be disjoint")
     rule = m.get("rule", "strict")
     if rule not in CORNER_RULES:
-        raise ValueError(f"{wm}: rule {rule!r} is unknown; allowed: {', '.join(CORNER_RULES)}")
+        raise InputError(f"{wm}: rule {rule!r} is unknown; allowed: {', '.join(CORNER_RULES)}")
     return {
         "rule": rule,
         "generator": gen,
@@ -247,13 +248,13 @@ def _base(d: Mapping[str, Any], cfg: Config, where: str) -> dict[str, float]:
     b = table(d, "base", where)
     for k in b:
         if k in OBJECTIVE_WEIGHTS:
-            raise ValueError(
+            raise InputError(
                 f"{where} [base]: {k!r} is fixed at {OBJECTIVE_WEIGHTS[k]:g}: λ1, λ2 define the "
                 f"objective f of Eq. (1) that the tune minimises"
             )
     check_params(b, where=f"{where} [base]")
     if float(b.get("geodesic", 0.0)) != 0.0 and not cfg.geo_field:
-        raise ValueError(
+        raise InputError(
             f"{where} [base]: geodesic is nonzero but [config] geo_field is false; set geo_field = true"
         )
     base.update({k: float(v) for k, v in b.items()})
@@ -270,25 +271,25 @@ def _tuned(
     """``[params.NAME]`` tables: the search space and the initial tuned values."""
     pt = table(d, "params", where)
     if not pt:
-        raise ValueError(
+        raise InputError(
             f"{where}: [params] is empty; name at least one parameter to tune, e.g. [params.alpha]"
         )
     dims, init = [], {}
     for name, t in pt.items():
         if name in OBJECTIVE_WEIGHTS:
-            raise ValueError(
+            raise InputError(
                 f"{where} [params]: {name!r} cannot be tuned: λ1, λ2 define the objective f of Eq. (1)"
             )
         if name not in TUNABLE:
-            raise ValueError(
+            raise InputError(
                 f"{where} [params]: unknown parameter {name!r}; tunable: {', '.join(TUNABLE)}"
             )
         if not isinstance(t, Mapping):
-            raise ValueError(
+            raise InputError(
                 f"{where} [params]: {name} must be a table, e.g. [params.{name}] bounds = [lo, hi]"
             )
         if name == "geodesic" and not cfg.geo_field:
-            raise ValueError(
+            raise InputError(
                 f"{where} [params.geodesic]: tuning geodesic needs the geodesic field; set "
                 f"[config] geo_field = true"
             )
@@ -301,11 +302,11 @@ def _tuned(
         try:
             dim.coord(x0)
         except ValueError as e:
-            raise ValueError(f"{where} [params.{name}] init: {e}") from None
+            raise InputError(f"{where} [params.{name}] init: {e}") from None
         init[name] = float(x0)
     names = [x.name for x in dims]
     if "mu_balance" in names and ({"mu1", "mu2"} & set(names)):
-        raise ValueError(f"{where} [params]: mu_balance sets mu1 and mu2; do not tune them as well")
+        raise InputError(f"{where} [params]: mu_balance sets mu1 and mu2; do not tune them as well")
     return ParamSpace(tuple(dims), base), init
 
 
@@ -360,14 +361,14 @@ def _eval(d: Mapping[str, Any], es: Mapping[str, Any], where: str) -> dict[str, 
     test_seeds = seed_list(ev.get("seeds", 5), wv, "seeds")
     gspm = integer(ev.get("grid_seeds_per_map", spm), wv, "grid_seeds_per_map")
     if max(test_seeds) >= offset:
-        raise ValueError(
+        raise InputError(
             f"{wv}: seeds must stay below [es] train_seed_offset = {offset} (training colony seeds "
             f"start there), got {max(test_seeds)}"
         )
     if max(spm, gspm) > SEED_BLOCK:
-        raise ValueError(f"{we}: at most {SEED_BLOCK} colony seeds per map")
+        raise InputError(f"{we}: at most {SEED_BLOCK} colony seeds per map")
     if offset + (es["steps"] + 1) * SEED_BLOCK >= 2**31:
-        raise ValueError(
+        raise InputError(
             f"{we}: train_seed_offset + (steps + 1)·{SEED_BLOCK} must stay below 2**31"
         )
     return {"test_seeds": test_seeds, "grid_seeds_per_map": gspm}
@@ -387,19 +388,19 @@ def _grid(d: Mapping[str, Any], where: str) -> dict[str, Any]:
         check_keys(g, ("base", "alpha", "beta", "rho"), wg)
         gb = g.get("base", g_base)
         if not isinstance(gb, Mapping):
-            raise ValueError(
+            raise InputError(
                 f"{wg}: base must be a table, e.g. base = {{ alpha = 1, beta = 5, rho = 0.5 }}"
             )
         for k in gb:
             if k not in ("alpha", "beta", "rho"):
-                raise ValueError(f"{wg}: base has unknown key {k!r}; allowed: alpha, beta, rho")
+                raise InputError(f"{wg}: base has unknown key {k!r}; allowed: alpha, beta, rho")
         check_params(dict(gb), where=f"{wg} base")
         g_base = {**g_base, **{k: float(v) for k, v in gb.items()}}
         for k in ("alpha", "beta", "rho"):
             if k in g:
                 v = g[k]
                 if not isinstance(v, list) or not v:
-                    raise ValueError(f"{wg}: {k} must be a non-empty list of values")
+                    raise InputError(f"{wg}: {k} must be a non-empty list of values")
                 check_params({k: v}, where=f"{wg} {k}")
                 g_axes[k] = tuple(float(x) for x in v)
     return {"grid_base": g_base, "grid_axes": g_axes}
@@ -448,8 +449,6 @@ def tune_spec_from_dict(d: Mapping[str, Any], *, where: str = "tune") -> TuneSpe
 def load_tune_config(path: str | Path) -> TuneSpec:
     """Read a tune TOML file (see ``configs/tune.toml``); every error names the file and key."""
     return tune_spec_from_dict(load_toml(path), where=str(path))
-
-
 
 
 def paper_defaults(spec: TuneSpec) -> dict[str, float]:

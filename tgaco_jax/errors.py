@@ -1,0 +1,19 @@
+"""The project's own error types: bad input, said in the user's terms.
+
+Every check of user input in the package raises :class:`InputError` (a ``ValueError``) or
+:class:`InputTypeError` (also a ``TypeError``), so API users catch what they always caught,
+and the command line turns exactly these (and file-system errors) into one line on stderr
+with exit code 2. Any other exception is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+__all__ = ["InputError", "InputTypeError"]
+
+
+class InputError(ValueError):
+    """A value the user gave is not allowed; the message says what, where, and what is."""
+
+
+class InputTypeError(InputError, TypeError):
+    """A value the user gave has the wrong type (a string where a number belongs, ...)."""
