@@ -301,15 +301,15 @@ def _cmd_plan(args) -> int:
             smooth_res = smooth(res.path, world.occupancy, rule=world.rule)
             if args.csv:
                 write_trajectory_csv(args.csv, smooth_res.trajectory)
-    cfg = cfg if colony else None
-    rows = _plan_rows(res, md, world, cfg, prob, args, smooth_res)
+    shown_cfg = cfg if colony else None
+    rows = _plan_rows(res, md, world, shown_cfg, prob, args, smooth_res)
     w = max(len(k) for k, _ in rows)
     for k, v in rows:
         print(f"{k:<{w}}  {v}")
     if args.json:
         values = {**COLONY_DEFAULTS, **ALGORITHM_PRESETS.get(args.algorithm, ({}, {}))[1]}
         values.update(split_params(params)[0])
-        doc = _plan_json(res, md, world, cfg, prob, values, args, smooth_res)
+        doc = _plan_json(res, md, world, shown_cfg, prob, values, args, smooth_res)
         write_json_atomic(args.json, jsonable(doc, keep_inf=True))
     if args.plot:
         _plan_plot(res, md, world, smooth_res, args.plot)

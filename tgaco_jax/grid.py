@@ -94,7 +94,7 @@ def check_rule(rule: str) -> str:
     return rule
 
 
-def corner_offsets(move: Sequence[int], rule: str) -> list[tuple[int, int, int]]:
+def corner_offsets(move: Sequence[int], rule: str) -> list[tuple[int, ...]]:
     """Offsets (relative to the current cell) that must be free for ``move`` under ``rule``.
 
     The target offset itself is always included (DESIGN §1):

@@ -412,6 +412,7 @@ def resolve(
         cfg = config
     elif config:
         cfg = config_from_dict(config, base=cfg)
+    prob_keys: dict[str, Any]
     if isinstance(params, ColonyParams):
         colony, prob_keys = make_colony_params(params), {}
     else:

@@ -160,7 +160,7 @@ def legal_move_mask(occupancy: np.ndarray, rule: str = "strict") -> np.ndarray:
     def free_at(e) -> np.ndarray:
         return free[1 + e[0] : 1 + e[0] + X, 1 + e[1] : 1 + e[1] + Y, 1 + e[2] : 1 + e[2] + Z]
 
-    cache: dict[tuple[int, int, int], np.ndarray] = {}
+    cache: dict[tuple[int, ...], np.ndarray] = {}
     mask = np.zeros(occ.shape, dtype=np.uint32)
     here = ~occ
     for m, d in enumerate(MOVES):

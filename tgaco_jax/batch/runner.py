@@ -196,7 +196,7 @@ def run_chunk(
     idx = np.arange(lo, lo + size)
     valid = idx < n
     idx = np.minimum(idx, n - 1)  # pad the last chunk (skipped, see _device_runs)
-    params = run_params([sets[i] for i in idx], where=where)
+    params = run_params([sets[int(i)] for i in idx], where=where)
     keys = jax.vmap(jax.random.key)(jnp.asarray(np.asarray(seeds)[idx]))
     t0 = time.perf_counter()
     out, cs, traces = run_batch(

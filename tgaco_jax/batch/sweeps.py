@@ -207,7 +207,7 @@ def sweep(
     from_spec = isinstance(params_batch, SweepSpec)
     spec = (
         params_batch
-        if from_spec
+        if isinstance(params_batch, SweepSpec)
         else _spec_from_arguments(
             map_spec, start, goal, params_batch, seeds, config, algorithm, labels, rule
         )
@@ -217,8 +217,15 @@ def sweep(
     out_path = Path(out_dir) if out_dir is not None else None
     stored: dict[int, dict[str, Any]] = {}  # run index -> record, from earlier (interrupted) runs
     if out_path is not None:
-        kw = dict(resume=resume, set_idx=su.set_idx, run_seeds=su.run_seeds)
-        stored = open_store(out_path, spec, su.md, su.world, **kw)
+        stored = open_store(
+            out_path,
+            spec,
+            su.md,
+            su.world,
+            resume=resume,
+            set_idx=su.set_idx,
+            run_seeds=su.run_seeds,
+        )
     records: list[dict[str, Any] | None] = [stored.get(i) for i in range(spec.n_runs)]
     compile_s, t_run, n_chunks, traces = _run_chunks(su, records, out_path, progress)
     return SweepResult(

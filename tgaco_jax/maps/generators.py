@@ -242,8 +242,8 @@ def _random_box(rng: np.random.Generator, shape, side_lo, side_hi, z_lo=0, z_hi=
     return lo, [a + s for a, s in zip(lo, side, strict=True)]
 
 
-def _default_side(shape) -> tuple[int, int, int]:
-    return tuple(max(2, n // 4) for n in shape)  # type: ignore[return-value]
+def _default_side(shape) -> tuple[int, ...]:
+    return tuple(max(2, n // 4) for n in shape)
 
 
 # --------------------------------------------------------------------------- generators
@@ -340,8 +340,8 @@ def city(
         elif r < pillar_share + floating_share:
             lo, hi = _random_box(rng, st.shape, (2, 2, 2), (*foot, max(2, Z // 5)), 1)
         else:
-            h = (max(1, Z // 4), Z)
-            lo, hi = _random_box(rng, st.shape, (2, 2, h[0]), (*foot, h[1]), 0, 0)
+            h_lo, h_hi = max(1, Z // 4), Z
+            lo, hi = _random_box(rng, st.shape, (2, 2, h_lo), (*foot, h_hi), 0, 0)
         canvas.box(lo, hi)
 
     def build(rng: np.random.Generator, canvas: _Canvas) -> None:

@@ -24,7 +24,7 @@ import re
 import zipfile
 from collections.abc import Iterable
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -221,7 +221,7 @@ def load_3dmap(path: PathLike) -> np.ndarray:
     if shape[0] * shape[1] * shape[2] > _MAX_CELLS:
         raise InputError(f"{p}:1: map size {shape} is too large; at most {_MAX_CELLS} cells")
     linenos: list[int] = []
-    coords: list[tuple[str, str, str]] = []
+    coords: list[tuple[str, ...]] = []
     for i, line in enumerate(lines[1:], start=2):
         mv = _VOXEL_LINE.fullmatch(line)
         if mv is None:
@@ -313,9 +313,9 @@ def load_3dscen(path: PathLike, *, shape: Iterable[int] | None = None) -> list[S
         c = [int(v) for v in parts[:6]]
         if any(abs(v) > _INT32_MAX for v in c):
             raise InputError(f"{p}:{i}: coordinate out of the int32 range in {line.strip()!r}")
-        c = np.array(c, dtype=np.int64)
+        ca = np.array(c, dtype=np.int64)
         if lim is not None:
-            for what, cell in (("start", c[:3]), ("goal", c[3:])):
+            for what, cell in (("start", ca[:3]), ("goal", ca[3:])):
                 if np.any(cell < 0) or np.any(cell >= lim):
                     raise InputError(
                         f"{p}:{i}: {what} {tuple(int(v) for v in cell)} is outside the map of "
@@ -323,8 +323,8 @@ def load_3dscen(path: PathLike, *, shape: Iterable[int] | None = None) -> list[S
                     )
         out.append(
             Scenario(
-                start=c[:3].astype(np.int32),
-                goal=c[3:].astype(np.int32),
+                start=ca[:3].astype(np.int32),
+                goal=ca[3:].astype(np.int32),
                 optimal_cost=float(parts[6]),
                 ratio=float(parts[7]),
             )
@@ -389,7 +389,8 @@ def save_map(
     elif suffix == ".3dmap":
         save_3dmap(p, occ)
     else:
-        arrays: dict[str, np.ndarray] = {"occupancy": occ}
+        # Any, not np.ndarray: mypy checks a ** dict against savez's `allow_pickle: bool` too
+        arrays: dict[str, Any] = {"occupancy": occ}
         if s is not None:
             arrays["start"] = s
         if g is not None:

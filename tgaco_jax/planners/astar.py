@@ -105,7 +105,7 @@ def search_cells(
     gx, gy, gz = (int(v) for v in goal)
     # The mask is read through a memoryview (no per-query copy of the map); the heuristic
     # is computed when a cell is first reached, so a query costs what it expands.
-    mask = memoryview(np.ascontiguousarray(lg).reshape(-1))
+    mask = memoryview(np.ascontiguousarray(lg).reshape(-1).data)
     offsets = flat_offsets(shape).tolist()
     lengths = MOVE_LENGTHS.tolist()
     # legal mask -> tuple of (flat offset, step length), filled lazily (few distinct masks)

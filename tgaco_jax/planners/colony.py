@@ -44,7 +44,7 @@ def _per_map(what: str, world: World, compute):
     whether the goal is reachable at all (asked for every failed run of a sweep)."""
     key = (
         what,
-        hashlib.sha1(np.ascontiguousarray(world.legal).view(np.uint8)).hexdigest(),
+        hashlib.sha1(np.ascontiguousarray(world.legal).view(np.uint8).data).hexdigest(),
         tuple(int(v) for v in world.start),
         tuple(int(v) for v in world.goal),
     )
@@ -177,16 +177,17 @@ def colony_result(
     """Turn one engine output into a :class:`PlanResult` scored with ``problem`` (float64)."""
     hist = {k: np.asarray(v, dtype=np.float64) for k, v in out.history.items()}
     steps = float(out.useful_steps)
+    max_steps = cfg.steps_for(world.occupancy.shape)
     extras = {
         "useful_ant_steps": steps,
         "ant_steps_per_s": steps / runtime_s if runtime_s > 0 else None,
         "n_ants": cfg.n_ants,
         "n_iters": cfg.n_iters,
-        "max_steps": cfg.steps_for(world.occupancy.shape),
+        "max_steps": max_steps,
     }
     path = output_path(out, world.occupancy.shape)
     if len(path) == 0:
-        why = _failure_reason(world, cfg, extras["max_steps"])
+        why = _failure_reason(world, cfg, max_steps)
         return failed_result(
             algorithm, why, runtime_s=runtime_s, compile_s=compile_s, history=hist, extras=extras
         )

@@ -161,7 +161,7 @@ def _state_search(
     _, Y, Z = shape
     sx, sy, sz = (int(v) for v in start)
     gx, gy, gz = (int(v) for v in goal)
-    mask = memoryview(np.ascontiguousarray(lg).reshape(-1))
+    mask = memoryview(np.ascontiguousarray(lg).reshape(-1).data)
     successors = _successor_table(shape, lambda1, lambda2)
     heuristic = _state_heuristic(shape, goal, lambda1, lambda2)
     start_c = (sx * Y + sy) * Z + sz

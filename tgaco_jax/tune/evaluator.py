@@ -83,8 +83,8 @@ def evaluate(
     spec: TuneSpec,
     family: Family,
     sets: Sequence[Mapping[str, float]],
-    maps: Sequence[int],
-    seeds: Sequence[int],
+    maps: Sequence[int] | np.ndarray,
+    seeds: Sequence[int] | np.ndarray,
     *,
     evaluator: Evaluator | None = None,
     budget_mb: float = DEFAULT_BUDGET_MB,
@@ -99,10 +99,10 @@ def evaluate(
     S, M, K = len(sets), len(maps), len(seeds)
     for i, s in enumerate(sets):
         check_params(s, where=f"{spec.where}: set {i}")
-    si, mi, ki = np.meshgrid(np.arange(S), np.arange(M), np.arange(K), indexing="ij")
-    si, mi, ki = si.ravel(), mi.ravel(), ki.ravel()
-    maps = np.asarray(maps, np.int32)
-    out = ev([sets[i] for i in si], maps[mi], np.asarray(seeds, np.int64)[ki])
+    grid = np.meshgrid(np.arange(S), np.arange(M), np.arange(K), indexing="ij")
+    si, mi, ki = (g.ravel() for g in grid)
+    map_idx = np.asarray(maps, np.int32)
+    out = ev([sets[int(i)] for i in si], map_idx[mi], np.asarray(seeds, np.int64)[ki])
     f = np.asarray(out.best_objective, np.float64).reshape(S, M, K)
-    score = scores(f, family.ref[maps][None, :, None], spec.fail_penalty)
+    score = scores(f, family.ref[map_idx][None, :, None], spec.fail_penalty)
     return {"objective": f, "score": score, "fitness": score.mean(axis=(1, 2)), "output": out}

@@ -12,6 +12,7 @@ import io
 import json
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -82,7 +83,8 @@ def _es_step(
 def _save_state(path: Path, *, fingerprint: str, step: int, state: ESState, history) -> None:
     """``state.npz``, atomically."""
     leaves = jax.tree.leaves(state.opt_state)
-    arrays = {f"opt_{i}": np.asarray(v) for i, v in enumerate(leaves)}
+    # Any, not np.ndarray: mypy checks a ** dict against savez's `allow_pickle: bool` too
+    arrays: dict[str, Any] = {f"opt_{i}": np.asarray(v) for i, v in enumerate(leaves)}
     buf = io.BytesIO()
     np.savez(
         buf,
@@ -106,10 +108,9 @@ def _load_state(path: Path, fingerprint: str, state0: ESState) -> tuple[int, ESS
             )
         n = int(s["n_opt"])
         leaves = [s[f"opt_{i}"] for i in range(n)]
-        treedef = jax.tree.structure(state0.opt_state)
-        if treedef.num_leaves != n:
+        ref, treedef = jax.tree.flatten(state0.opt_state)
+        if len(ref) != n:  # the treedef's number of leaves
             raise InputError(f"{path}: the optimizer state does not match the config's optimizer")
-        ref = jax.tree.leaves(state0.opt_state)
         leaves = [jnp.asarray(a, dtype=r.dtype) for a, r in zip(leaves, ref, strict=True)]
         state = ESState(np.asarray(s["z"], np.float32), jax.tree.unflatten(treedef, leaves))
         return int(s["step"]), state, json.loads(str(s["history"]))
