@@ -117,10 +117,12 @@ def test_optimal_is_never_worse_than_a_colony(problem, lambda1, lambda2):
     for alg, cfg in (("tgaco", SIZE), ("aco", dict(SIZE))):
         res = plan(occ, start, goal, algorithm=alg, params=params, config=cfg, seed=seed)
         if res.success:
-            assert opt.success, (alg, opt.message)
+            # optimal fails only where its exact route loops (a bound, not a path)
+            assert opt.success or "lower_bound" in opt.extras, (alg, opt.message)
+            best = opt.objective if opt.success else opt.extras["lower_bound"]
             f_colony = objective(res.path, lambda1, lambda2)
             assert math.isclose(res.objective, f_colony, rel_tol=1e-5, abs_tol=1e-4)
-            assert opt.objective <= f_colony + 1e-6 * max(1.0, f_colony), alg
+            assert best <= f_colony + 1e-6 * max(1.0, f_colony), alg
 
 
 @HS

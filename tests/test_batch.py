@@ -217,7 +217,7 @@ def test_memory_budget_splits_into_chunks_and_refuses_what_cannot_fit():
     assert tight.n_chunks > wide.n_chunks == 1
     for a, b in zip(wide.results, tight.results, strict=True):
         assert a.objective == b.objective
-    with pytest.raises(ValueError, match="more than the budget"):
+    with pytest.raises(ValueError, match="more than the memory budget"):
         sweep(
             occ, (0, 0, 0), (7, 7, 5), SETS, SEEDS, CFG, budget_mb=0.5 * per_run_mb, progress=False
         )

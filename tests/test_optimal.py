@@ -10,7 +10,8 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from tgaco_jax.metrics import check_path, objective, path_metrics
+from tgaco_jax.api import plan
+from tgaco_jax.metrics import check_path, first_revisit, objective, path_metrics
 from tgaco_jax.planners.astar import astar
 from tgaco_jax.planners.optimal import optimal
 from tgaco_jax.world import CORNER_RULES, MOVES, corner_offsets
@@ -260,3 +261,24 @@ def test_bad_inputs_raise_value_error(kwargs, match):
     goal = args.pop("goal")
     with pytest.raises(ValueError, match=match):
         optimal(np.zeros((4, 4, 4), bool), (0, 0, 0), goal, **args)
+
+
+def test_an_optimal_route_that_loops_is_a_lower_bound_not_a_path():
+    """Under a 45° turn limit the exact optimum over (cell, move) states may pass a cell twice
+    (a loop is its cheapest way to turn): plan() then fails, naming the loop, and reports the
+    route's f as a lower bound that no colony path beats."""
+    rng = np.random.default_rng(11)  # found by search: the optimum revisits cell 5
+    occ = rng.random((6, 6, 6)) < 0.2
+    free = np.argwhere(~occ)
+    i, j = rng.choice(len(free), 2, replace=False)
+    s, g = (tuple(int(v) for v in free[k]) for k in (i, j))
+    prob = {"lambda1": 1.0, "lambda2": 0.0, "max_turn_deg": 45.0}
+    route = optimal(occ, s, g, max_turn_deg=45.0, lambda1=1.0, lambda2=0.0)
+    assert route.success and "revisits cell 5" in first_revisit(route.path)
+    res = plan(occ, s, g, algorithm="optimal", params=prob)
+    assert not res.success and "passes a cell twice" in res.message
+    assert res.extras["lower_bound"] == pytest.approx(route.objective)
+    colony = plan(occ, s, g, algorithm="tgaco", params=prob, config={"n_ants": 16, "n_iters": 8})
+    if colony.success:
+        assert check_path(colony.path, occ, s, g, max_turn_deg=45.0) is None
+        assert colony.objective >= res.extras["lower_bound"] - 1e-9

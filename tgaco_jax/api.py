@@ -79,6 +79,8 @@ def plan(
     problem: Problem | Mapping[str, Any] | None = None,
     seed: int = 0,
     rule: str | None = None,
+    memory_budget_mb: float | None = None,
+    key=None,
 ) -> PlanResult:
     """Plan a path from ``start`` to ``goal`` on a map.
 
@@ -100,24 +102,42 @@ def plan(
         it; A* and optimal search under its pitch limit, optimal also under its turn limit,
         and an exact path that breaks a limit it cannot search under is a failure that says
         so.
-      seed: the colony's random seed (the same seed gives the same path).
+      seed: the colony's random seed (the same seed gives the same path); an integer, a
+        NumPy or JAX integer scalar.
+      key: a ``jax.random.key(...)`` for the colony instead of ``seed`` (not both).
       rule: the corner rule; default the rule of a given ``World``, else ``strict``.
+      memory_budget_mb: refuse, before anything is compiled or allocated, a plan whose memory
+        estimate (:mod:`tgaco_jax.memory`) exceeds this many MiB (default: the memory
+        available), with one ``ValueError`` that says which setting would fit.
 
     Returns:
       a :class:`PlanResult`; ``success=False`` with a reason when no path was found.
     """
     planner = get_planner(algorithm)
     seed = check_seed(seed)
-    if isinstance(params, Mapping):
-        for k, v in params.items():
+    if key is not None and seed != 0:
+        raise InputError("give seed or key, not both")
+    values = params._asdict() if isinstance(params, ColonyParams) else params
+    if isinstance(values, Mapping):
+        for k, v in values.items():
             if np.ndim(v) != 0:
                 raise InputError(
-                    f"params[{k!r}] must be one number for plan(); use tgaco_jax.sweep for several values"
+                    f"params[{k!r}] must be one number for plan(), got {np.shape(v)} values; "
+                    "use tgaco_jax.sweep for several"
                 )
     colony = planner.kind == "colony"
     cfg, colony_params, prob = resolve(algorithm if colony else "tgaco", params, config, problem)
     md, world = prepare_world(map_spec, start, goal, rule)
-    res = planner.plan(world, prob, params=colony_params, config=cfg, seed=seed)
+    extra = {} if key is None else {"key": key}
+    res = planner.plan(
+        world,
+        prob,
+        params=colony_params,
+        config=cfg,
+        seed=seed,
+        memory_budget_mb=memory_budget_mb,
+        **extra,
+    )
     res = checked(planner, res, world, prob)
     res.extras.setdefault("map", md.name)
     return res

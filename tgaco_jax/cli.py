@@ -19,6 +19,13 @@ class CLIError(InputError):
     """A usage error: printed as one line, exit code 2."""
 
 
+#: The exit status of every command (``--help`` and the README say the same).
+EXIT_CODES = """exit status:
+  0  success (a path was found)
+  1  no path found (the result, with the reason, is still printed and written)
+  2  bad input: one line on stderr that says what was wrong"""
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, no usage dump
         raise CLIError(message)
@@ -33,6 +40,8 @@ def _add_plan(sub) -> None:
         "plan",
         help="plan a path and print its metrics",
         description="Plan a 3D path on a voxel map.",
+        epilog=EXIT_CODES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
         "--map",
@@ -62,8 +71,18 @@ def _add_plan(sub) -> None:
         action="store_true",
         help="the map file uses the paper's convention 0 = obstacle, 1 = free",
     )
+    p.add_argument(
+        "--memory-budget",
+        type=float,
+        metavar="MB",
+        help="refuse a plan that needs more memory than this many MiB (default: what is available)",
+    )
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
-    p.add_argument("--plot", metavar="FILE.png", help="write a 3D picture of the map and the path")
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        help="write a 3D picture of the map and the path (.png, .pdf or .svg)",
+    )
     p.add_argument(
         "--smooth", action="store_true", help="also smooth the path into a flyable trajectory"
     )
@@ -151,7 +170,10 @@ def _add_tune(sub) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
-        prog="tgaco", description="3D UAV path planning on voxel grids with TGACO (JAX)."
+        prog="tgaco",
+        description="3D UAV path planning on voxel grids with TGACO (JAX).",
+        epilog=EXIT_CODES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     _add_plan(sub)
@@ -277,8 +299,7 @@ def _cmd_plan(args) -> int:
     from .provenance import write_json_atomic
     from .result import jsonable
 
-    if args.csv and not args.smooth:
-        raise InputError("--csv needs --smooth")
+    _check_outputs(args)
     params, config, rule = _load_settings(args)
     colony = args.algorithm in ALGORITHM_PRESETS
     cfg, _, prob = resolve(args.algorithm if colony else "tgaco", params, config)
@@ -289,7 +310,14 @@ def _cmd_plan(args) -> int:
         map_spec = load_map(args.map, free_is_one=True)
     md, world = prepare_world(map_spec, args.start, args.goal, rule)
     # prepared once: plan() reuses its legal-move mask
-    res = plan(world, algorithm=args.algorithm, params=params, config=cfg, seed=args.seed)
+    res = plan(
+        world,
+        algorithm=args.algorithm,
+        params=params,
+        config=cfg,
+        seed=args.seed,
+        memory_budget_mb=args.memory_budget,
+    )
     res.extras["map"] = md.name
     smooth_res = None
     if args.smooth:
@@ -313,7 +341,25 @@ def _cmd_plan(args) -> int:
         write_json_atomic(args.json, jsonable(doc, keep_inf=True))
     if args.plot:
         _plan_plot(res, md, world, smooth_res, args.plot)
-    return 0
+    return 0 if res.success else 1
+
+
+def _check_outputs(args) -> None:
+    """Every output path and picture format of ``tgaco plan``, checked before any work."""
+    from .provenance import output_path
+
+    if args.csv and not args.smooth:
+        raise InputError("--csv needs --smooth")
+    for flag, file in (("--json", args.json), ("--csv", args.csv), ("--plot", args.plot)):
+        if file:
+            try:
+                output_path(file)
+            except InputError as e:
+                raise InputError(f"{flag} {e}") from None
+    if args.plot:
+        from .viz import picture_format
+
+        picture_format(args.plot)
 
 
 def _plan_plot(res, md, world, smooth_res, file) -> None:
@@ -405,9 +451,43 @@ def _cmd_tune(args) -> int:
     return 0
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings of the package (a stored run that is recomputed, ...) as one line each."""
+    print(f"tgaco: warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``tgaco`` console script."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        return _main(argv)
+
+
+#: Options whose value may start with a minus (a cell such as ``-1,0,0``): argparse would
+#: read it as an option, so ``--start -1,0,0`` is joined to ``--start=-1,0,0`` first.
+_CELL_OPTIONS = ("--start", "--goal")
+
+
+def _join_negative_values(argv: list[str]) -> list[str]:
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        nxt = argv[i + 1] if i + 1 < len(argv) else None
+        if a in _CELL_OPTIONS and nxt is not None and nxt[:1] == "-" and nxt[1:2].isdigit():
+            out.append(f"{a}={nxt}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
+    argv = _join_negative_values(list(sys.argv[1:] if argv is None else argv))
     try:
         args = parser.parse_args(argv)
         if args.command is None:

@@ -8,7 +8,7 @@ with exit code 2. Any other exception is a bug and keeps its traceback.
 
 from __future__ import annotations
 
-__all__ = ["InputError", "InputTypeError"]
+__all__ = ["InputError", "InputTypeError", "show"]
 
 
 class InputError(ValueError):
@@ -17,3 +17,15 @@ class InputError(ValueError):
 
 class InputTypeError(InputError, TypeError):
     """A value the user gave has the wrong type (a string where a number belongs, ...)."""
+
+
+def show(v) -> str:
+    """A value as the user wrote it, for a message: NumPy and JAX scalars and arrays as plain
+    Python numbers and lists (never ``np.float64(0.41)``)."""
+    tolist = getattr(v, "tolist", None)
+    if callable(tolist) and hasattr(v, "dtype"):
+        try:
+            v = tolist()
+        except (TypeError, ValueError):
+            pass
+    return repr(v)

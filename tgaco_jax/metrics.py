@@ -37,6 +37,7 @@ __all__ = [
     "path_metrics",
     "check_path",
     "is_valid_path",
+    "first_revisit",
 ]
 
 #: re-exported from :mod:`tgaco_jax.problem`, where the limits live
@@ -228,7 +229,7 @@ def check_path(
     except ValueError as e:
         return str(e)
     return (
-        _revisit_problem(p)
+        first_revisit(p)
         or _corner_problem(p, m, occ, rule)
         or _limit_problem(p, m, max_turn_deg, max_pitch_deg, l_max)
     )
@@ -252,8 +253,10 @@ def _cells_problem(p: np.ndarray, occ: np.ndarray) -> str | None:
     return f"cell {i} {_c(p[i])} is blocked"
 
 
-def _revisit_problem(p: np.ndarray) -> str | None:
-    """The first step that returns to a cell the path has visited (a path is simple)."""
+def first_revisit(path) -> str | None:
+    """The first step of ``path`` that returns to a cell it has visited, said in words, or
+    ``None`` when every cell is visited once (a path is simple)."""
+    p = np.asarray(path).reshape(-1, 3)
     _, first, inverse = np.unique(p, axis=0, return_index=True, return_inverse=True)
     earlier = first[inverse.ravel()]  # (K,) the first index of each cell's coordinates
     again = np.flatnonzero(earlier != np.arange(len(p)))

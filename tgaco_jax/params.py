@@ -27,7 +27,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .errors import InputError, InputTypeError
+from .errors import InputError, InputTypeError, show
 from .problem import PROBLEM_DEFAULTS, PROBLEM_RANGES, Problem, make_problem
 
 __all__ = [
@@ -41,6 +41,7 @@ __all__ = [
     "split_params",
     "check_params",
     "check_seed",
+    "show",
     "params_to_dict",
     "load_toml",
     "config_from_dict",
@@ -170,10 +171,12 @@ class Config:
             raise InputError(
                 f"config.max_steps must be an integer >= 0 (0 = automatic), got {self.max_steps!r}"
             )
-        if not (0.0 <= float(self.early_fraction) <= 1.0):
-            raise InputError(
-                f"config.early_fraction must be in [0, 1], got {self.early_fraction!r}"
-            )
+        ef = self.early_fraction
+        if isinstance(ef, bool) or not isinstance(ef, int | float | np.integer | np.floating):
+            raise InputTypeError(f"config.early_fraction must be a number in [0, 1], got {ef!r}")
+        if not (0.0 <= float(ef) <= 1.0):
+            raise InputError(f"config.early_fraction must be in [0, 1], got {ef!r}")
+        object.__setattr__(self, "early_fraction", float(ef))
         for name, allowed in (
             ("pheromone", PHEROMONES),
             ("heuristic", HEURISTICS),
@@ -233,8 +236,12 @@ def preset(algorithm: str) -> tuple[Config, dict[str, float]]:
 def check_seed(seed, *, where: str = "seed") -> int:
     """A seed as an int in ``[0, 2**32)`` (``jax.random.key`` keeps 32 bits: larger seeds
     would silently alias smaller ones), else ``ValueError``."""
+    if not isinstance(seed, bool) and hasattr(seed, "shape") and hasattr(seed, "dtype"):
+        a = np.asarray(seed)  # a NumPy or JAX integer scalar
+        if a.shape == () and a.dtype.kind in "iu":
+            seed = int(a)
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
-        raise InputError(f"{where}: a seed must be an integer, got {seed!r}")
+        raise InputTypeError(f"{where}: a seed must be an integer, got {show(seed)}")
     if not 0 <= int(seed) < 2**32:
         raise InputError(f"{where}: a seed must be in [0, 2**32), got {seed}")
     return int(seed)
@@ -245,28 +252,60 @@ def _range_text(name: str) -> str:
     return f"{'[' if lo_inc else '('}{lo:g}, {hi:g}{']' if hi_inc else ')'}"
 
 
+_F32_MAX = float(np.finfo(np.float32).max)
+_F32_TINY = float(np.finfo(np.float32).smallest_subnormal)  # smaller magnitudes become 0
+
+
+def _numbers(v: Any, where: str, k: str) -> np.ndarray:
+    """``v`` (a number, or a list/array of numbers for a sweep) as float64; a bool, a
+    string or anything else is an ``InputTypeError`` that shows the value as given."""
+    try:
+        a = np.asarray(v)
+    except (TypeError, ValueError):
+        a = np.asarray(None)
+    if isinstance(v, bool) or a.dtype == object or a.dtype.kind not in "iuf":
+        raise InputTypeError(f"{where}: parameter {k!r} must be a number, got {show(v)}")
+    return a.astype(np.float64)
+
+
+def _in_range(a: np.ndarray, lo: float, hi: float, lo_inc: bool, hi_inc: bool) -> np.ndarray:
+    return (a >= lo if lo_inc else a > lo) & (a <= hi if hi_inc else a < hi)
+
+
 def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
-    """Raise ``ValueError`` naming the first unknown key or out-of-range value.
+    """Raise ``ValueError`` naming the first unknown key, non-number, NaN or out-of-range
+    value, or a value whose float32 (what the engine runs on) is out of range (``q = 1e39``
+    would be inf, ``tau0 = 1e-50`` would be 0).
 
     Keys may be colony parameters or problem fields (:data:`PARAM_RANGES`).
     """
+    if not isinstance(values, Mapping):
+        raise InputTypeError(
+            f"{where}: parameters must be a table of name = value, got {show(values)}"
+        )
     for k, v in values.items():
         if k not in PARAM_RANGES:
             raise InputError(
                 f"{where}: unknown parameter {k!r}; allowed: {', '.join(PARAM_RANGES)}"
             )
-        try:
-            a = np.asarray(v, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise InputTypeError(f"{where}: parameter {k!r} must be a number, got {v!r}") from None
+        a = _numbers(v, where, k)
         if np.isnan(a).any():
             raise InputError(f"{where}: parameter {k!r} is NaN; allowed: {_range_text(k)}")
         lo, hi, lo_inc, hi_inc = PARAM_RANGES[k]
-        ok = (a >= lo if lo_inc else a > lo) & (a <= hi if hi_inc else a < hi)
+        ok = _in_range(a, lo, hi, lo_inc, hi_inc)
         if not np.all(ok):
-            bad = a[~ok].ravel()[0] if a.ndim else a
+            bad = float(a[~ok].ravel()[0])
             raise InputError(
-                f"{where}: parameter {k!r} = {float(bad):g} is out of range; allowed: {_range_text(k)}"
+                f"{where}: parameter {k!r} = {bad:g} is out of range; allowed: {_range_text(k)}"
+            )
+        with np.errstate(over="ignore", under="ignore"):
+            f32 = a.astype(np.float32).astype(np.float64)  # what the engine runs on
+        ok32 = _in_range(f32, lo, hi, lo_inc, hi_inc)
+        if not np.all(ok32):
+            bad, got = float(a[~ok32].ravel()[0]), float(f32[~ok32].ravel()[0])
+            raise InputError(
+                f"{where}: parameter {k!r} = {bad:g} becomes {got:g} in the engine's float32 "
+                f"(magnitudes {_F32_TINY:.1e} to {_F32_MAX:.1e}); allowed: {_range_text(k)}"
             )
 
 
@@ -329,6 +368,10 @@ def load_toml(path: str | Path) -> dict[str, Any]:
             return tomllib.load(f)
     except FileNotFoundError:
         raise InputError(f"{p}: no such file") from None
+    except IsADirectoryError:
+        raise InputError(f"{p}: is a folder, not a TOML file") from None
+    except UnicodeDecodeError as e:
+        raise InputError(f"{p}: not UTF-8 text (byte {e.start}); a TOML file is UTF-8") from None
     except tomllib.TOMLDecodeError as e:
         raise InputError(f"{p}: invalid TOML: {e}") from None
 
@@ -337,6 +380,8 @@ def config_from_dict(
     d: Mapping[str, Any], *, where: str = "config", base: Config | None = None
 ) -> Config:
     """A :class:`Config` from a ``[config]`` table; unknown keys name the key and ``where``."""
+    if not isinstance(d, Mapping):
+        raise InputTypeError(f"{where}: the config must be a table of key = value, got {show(d)}")
     fields = {f.name for f in dataclasses.fields(Config)}
     for k in d:
         if k == "rule":
@@ -385,6 +430,7 @@ def parse_overrides(
                 params[k] = float(v)
             except ValueError:
                 raise InputError(f"{where} {item!r}: {k} must be a number") from None
+            check_params({k: params[k]}, where=f"{where} {item!r}")
         elif k in cfg_fields:
             config[k] = _parse_config_value(item, k, v, where)
         else:
@@ -408,6 +454,18 @@ def resolve(
     dict of its fields; a problem field may be given here or in ``params``, not in both.
     """
     cfg, par = preset(algorithm)
+    if config is not None and not isinstance(config, Config | Mapping):
+        raise InputTypeError(
+            f"config must be a Config or a dict of config keys, got {show(config)}"
+        )
+    if params is not None and not isinstance(params, ColonyParams | Mapping):
+        raise InputTypeError(
+            f"params must be a dict of parameter names and values, or ColonyParams; got {show(params)}"
+        )
+    if problem is not None and not isinstance(problem, Problem | Mapping):
+        raise InputTypeError(
+            f"problem must be a Problem or a dict of its fields, got {show(problem)}"
+        )
     if isinstance(config, Config):
         cfg = config
     elif config:

@@ -1,4 +1,5 @@
-"""What every experiment output records beside its numbers: versions, machine, devices."""
+"""What every output records beside its numbers (versions, machine, devices), and how every
+output is written (through symlinks, atomically, with the umask's mode, strict JSON)."""
 
 from __future__ import annotations
 
@@ -13,7 +14,13 @@ from typing import Any
 
 from .errors import InputError
 
-__all__ = ["environment", "write_bytes_atomic", "write_json_atomic", "write_text_atomic"]
+__all__ = [
+    "environment",
+    "output_path",
+    "write_bytes_atomic",
+    "write_json_atomic",
+    "write_text_atomic",
+]
 
 
 def _version(pkg: str) -> str | None:
@@ -41,16 +48,39 @@ def environment() -> dict[str, Any]:
     }
 
 
-def _write_atomic(path: str | os.PathLike, data: str | bytes, mode: str) -> None:
+def output_path(path: str | os.PathLike) -> Path:
+    """Where a write to ``path`` lands: symlinks followed to their target, which must be a
+    regular file or not exist yet (a device, FIFO, socket or folder is refused: one
+    :class:`InputError` naming it). Checked before any work, so a bad output fails at once."""
     p = Path(path)
-    if p.is_dir():
-        raise InputError(f"{p}: is a folder; give a file name")
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    target = Path(os.path.realpath(p))
+    if target.exists() and not target.is_file():
+        kind = "a folder" if target.is_dir() else "not a regular file (a device, FIFO or socket)"
+        shown = f"{p} (-> {target})" if target != p.absolute() else str(p)
+        raise InputError(f"{shown}: is {kind}; give the name of a regular file to write")
+    if target.parent.exists() and not target.parent.is_dir():
+        raise InputError(f"{p}: {target.parent} is not a folder")
+    return target
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _write_atomic(path: str | os.PathLike, data: str | bytes, mode: str) -> None:
+    """Write through symlinks, atomically (a temporary file beside the target, then a
+    rename), with the mode a new file gets under the umask (an existing file keeps its own)."""
+    target = output_path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    perm = target.stat().st_mode & 0o7777 if target.exists() else 0o666 & ~_umask()
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, mode) as f:
+        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as f:
             f.write(data)
-        os.replace(tmp, p)
+        os.chmod(tmp, perm)
+        os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -58,15 +88,16 @@ def _write_atomic(path: str | os.PathLike, data: str | bytes, mode: str) -> None
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` atomically (a temporary file, then a rename)."""
+    """Write ``text`` (UTF-8) to ``path`` atomically; see :func:`output_path`."""
     _write_atomic(path, text, "w")
 
 
 def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (a temporary file, then a rename)."""
+    """Write ``data`` to ``path`` atomically; see :func:`output_path`."""
     _write_atomic(path, data, "wb")
 
 
 def write_json_atomic(path: str | os.PathLike, obj: Any) -> None:
-    """Write ``obj`` as indented JSON, atomically."""
-    write_text_atomic(path, json.dumps(obj, indent=2) + "\n")
+    """Write ``obj`` as indented, strict JSON (no NaN or Infinity: :func:`~tgaco_jax.result.jsonable`
+    writes infinity as the string ``"inf"``), atomically."""
+    write_text_atomic(path, json.dumps(obj, indent=2, allow_nan=False) + "\n")

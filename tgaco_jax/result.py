@@ -2,17 +2,27 @@
 
 from __future__ import annotations
 
+import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .errors import InputError
 from .metrics import path_metrics
 from .problem import Problem
 
-__all__ = ["PlanResult", "result_from_path", "failed_result", "jsonable"]
+__all__ = [
+    "PlanResult",
+    "result_from_path",
+    "failed_result",
+    "jsonable",
+    "load_result",
+    "number",
+]
 
 
 @dataclass
@@ -49,38 +59,97 @@ class PlanResult:
     extras: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict (paths as lists of ``[x, y, z]``, inf as ``None``)."""
-
-        def num(v):
-            v = float(v)
-            return None if not math.isfinite(v) else v
-
+        """A JSON-ready dict (paths as lists of ``[x, y, z]``; infinity as ``"inf"``, see
+        :func:`jsonable`). :meth:`from_dict` reads it back."""
         d: dict[str, Any] = {
             "algorithm": self.algorithm,
             "success": bool(self.success),
             "path": [[int(c) for c in row] for row in np.asarray(self.path)],
-            "distance": num(self.distance),
-            "total_angle_deg": num(self.total_angle_deg),
+            "distance": float(self.distance),
+            "total_angle_deg": float(self.total_angle_deg),
             "turns": int(self.turns),
-            "objective": num(self.objective),
+            "objective": float(self.objective),
             "runtime_s": float(self.runtime_s),
             "compile_s": float(self.compile_s),
             "message": self.message,
         }
         if self.history is not None:
-            d["history"] = {
-                k: [num(x) for x in np.asarray(v).tolist()] for k, v in self.history.items()
-            }
+            d["history"] = {k: np.asarray(v, np.float64).tolist() for k, v in self.history.items()}
         if self.extras:
-            d["extras"] = jsonable(self.extras)
-        return d
+            d["extras"] = dict(self.extras)
+        return jsonable(d)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> PlanResult:
+        """The result of a dict written by :meth:`to_dict` (or a ``tgaco plan --json`` file's
+        object); ``ValueError`` naming the first missing or malformed field."""
+        try:
+            path = np.asarray(d["path"], dtype=np.int64).reshape(-1, 3)
+            history = d.get("history")
+            return cls(
+                algorithm=str(d["algorithm"]),
+                success=_bool(d["success"]),
+                path=path,
+                distance=number(d["distance"]),
+                total_angle_deg=number(d["total_angle_deg"]),
+                turns=int(d["turns"]),
+                objective=number(d["objective"]),
+                runtime_s=number(d.get("runtime_s", 0.0)),
+                compile_s=number(d.get("compile_s", 0.0)),
+                message=str(d.get("message", "")),
+                history=None
+                if history is None
+                else {str(k): np.array([number(x) for x in v]) for k, v in history.items()},
+                extras=dict(d.get("extras") or {}),
+            )
+        except KeyError as e:
+            raise InputError(f"a result needs the field {e.args[0]!r}") from None
+        except (TypeError, ValueError, AttributeError) as e:
+            raise InputError(f"a malformed result: {e}") from None
 
 
-def jsonable(v, *, keep_inf: bool = False):
-    """``v`` with NumPy values as plain Python ones, ready for ``json.dumps``.
+def _bool(v) -> bool:
+    if not isinstance(v, bool):
+        raise InputError(f"success must be true or false, got {v!r}")
+    return v
 
-    Non-finite floats become ``None``, or with ``keep_inf`` the strings ``"inf"``/``"-inf"``
-    (NaN always ``None``), so that a reader can tell "none found" from "missing".
+
+def number(v) -> float:
+    """A float from JSON: a number, or the strings ``"inf"``/``"-inf"`` of :func:`jsonable`
+    (``None``, older files' infinity, is read as ``inf``)."""
+    if v is None or v == "inf":
+        return math.inf
+    if v == "-inf":
+        return -math.inf
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise InputError(f"expected a number or 'inf', got {v!r}")
+    return float(v)
+
+
+def load_result(file: str | Path) -> PlanResult:
+    """The :class:`PlanResult` of a ``tgaco plan --json`` file (or a saved :meth:`~PlanResult.to_dict`)."""
+    p = Path(file)
+    try:
+        d = json.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{p}: no such file") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise InputError(f"{p}: not a JSON result file: {e}") from None
+    if not isinstance(d, dict):
+        raise InputError(f"{p}: not a JSON result file: the top level is not an object")
+    try:
+        return PlanResult.from_dict(d)
+    except InputError as e:
+        raise InputError(f"{p}: {e}") from None
+
+
+def jsonable(v, *, keep_inf: bool = True):
+    """``v`` with NumPy values as plain Python ones, ready for strict JSON.
+
+    The project's one convention for non-finite numbers: infinity is the string ``"inf"``
+    (``"-inf"``), so that a reader can tell "none found" (a failed run's distance, no
+    bound on τ) from "missing"; NaN (never a result) is ``None``. ``keep_inf=False`` writes
+    ``None`` for infinity too.
     """
     if isinstance(v, dict):
         return {str(k): jsonable(x, keep_inf=keep_inf) for k, x in v.items()}

@@ -26,13 +26,52 @@ from .errors import InputError
 from .params import PAPER_DEFAULTS
 from .world import as_occupancy
 
-__all__ = ["plot_paths", "plot_convergence", "plot_tune", "surface_voxels"]
+__all__ = [
+    "PICTURE_FORMATS",
+    "picture_format",
+    "save_figure",
+    "plot_paths",
+    "plot_convergence",
+    "plot_tune",
+    "surface_voxels",
+]
 
 # Colours of the paths (colour-blind-friendly "tab10" without green and red, which mark
 # start and goal).
 _COLORS = ("#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f")
 _START_COLOR = "#2ca02c"
 _GOAL_COLOR = "#d62728"
+
+
+#: The picture formats a plot file may have, by its ending.
+PICTURE_FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+
+
+def picture_format(file: str | os.PathLike) -> str:
+    """The matplotlib format of a picture file, from its ending (``png``, ``pdf``, ``svg``);
+    any other ending is an ``InputError`` (checked before any work is done)."""
+    suffix = Path(file).suffix.lower()
+    if suffix not in PICTURE_FORMATS:
+        allowed = ", ".join(PICTURE_FORMATS)
+        raise InputError(
+            f"{file}: unknown picture format {suffix or '(none)'!r}; allowed: {allowed}"
+        )
+    return PICTURE_FORMATS[suffix]
+
+
+def save_figure(fig, file: str | os.PathLike) -> Path:
+    """Write ``fig`` to ``file`` in the format its ending names, atomically and through
+    symlinks (:func:`tgaco_jax.provenance.write_bytes_atomic`)."""
+    import io
+
+    from .provenance import output_path, write_bytes_atomic
+
+    fmt = picture_format(file)
+    output_path(file)
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt)
+    write_bytes_atomic(file, buf.getvalue())
+    return Path(file)
 
 
 def _figure(figsize: tuple[float, float], dpi: int):
@@ -85,13 +124,13 @@ def plot_paths(
     azim: float = -58.0,
     dpi: int = 120,
 ) -> Path:
-    """A 3D picture of a map and its paths, saved as PNG.
+    """A 3D picture of a map and its paths, saved in the format of the file's ending (png, pdf, svg).
 
     Args:
       occupancy: ``bool[X, Y, Z]``, True = blocked.
       paths: name → ``int[K, 3]`` grid path (an empty array: the planner failed; it is
         listed in the legend as "no path").
-      file: where to write the PNG.
+      file: where to write the picture (``.png``, ``.pdf`` or ``.svg``).
       trajectories: name → ``float[M, 3]`` smoothed trajectory. A name that is also in
         ``paths`` gets that path's colour; the grid path is then drawn thinner and paler, and
         the legend names the pair once.
@@ -116,9 +155,7 @@ def plot_paths(
     _draw_endpoints(ax, paths, trajectories, start, goal)
     _frame_3d(ax, occ, elev, azim, proxies, title)
     fig.subplots_adjust(left=0.0, right=0.97, bottom=0.03, top=0.93)
-    out = Path(file)
-    fig.savefig(out, format="png")
-    return out
+    return save_figure(fig, file)
 
 
 def _draw_obstacles(ax, occ: np.ndarray, max_points: int) -> None:
@@ -266,14 +303,14 @@ def plot_convergence(
     title: str = "",
     dpi: int = 120,
 ) -> Path:
-    """Convergence curves, one line per planner, saved as PNG.
+    """Convergence curves, one line per planner, saved in the format of the file's ending (png, pdf, svg).
 
     Args:
       histories: planner name → its history dict (``PlanResult.history``); ``history[key]``
         is ``float[n_iters]`` (one run) or ``float[n_seeds, n_iters]`` (drawn as the mean
         with a ±1 std band over the seeds). Non-finite values (no success yet) are left
         out: gaps in a line, and a mean over the seeds that have a value.
-      file: where to write the PNG.
+      file: where to write the picture (``.png``, ``.pdf`` or ``.svg``).
       key: the history entry to draw (``best_objective``, ``mean_objective``,
         ``success_rate``, ...).
       title: the figure title.
@@ -320,13 +357,11 @@ def plot_convergence(
     if title:
         ax.set_title(title)
     fig.tight_layout()
-    out = Path(file)
-    fig.savefig(out, format="png")
-    return out
+    return save_figure(fig, file)
 
 
 def plot_tune(result, file: str | os.PathLike, *, dpi: int = 120) -> Path:
-    """Convergence of a tune, saved as PNG: the fitness per step (the centre's mean
+    """Convergence of a tune, saved in the format of the file's ending (png, pdf, svg): the fitness per step (the centre's mean
     ``f / f_ref`` on the training maps, and the best and mean of the candidates), and the
     trajectory of every tuned parameter (each in its own panel).
 
@@ -382,7 +417,4 @@ def plot_tune(result, file: str | os.PathLike, *, dpi: int = 120) -> Path:
         a.set_xlabel("ES step", fontsize=8)
         a.grid(True, alpha=0.3)
     fig.tight_layout()
-    out = Path(file)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, format="png")
-    return out
+    return save_figure(fig, file)

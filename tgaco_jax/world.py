@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .errors import InputError, InputTypeError
+from .errors import InputError, InputTypeError, show
 from .grid import (
     CORNER_RULES,
     MOVE_LENGTHS,
@@ -119,11 +119,12 @@ def parse_cell(value, *, what: str = "cell") -> np.ndarray:
         if any(isinstance(v, bool | np.bool_) for v in np.ravel(np.asarray(value, dtype=object))):
             raise InputError(f"{what}: coordinates must be integers, not booleans, got {value!r}")
         arr = np.asarray(value)
-        if arr.shape != (3,):
-            raise InputError(f"{what}: expected three integers (x, y, z), got {value!r}")
+        if arr.shape != (3,) or arr.dtype.kind not in "iuf":
+            raise InputError(f"{what}: expected three integers (x, y, z), got {show(value)}")
         if not np.issubdtype(arr.dtype, np.integer):
-            if not np.all(np.asarray(arr, dtype=float) == np.round(np.asarray(arr, dtype=float))):
-                raise InputError(f"{what}: coordinates must be integers, got {value!r}")
+            f = np.asarray(arr, dtype=float)
+            if not (np.all(np.isfinite(f)) and np.all(f == np.round(f))):
+                raise InputError(f"{what}: coordinates must be integers, got {show(value)}")
         vals = [int(v) for v in arr]
     if len(vals) != 3:
         raise InputError(f"{what}: expected three integers 'x,y,z', got {value!r}")

@@ -12,7 +12,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 from ..params import Config
 
 __all__ = ["DEFAULT_BUDGET_MB", "ChunkPlan", "run_memory_bytes", "default_width", "plan_chunks"]
@@ -22,21 +22,11 @@ DEFAULT_BUDGET_MB = 2048
 
 
 def run_memory_bytes(shape, config: Config) -> int:
-    """An upper estimate of the device memory of one run (one parameter set × one seed).
+    """An upper estimate of the device memory of one run (one parameter set × one seed):
+    :func:`tgaco_jax.memory.run_bytes`, the one estimate every planner and batch uses."""
+    from ..memory import run_bytes
 
-    Counts the colony's carried state (blocked bitsets, path stacks), the pheromone, the
-    best path and the history, each twice (a while loop keeps an input and an output copy).
-    """
-    n = int(np.prod(shape))
-    s = config.steps_for(shape)
-    words = (n + 31) // 32
-    ant = 4 * (words + 2 * (s + 1) + 16)
-    from ..engine.plugins import plugins_for
-
-    tau = 4 * n * plugins_for(config).pheromone.values_per_cell
-    best = 4 * 2 * (s + 1)
-    hist = 4 * 8 * config.n_iters
-    return 2 * (config.n_ants * ant + tau + best + hist)
+    return run_bytes(shape, config)
 
 
 def default_width(devices) -> int:
@@ -90,10 +80,18 @@ def plan_chunks(
         raise InputError(f"budget_mb must be a finite positive number of MiB, got {budget_mb!r}")
     budget = float(budget_mb) * 2**20
     if per_run * nd > budget:
-        raise InputError(
-            f"one run needs about {per_run / 2**20:.0f} MiB ({nd} device(s) run one each), more than the "
-            f"budget of {budget_mb:g} MiB; raise the budget or lower n_ants"
+        from ..memory import check_memory
+
+        check_memory(
+            f"one run ({nd} device(s) run one each)",
+            per_run * nd,
+            int(budget),
+            explicit=True,
+            shape=shape,
+            config=config,
         )
+    if width is not None and (isinstance(width, bool) or not isinstance(width, int | np.integer)):
+        raise InputTypeError(f"width must be an integer >= 0 (0 = the whole chunk), got {width!r}")
     width = default_width(devices) if width is None else int(width)
     if width < 0:
         raise InputError(f"width must be >= 0 (0 = the whole chunk), got {width}")

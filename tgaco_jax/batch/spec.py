@@ -32,6 +32,20 @@ from ..schema import check_keys, table
 __all__ = ["SweepSpec", "SweepResult", "build_param_sets", "load_sweep_config"]
 
 
+#: The version of a stored run record's layout; part of every sweep's fingerprint, so a store
+#: written by another layout (or another package version) is never mixed into a resume.
+RECORD_SCHEMA = 2
+
+
+def _package_version() -> str:
+    from importlib import metadata
+
+    try:
+        return metadata.version("tgaco-jax")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
 @dataclass
 class SweepSpec:
     """A sweep: one map, one static config, a list of parameter sets, a list of seeds."""
@@ -56,6 +70,8 @@ class SweepSpec:
         """A digest of everything a run's result depends on (with ``world``: the map itself,
         its endpoints and the corner rule, so that an edited map is a different sweep)."""
         d = {
+            "schema": RECORD_SCHEMA,
+            "tgaco_jax": _package_version(),
             "map": self.map,
             "start": self.start,
             "goal": self.goal,

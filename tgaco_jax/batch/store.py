@@ -8,8 +8,10 @@ chunking wrote them (a run is placed by its index and checked by its set and see
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -17,13 +19,22 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError
+from ..metrics import check_path, path_metrics
+from ..problem import Problem
 from ..provenance import environment, write_json_atomic
-from ..result import PlanResult
+from ..result import PlanResult, jsonable
 
 if TYPE_CHECKING:
     from .spec import SweepSpec
 
-__all__ = ["open_store", "write_chunk", "run_record", "record_result"]
+__all__ = [
+    "StoreWarning",
+    "check_record",
+    "open_store",
+    "write_chunk",
+    "run_record",
+    "record_result",
+]
 
 
 def run_record(r: PlanResult, set_i: int, seed: int) -> dict[str, Any]:
@@ -34,59 +45,116 @@ def run_record(r: PlanResult, set_i: int, seed: int) -> dict[str, Any]:
 
 
 def record_result(d: Mapping[str, Any]) -> PlanResult:
-    """The :class:`PlanResult` of a stored record (``None`` figures are infinite)."""
-
-    def num(v):
-        return math.inf if v is None else float(v)
-
-    return PlanResult(
-        algorithm=d["algorithm"],
-        success=bool(d["success"]),
-        path=np.asarray(d["path"], dtype=np.int64).reshape(-1, 3),
-        distance=num(d["distance"]),
-        total_angle_deg=num(d["total_angle_deg"]),
-        turns=int(d["turns"]),
-        objective=num(d["objective"]),
-        runtime_s=float(d["runtime_s"]),
-        compile_s=float(d["compile_s"]),
-        message=d["message"],
-        history={k: np.array([num(x) for x in v]) for k, v in (d.get("history") or {}).items()},
-        extras=d.get("extras", {}),
-    )
+    """The :class:`PlanResult` of a stored record."""
+    return PlanResult.from_dict(d)
 
 
 def _manifest(spec: SweepSpec, md, world, fp: str) -> dict[str, Any]:
-    return {
-        "fingerprint": fp,
-        "name": spec.name,
-        "map": md.name,
-        "shape": list(world.occupancy.shape),
-        "start": [int(v) for v in world.start],
-        "goal": [int(v) for v in world.goal],
-        "algorithm": spec.algorithm,
-        "config": spec.config.__dict__,
-        "param_sets": spec.param_sets,
-        "labels": spec.labels,
-        "seeds": spec.seeds,
-        "n_runs": spec.n_runs,
-        "environment": environment(),
-    }
+    return jsonable(
+        {
+            "fingerprint": fp,
+            "name": spec.name,
+            "map": md.name,
+            "shape": list(world.occupancy.shape),
+            "start": [int(v) for v in world.start],
+            "goal": [int(v) for v in world.goal],
+            "algorithm": spec.algorithm,
+            "config": spec.config.__dict__,
+            "param_sets": spec.param_sets,
+            "labels": spec.labels,
+            "seeds": spec.seeds,
+            "n_runs": spec.n_runs,
+            "rule": spec.rule,
+            "environment": environment(),
+        }
+    )
 
 
-def _stored_runs(out_path: Path, set_idx: np.ndarray, run_seeds: np.ndarray) -> dict[int, Any]:
-    """Run index -> record of every stored run that is run ``i`` of this sweep."""
+class StoreWarning(UserWarning):
+    """A stored chunk or run of a sweep was not usable: it is computed again."""
+
+
+def _reject(f: Path, why: str) -> None:
+    """Report a chunk file that cannot be used and move it aside (``.rejected``), so that it
+    is neither trusted nor read again; its runs are computed again."""
+    warnings.warn(f"{f}: {why}; its runs are computed again", StoreWarning, stacklevel=3)
+    with contextlib.suppress(OSError):
+        f.replace(f.with_name(f.name + ".rejected"))
+
+
+def _chunk_doc(f: Path) -> tuple[int, list] | str:
+    """``(lo, runs)`` of a chunk file, or why it is unusable."""
+    try:
+        doc = json.loads(f.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        return f"unreadable ({type(e).__name__}: {e})"
+    if not isinstance(doc, dict) or not {"lo", "hi", "runs"} <= set(doc):
+        return "malformed (not an object with lo, hi and runs)"
+    lo, hi, runs = doc["lo"], doc["hi"], doc["runs"]
+    if not (isinstance(lo, int) and isinstance(hi, int) and isinstance(runs, list)):
+        return "malformed (lo and hi must be integers, runs a list)"
+    if hi - lo != len(runs) or lo < 0:
+        return f"inconsistent ({len(runs)} runs for lo {lo}, hi {hi})"
+    return lo, runs
+
+
+def check_record(rec: Any, world, problem: Problem, algorithm: str) -> str | None:
+    """Why a stored run record cannot be trusted, or ``None``: its path must pass
+    :func:`~tgaco_jax.metrics.check_path` under the world and the run's problem, and every
+    figure must be what the metrics compute from that path."""
+    try:
+        r = PlanResult.from_dict(rec)
+    except (InputError, AttributeError) as e:
+        return f"malformed ({e})"
+    if r.algorithm != algorithm:
+        return f"from algorithm {r.algorithm!r}, not {algorithm!r}"
+    if not r.success:
+        ok = len(r.path) == 0 and not math.isfinite(r.objective)
+        return None if ok else "a failure with a path or a finite objective"
+    msg = check_path(r.path, world, problem=problem)
+    if msg is not None:
+        return f"an invalid path ({msg})"
+    m = path_metrics(r.path, problem=problem)
+    for name in ("distance", "total_angle_deg", "objective"):
+        want, got = getattr(m, name), getattr(r, name)
+        if not math.isclose(want, got, rel_tol=1e-9, abs_tol=1e-9):
+            return f"{name} {got!r} where its path gives {want!r}"
+    if m.turns != r.turns:
+        return f"turns {r.turns} where its path gives {m.turns}"
+    return None
+
+
+def _stored_runs(out_path: Path, spec: SweepSpec, world, set_idx, run_seeds) -> dict[int, Any]:
+    """Run index -> record of every stored run that is run ``i`` of this sweep and passes
+    :func:`check_record`; anything else is reported (:class:`StoreWarning`) and recomputed."""
+    from .runner import problems_of
+
     n_runs = len(set_idx)
+    problems = problems_of(spec.param_sets)
     stored: dict[int, dict[str, Any]] = {}
     for f in sorted(out_path.glob("runs_*.json")):
-        doc = json.loads(f.read_text())
-        for j, rec in enumerate(doc["runs"]):
-            i = int(doc["lo"]) + j
-            if (
-                i < n_runs
-                and rec.get("set") == int(set_idx[i])
-                and rec.get("seed") == int(run_seeds[i])
-            ):
-                stored[i] = rec
+        doc = _chunk_doc(f)
+        if isinstance(doc, str):
+            _reject(f, doc)
+            continue
+        lo, runs = doc
+        found, bad = {}, None
+        for j, rec in enumerate(runs):
+            i = lo + j
+            if not isinstance(rec, dict) or i >= n_runs:
+                bad = f"run {i} is not a run of this sweep"
+                break
+            if rec.get("set") != int(set_idx[i]) or rec.get("seed") != int(run_seeds[i]):
+                continue  # another layout of runs (an older chunking): not this run
+            why = check_record(rec, world, problems[int(set_idx[i])], spec.algorithm)
+            if why is not None:
+                bad = f"run {i} is {why}"
+                break
+            found[i] = rec
+        if bad is not None:
+            _reject(f, bad)
+            continue
+        stored.update(found)
     return stored
 
 
@@ -124,11 +192,12 @@ def open_store(
         raise InputError(
             f"{out_path}: already holds this sweep; pass --resume to continue it, or choose another --out"
         )
-    return _stored_runs(out_path, set_idx, run_seeds)
+    return _stored_runs(out_path, spec, world, set_idx, run_seeds)
 
 
 def write_chunk(out_path: Path, lo: int, hi: int, records: list[dict[str, Any]]) -> None:
     """Write the records of runs ``lo .. hi`` as ``runs_LO_HI.json``, atomically."""
     write_json_atomic(
-        out_path / f"runs_{lo:06d}_{hi:06d}.json", {"lo": lo, "hi": hi, "runs": records}
+        out_path / f"runs_{lo:06d}_{hi:06d}.json",
+        jsonable({"lo": lo, "hi": hi, "runs": records}),
     )

@@ -10,7 +10,7 @@ from typing import Any
 import jax
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 from ..grid import check_rule
 from ..params import (
     PAPER_DEFAULTS,
@@ -47,6 +47,11 @@ def _spec_from_arguments(
             f"unknown colony algorithm {algorithm!r}; allowed: {', '.join(COLONY_ALGORITHMS)}"
         )
     cfg0, par0 = preset(algorithm)
+    if isinstance(params_batch, Mapping) or isinstance(params_batch, str | bytes):
+        raise InputTypeError(
+            "params_batch must be a list of parameter dicts, one per set (got a "
+            f"{type(params_batch).__name__}; wrap one set in a list: [{{...}}])"
+        )
     if not params_batch:
         raise InputError("params_batch is empty; give at least one parameter set")
     sets = []

@@ -18,6 +18,7 @@ File format (``tgaco_jax/maps/builtin/<name>.npz``, compressed): ``occupancy_bit
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from pathlib import Path
@@ -26,6 +27,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..errors import InputError
+from ..provenance import write_bytes_atomic
 from ..world import as_occupancy, check_cell
 from .io import MapData, load_npz
 
@@ -173,16 +175,17 @@ def save_builtin(path: str | os.PathLike, spec: BuiltinSpec, occupancy) -> None:
         )
     start = check_cell(occ, spec.start, what=f"{spec.name}: start")
     goal = check_cell(occ, spec.goal, what=f"{spec.name}: goal")
-    with Path(path).open("wb") as f:  # a file object: np.savez would append '.npz' to other names
-        np.savez_compressed(
-            f,
-            occupancy_bits=np.packbits(occ.ravel()),  # uint8[ceil(X*Y*Z / 8)]
-            shape=np.array(occ.shape, dtype=np.int64),  # int64[3]
-            start=start,  # int32[3]
-            goal=goal,  # int32[3]
-            name=np.array(spec.name),
-            generator=np.array(spec.generator),
-            seed=np.array(spec.seed, dtype=np.int64),
-            params=np.array(json.dumps(spec.params, sort_keys=True)),
-            description=np.array(spec.description),
-        )
+    buf = io.BytesIO()  # a file object: np.savez would append '.npz' to other names
+    np.savez_compressed(
+        buf,
+        occupancy_bits=np.packbits(occ.ravel()),  # uint8[ceil(X*Y*Z / 8)]
+        shape=np.array(occ.shape, dtype=np.int64),  # int64[3]
+        start=start,  # int32[3]
+        goal=goal,  # int32[3]
+        name=np.array(spec.name),
+        generator=np.array(spec.generator),
+        seed=np.array(spec.seed, dtype=np.int64),
+        params=np.array(json.dumps(spec.params, sort_keys=True)),
+        description=np.array(spec.description),
+    )
+    write_bytes_atomic(path, buf.getvalue())

@@ -19,6 +19,7 @@ MovingAI formats (Brewer & Sturtevant, SoCS 2018):
 
 from __future__ import annotations
 
+import io
 import os
 import re
 import zipfile
@@ -29,6 +30,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..errors import InputError
+from ..provenance import write_bytes_atomic, write_text_atomic
 from ..world import as_occupancy, check_cell, parse_cell
 
 __all__ = [
@@ -220,6 +222,15 @@ def load_3dmap(path: PathLike) -> np.ndarray:
         raise InputError(f"{p}:1: map size {shape} must be three positive integers")
     if shape[0] * shape[1] * shape[2] > _MAX_CELLS:
         raise InputError(f"{p}:1: map size {shape} is too large; at most {_MAX_CELLS} cells")
+    from ..memory import available_bytes, check_memory, map_bytes
+
+    # before anything of the map's size is allocated: the map and its legal-move mask
+    check_memory(
+        f"{p}:1: a map of {'x'.join(map(str, shape))} cells",
+        map_bytes(shape),
+        available_bytes(),
+        explicit=False,
+    )
     linenos: list[int] = []
     coords: list[tuple[str, ...]] = []
     for i, line in enumerate(lines[1:], start=2):
@@ -261,10 +272,11 @@ def save_3dmap(path: PathLike, occupancy) -> None:
     occ = as_occupancy(occupancy, name=str(p))
     X, Y, Z = occ.shape
     cells = np.argwhere(occ)  # (N, 3)
-    with p.open("w", encoding="ascii", newline="\n") as f:
-        f.write(f"voxel {X} {Y} {Z}\n")
-        if len(cells):
-            np.savetxt(f, cells, fmt="%d", delimiter=" ")
+    buf = io.StringIO()
+    buf.write(f"voxel {X} {Y} {Z}\n")
+    if len(cells):
+        np.savetxt(buf, cells, fmt="%d", delimiter=" ")
+    write_text_atomic(p, buf.getvalue())
 
 
 # --------------------------------------------------------------------------- MovingAI .3dscen
@@ -337,15 +349,15 @@ def save_3dscen(path: PathLike, map_name: str, scenarios: Iterable[Scenario]) ->
     p = Path(path)
     if not map_name or any(ch in map_name for ch in "\r\n"):
         raise InputError(f"{p}: map name must be one non-empty line, got {map_name!r}")
-    with p.open("w", encoding="ascii", newline="\n") as f:
-        f.write(f"version 1\n{map_name}\n")
-        for k, s in enumerate(scenarios):
-            a = parse_cell(s.start, what=f"scenario {k} start")
-            b = parse_cell(s.goal, what=f"scenario {k} goal")
-            f.write(
-                f"{a[0]} {a[1]} {a[2]} {b[0]} {b[1]} {b[2]} "
-                f"{float(s.optimal_cost):.8f} {float(s.ratio):.3f}\n"
-            )
+    lines = [f"version 1\n{map_name}\n"]
+    for k, s in enumerate(scenarios):
+        a = parse_cell(s.start, what=f"scenario {k} start")
+        b = parse_cell(s.goal, what=f"scenario {k} goal")
+        lines.append(
+            f"{a[0]} {a[1]} {a[2]} {b[0]} {b[1]} {b[2]} "
+            f"{float(s.optimal_cost):.8f} {float(s.ratio):.3f}\n"
+        )
+    write_text_atomic(p, "".join(lines))
 
 
 # --------------------------------------------------------------------------- dispatch
@@ -385,7 +397,9 @@ def save_map(
     s = None if start is None else check_cell(occ, start, what=f"{p}: start")
     g = None if goal is None else check_cell(occ, goal, what=f"{p}: goal")
     if suffix == ".npy":
-        np.save(p, occ, allow_pickle=False)
+        buf = io.BytesIO()
+        np.save(buf, occ, allow_pickle=False)
+        write_bytes_atomic(p, buf.getvalue())
     elif suffix == ".3dmap":
         save_3dmap(p, occ)
     else:
@@ -397,8 +411,9 @@ def save_map(
             arrays["goal"] = g
         if name is not None:
             arrays["name"] = np.array(str(name))
-        with p.open("wb") as f:  # a file object: np.savez would append '.npz' to other names
-            np.savez_compressed(f, **arrays)
+        buf = io.BytesIO()  # a file object: np.savez would append '.npz' to other names
+        np.savez_compressed(buf, **arrays)
+        write_bytes_atomic(p, buf.getvalue())
 
 
 def default_endpoints(occupancy) -> tuple[np.ndarray, np.ndarray]:

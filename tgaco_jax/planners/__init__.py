@@ -5,8 +5,8 @@
 * ``astar``: the exact shortest path (:mod:`~tgaco_jax.planners.astar`);
 * ``optimal``: the exact optimum of Eq. (1) (:mod:`~tgaco_jax.planners.optimal`).
 
-To add a planner, write ``plan(world, problem, *, params, config, seed) -> PlanResult`` and
-call :func:`register` with a :class:`Planner`.
+To add a planner, write ``plan(world, problem, *, params, config, seed, memory_budget_mb)
+-> PlanResult`` and call :func:`register` with a :class:`Planner`.
 """
 
 from __future__ import annotations
@@ -19,19 +19,28 @@ from .registry import PLANNERS, Planner, checked, get_planner, register
 __all__ = ["PLANNERS", "Planner", "checked", "get_planner", "register"]
 
 
-def _colony(world, problem, *, algorithm: str, params=None, config=None, seed: int = 0):
+def _colony(world, problem, *, algorithm: str, params=None, config=None, seed: int = 0, **kw):
     from .colony import plan_colony  # imports JAX: only when a colony plans
 
-    return plan_colony(world, problem, algorithm=algorithm, params=params, config=config, seed=seed)
+    return plan_colony(
+        world, problem, algorithm=algorithm, params=params, config=config, seed=seed, **kw
+    )
 
 
-def _astar(world, problem, **kw):
-    from .astar import plan_astar
+def _exact(name: str, world, problem, *, memory_budget_mb=None, **kw):
+    from ..memory import budget_bytes, check_memory, exact_bytes, map_bytes
 
-    return plan_astar(world, problem, **kw)
+    shape = world.occupancy.shape
+    check_memory(
+        f"{name} on a {'x'.join(map(str, shape))} map",
+        exact_bytes(shape, name) + map_bytes(shape),
+        budget_bytes(memory_budget_mb),
+        explicit=memory_budget_mb is not None,
+    )
+    if name == "astar":
+        from .astar import plan_astar
 
-
-def _optimal(world, problem, **kw):
+        return plan_astar(world, problem, **kw)
     from .optimal import plan_optimal
 
     return plan_optimal(world, problem, **kw)
@@ -45,12 +54,12 @@ def _astar_hint(msg: str) -> str:
 
 for _name in ALGORITHM_PRESETS:
     register(Planner(_name, "colony", functools.partial(_colony, algorithm=_name), "best colony"))
-register(Planner("astar", "exact", _astar, "shortest", _astar_hint))
+register(Planner("astar", "exact", functools.partial(_exact, "astar"), "shortest", _astar_hint))
 register(
     Planner(
         "optimal",
         "exact",
-        _optimal,
+        functools.partial(_exact, "optimal"),
         "f-optimal",
         lambda msg: "optimal does not search under this limit; a colony (tgaco) does",
     )

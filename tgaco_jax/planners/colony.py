@@ -14,10 +14,11 @@ from collections.abc import Mapping
 from typing import Any
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 from ..engine.colony import ColonyOutput, device_world, run
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 from ..params import ColonyParams, Config, resolve
 from ..problem import Problem
 from ..result import PlanResult, failed_result, result_from_path
@@ -124,6 +125,8 @@ def plan_colony(
     config: Config | Mapping[str, Any] | None = None,
     seed: int = 0,
     geo=None,
+    memory_budget_mb: float | None = None,
+    key=None,
 ) -> PlanResult:
     """Plan with a colony algorithm on a prepared :class:`~tgaco_jax.world.World`.
 
@@ -131,19 +134,53 @@ def plan_colony(
     values score the returned path, its float32 copy runs in the engine. ``params``: colony
     parameters (a dict may also hold problem fields, see :func:`~tgaco_jax.params.resolve`).
     ``config``: a :class:`Config` is used as it is; a dict is merged into the algorithm's
-    preset. The world's corner rule is the rule.
+    preset. The world's corner rule is the rule. ``memory_budget_mb``: refuse (one
+    ``InputError`` saying what fits) a run whose memory estimate exceeds it, before anything
+    is compiled; default the memory available. ``key``: a ``jax.random.key`` to use instead
+    of ``seed`` (a raw ``uint32[2]`` key is wrapped).
     """
     cfg, p, prob = resolve(algorithm, params, config, problem)
+    check_colony_memory(world.occupancy.shape, cfg, memory_budget_mb)
     geo = world_geo(world, cfg, [float(p.geodesic)]) if geo is None else geo
     dev = device_world(world, geo)
     exe, compile_s, traces = compiled_run(dev, prob.device(), p, cfg)
-    key = jax.random.key(int(seed))
+    key = jax.random.key(int(seed)) if key is None else run_key(key)
     t0 = time.perf_counter()
     out = jax.block_until_ready(exe(key, dev, prob.device(), p))
     runtime_s = time.perf_counter() - t0
     res = colony_result(algorithm, out, world, prob, cfg, runtime_s=runtime_s, compile_s=compile_s)
     res.extras["traces"] = traces
     return res
+
+
+def run_key(key):
+    """A typed ``jax.random`` key from ``key`` (typed, or raw ``uint32[2]``), else an error."""
+    a = key if isinstance(key, jax.Array) else np.asarray(key)
+    if jax.dtypes.issubdtype(a.dtype, jax.dtypes.prng_key):
+        if a.shape != ():
+            raise InputError(f"key must be one key (shape ()), got a batch of shape {a.shape}")
+        return a
+    if a.shape == (2,) and a.dtype == np.uint32:
+        return jax.random.wrap_key_data(jnp.asarray(a))
+    raise InputTypeError(
+        f"key must be a jax.random.key(...) (or its raw uint32[2] data), got {a.dtype} {a.shape}"
+    )
+
+
+def check_colony_memory(shape, cfg: Config, memory_budget_mb: float | None) -> None:
+    """Refuse a colony run (and its map's share) that does not fit the budget."""
+    from ..memory import budget_bytes, check_memory, map_bytes, run_bytes
+
+    other = map_bytes(shape, geodesic=cfg.geo_field)
+    check_memory(
+        f"{cfg.n_ants} ants x {cfg.n_iters} iterations on a {'x'.join(map(str, shape))} map",
+        run_bytes(shape, cfg) + other,
+        budget_bytes(memory_budget_mb),
+        explicit=memory_budget_mb is not None,
+        shape=shape,
+        config=cfg,
+        other=other,
+    )
 
 
 def _failure_reason(world: World, cfg: Config, max_steps: int) -> str:

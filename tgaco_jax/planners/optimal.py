@@ -57,6 +57,7 @@ from ..grid import (
     octile_xyz,
     unflatten,
 )
+from ..metrics import first_revisit
 from ..problem import make_problem, pitch_mask, turn_mask
 from ..result import PlanResult, failed_result, result_from_path
 from .astar import prepare_query, search_cells
@@ -298,8 +299,15 @@ def _unreachable(s, g, rule: str, why: str, runtime: float, expanded: int) -> Pl
 
 def plan_optimal(world, problem, *, params=None, config=None, seed: int = 0) -> PlanResult:
     """The registry's exact optimum of ``problem``'s Eq. (1) on ``world`` under its turn and
-    pitch limits (L_max is checked afterwards). ``params``, ``config`` and ``seed`` are unused."""
-    return optimal(
+    pitch limits (L_max is checked afterwards). ``params``, ``config`` and ``seed`` are unused.
+
+    The search runs over (cell, incoming move) states, so its optimum is a route that may
+    pass a cell twice when a tight turn limit makes a loop the cheapest way to turn. A path
+    visits each cell at most once (:func:`~tgaco_jax.metrics.check_path`), so such a route
+    is no answer: the result is then a failure whose ``extras["lower_bound"]`` is the
+    route's f, a lower bound of every path's f (exact over simple paths is NP-hard).
+    """
+    res = optimal(
         world.occupancy,
         world.start,
         world.goal,
@@ -309,4 +317,15 @@ def plan_optimal(world, problem, *, params=None, config=None, seed: int = 0) -> 
         max_turn_deg=problem.max_turn_deg,
         max_pitch_deg=problem.max_pitch_deg,
         legal=world.legal,
+    )
+    loop = first_revisit(res.path) if res.success else None
+    if loop is None:
+        return res
+    return failed_result(
+        "optimal",
+        f"the f-optimal route passes a cell twice ({loop}): a loop is its cheapest way to turn "
+        f"under max_turn_deg {problem.max_turn_deg:g}; its f = {res.objective:.6g} is a lower "
+        "bound of every path's f, and no path is certified optimal",
+        runtime_s=res.runtime_s,
+        extras={**res.extras, "lower_bound": res.objective},
     )

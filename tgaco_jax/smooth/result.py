@@ -76,7 +76,7 @@ def write_trajectory_csv(path: str | os.PathLike, trajectory: ArrayLike) -> None
     t = np.asarray(trajectory, dtype=np.float64)
     if t.ndim != 2 or t.shape[1] != 3:
         raise InputError(f"a trajectory must be an array of shape (M, 3), got shape {t.shape}")
-    with open(path, "w", encoding="utf-8", newline="") as f:
-        f.write("x,y,z\n")
-        for x, y, z in t.tolist():
-            f.write(f"{x!r},{y!r},{z!r}\n")
+    from ..provenance import write_text_atomic
+
+    rows = "".join(f"{x!r},{y!r},{z!r}\n" for x, y, z in t.tolist())
+    write_text_atomic(path, "x,y,z\n" + rows)

@@ -1,0 +1,134 @@
+"""One memory estimate for every planner and batch, checked before anything big is allocated.
+
+:func:`run_bytes` is the memory of one colony run (the ants' carried state, their draws,
+the pheromone, the best path, the per-iteration statistics); :func:`map_bytes` what a map
+costs once (occupancy, legal-move mask, the geodesic field of TGACO-plus and its
+temporaries); :func:`exact_bytes` the fixed arrays of A* and the exact optimum. A plan, a
+sweep and a tune call :func:`check_memory` with the sum before they compile: above the
+budget (default :func:`available_bytes`, the memory the machine has free) the call is one
+:class:`~tgaco_jax.errors.InputError` that says how much is needed and which setting would fit.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .errors import InputError
+
+__all__ = [
+    "available_bytes",
+    "run_bytes",
+    "map_bytes",
+    "exact_bytes",
+    "budget_bytes",
+    "check_memory",
+    "fmt_bytes",
+]
+
+
+def available_bytes() -> int:
+    """The memory available to a new allocation: ``MemAvailable`` of ``/proc/meminfo``, else
+    the physical memory, else 8 GiB."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 8 * 2**30
+
+
+def fmt_bytes(n: float) -> str:
+    """``n`` bytes for a person: ``"512 MiB"``, ``"7.6 GiB"``, ``"1.0 TiB"``."""
+    for unit, size in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if n >= size:
+            return f"{n / size:.1f} {unit}" if n < 100 * size else f"{n / size:.0f} {unit}"
+    return f"{n / 2**10:.0f} KiB"
+
+
+def _run_terms(shape, config) -> tuple[int, int, int]:
+    """``(per ant, per iteration, fixed)`` bytes of one colony run."""
+    from .engine.plugins import plugins_for
+
+    n = int(np.prod(shape))
+    s = config.steps_for(shape)
+    words = (n + 31) // 32
+    per_ant = 4 * (words + 3 * (s + 1) + 16)  # bitset, path and move stacks, draws, scalars
+    per_iter = 4 * 8  # the per-iteration statistics (scan outputs) and their copy
+    fixed = 4 * n * plugins_for(config).pheromone.values_per_cell + 4 * 2 * (s + 1)
+    return 2 * per_ant, 2 * per_iter, 2 * fixed  # a while loop keeps an input and an output
+
+
+def run_bytes(shape, config) -> int:
+    """An upper estimate of the device memory of one colony run on a map of ``shape``."""
+    per_ant, per_iter, fixed = _run_terms(shape, config)
+    return config.n_ants * per_ant + config.n_iters * per_iter + fixed
+
+
+def map_bytes(shape, *, geodesic: bool = False) -> int:
+    """The host and device memory a map costs once: occupancy and legal-move mask and their
+    temporaries (12 B a cell), with the geodesic field and its wavefront 40 B a cell more."""
+    n = int(np.prod(shape))
+    return n * (12 + (40 if geodesic else 0))
+
+
+def exact_bytes(shape, algorithm: str) -> int:
+    """The fixed arrays of an exact search (its closed set: 1 B a cell for A*, 27 B a cell
+    for the (cell, incoming move) states of ``optimal``); dicts grow with what is expanded."""
+    n = int(np.prod(shape))
+    return n * (27 if algorithm == "optimal" else 1)
+
+
+def budget_bytes(budget_mb: float | None) -> int:
+    """A budget in bytes: ``budget_mb`` MiB (a finite positive number), or the memory
+    available when ``None``."""
+    if budget_mb is None:
+        return available_bytes()
+    if isinstance(budget_mb, bool) or not isinstance(budget_mb, int | float):
+        raise InputError(f"the memory budget must be a number of MiB, got {budget_mb!r}")
+    if not (np.isfinite(budget_mb) and budget_mb > 0):
+        raise InputError(
+            f"the memory budget must be a finite positive number of MiB, got {budget_mb!r}"
+        )
+    return int(float(budget_mb) * 2**20)
+
+
+def _what_fits(shape, config, budget: int, other: int) -> str:
+    """Which setting would bring one colony run within ``budget`` (``other``: the rest)."""
+    per_ant, per_iter, fixed = _run_terms(shape, config)
+    room = budget - other - fixed
+    terms = {"n_ants": config.n_ants * per_ant, "n_iters": config.n_iters * per_iter}
+    name = max(terms, key=terms.get)  # type: ignore[arg-type]
+    if room <= 0:
+        return "the map alone does not fit; use a smaller map or raise the budget"
+    if name == "n_ants":
+        fit = int((room - config.n_iters * per_iter) // per_ant)
+        if fit >= 1:
+            return f"at most n_ants = {fit} fits (or lower max_steps)"
+        return "lower max_steps: the step budget of one ant does not fit"
+    fit = int((room - config.n_ants * per_ant) // per_iter)
+    return f"at most n_iters = {fit} fits" if fit >= 1 else "lower n_ants and n_iters"
+
+
+def check_memory(
+    what: str, need: int, budget: int, *, explicit: bool, shape=None, config=None, other: int = 0
+) -> None:
+    """``InputError`` when ``need`` bytes exceed ``budget``: one line with the need, the
+    budget and (for a colony: ``shape``, ``config``, ``other`` = the map's share) what fits."""
+    if need <= budget:
+        return
+    kind = "the memory budget" if explicit else "the memory available"
+    hint = (
+        _what_fits(shape, config, budget, other)
+        if config is not None
+        else ("raise the budget or use a smaller map" if explicit else "use a smaller map")
+    )
+    raise InputError(
+        f"{what} needs about {fmt_bytes(need)}, more than {kind} ({fmt_bytes(budget)}); {hint}"
+    )
