@@ -56,7 +56,8 @@ def test_chunk_size_leaves_paths_and_figures_unchanged():
 
 
 def test_sweep_width_leaves_paths_and_figures_unchanged():
-    """A sweep run equals plan() whether the runs go one by one, three or all in lockstep."""
+    """A sweep run equals plan() bit for bit (path, figures, history) whether the runs go one
+    by one, three or all in lockstep."""
     sets = [{"alpha": 1.0}, {"beta": 5.0, "lambda2": 0.3}]
     kw = dict(params_batch=sets, seeds=[0, 3], config=SMALL, progress=False)
     by_width = {w: tj.sweep("paper-20", width=w, **kw) for w in (1, 3, 0)}
@@ -65,16 +66,20 @@ def test_sweep_width_leaves_paths_and_figures_unchanged():
         for res in by_width.values():
             np.testing.assert_array_equal(res.results[i].path, single.path)
             assert res.results[i].objective == single.objective
+            for k, v in single.history.items():  # bit for bit, the engine's own float32 too
+                np.testing.assert_array_equal(res.results[i].history[k], v)
 
 
 @pytest.mark.slow
 def test_device_count_leaves_paths_and_figures_unchanged():
-    """The same sweep on 1 and on 2 CPU devices gives the same paths and objectives."""
+    """The same sweep on 1 and on 2 CPU devices gives the same paths, objectives and
+    histories, bit for bit."""
     code = (
         "import json, tgaco_jax as tj, jax\n"
         "r = tj.sweep('paper-20', params_batch=[{'alpha': 1.0}, {'rho': 0.4}], seeds=[0, 1, 2],"
         " config={'n_ants': 8, 'n_iters': 4}, progress=False)\n"
-        "print(json.dumps([len(jax.devices()), [[r.path.tolist(), r.objective] for r in r.results]]))"
+        "print(json.dumps([len(jax.devices()), [[r.path.tolist(), r.objective,"
+        " {k: v.tolist() for k, v in r.history.items()}] for r in r.results]]))"
     )
     out = {}
     for n in (1, 2):

@@ -31,6 +31,8 @@ __all__ = [
     "MOVE_PITCH_DEG",
     "TURN_DEG",
     "TURN_EXT",
+    "TURN_CLASS",
+    "TURN_CLASS_DEG",
     "CORNER_RULES",
     "check_rule",
     "corner_offsets",
@@ -79,6 +81,12 @@ TURN_DEG: np.ndarray = _turn_table()  # (26, 26)
 #: :data:`TURN_DEG` with a zero row and column for :data:`NO_MOVE`, ``float32[27, 27]``.
 TURN_EXT: np.ndarray = np.zeros((27, 27), np.float32)  # (27, 27)
 TURN_EXT[:26, :26] = TURN_DEG
+
+#: The distinct turn angles between two moves, ``float32[K]`` (0° first), and the class of
+#: every pair: ``TURN_EXT[a, b] == TURN_CLASS_DEG[TURN_CLASS[a, b]]``. A sum of turns is then
+#: ``counts @ TURN_CLASS_DEG`` with integer counts: exact and the same in every order.
+TURN_CLASS_DEG: np.ndarray = np.unique(TURN_EXT)  # (K,)
+TURN_CLASS: np.ndarray = np.searchsorted(TURN_CLASS_DEG, TURN_EXT).astype(np.int32)  # (27, 27)
 
 #: ``MOVE_LOOKUP[dx+1, dy+1, dz+1]``: the index of move (dx, dy, dz) in :data:`MOVES`; −1 for (0, 0, 0).
 MOVE_LOOKUP: np.ndarray = -np.ones((3, 3, 3), dtype=np.int32)  # (3, 3, 3)

@@ -125,6 +125,12 @@ def init(
     )
 
 
+def _ordered_sum(x):
+    """``Σ x`` over the ant axis, one ant after the other: the same bits in every layout (a
+    reduction's order is XLA's to choose and differs between a plan, a vmap and a device)."""
+    return jax.lax.scan(lambda c, v: (c + v, None), jnp.float32(0.0), x)[0]
+
+
 def _update_best(s: ColonyState, ants: AntState, f):
     k = jnp.argmin(f)
     better = f[k] < s.best_f
@@ -183,7 +189,8 @@ def colony_step(
         )
         tau = clip_tau(tau, params.tau_min, params.tau_max)
         n_ok = jnp.sum(ok)
-        mean_f = jnp.where(n_ok > 0, jnp.sum(jnp.where(ok, f, 0.0)) / jnp.maximum(n_ok, 1), jnp.inf)
+        total = _ordered_sum(jnp.where(ok, f, 0.0))
+        mean_f = jnp.where(n_ok > 0, total / jnp.maximum(n_ok, 1), jnp.inf)
         stats = IterStats(
             best_objective=s.best_f,
             iter_best_objective=jnp.min(f),

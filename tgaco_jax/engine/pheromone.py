@@ -22,6 +22,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import NamedTuple
 
+import jax
 import jax.numpy as jnp
 
 __all__ = [
@@ -158,8 +159,10 @@ class DepositRule(NamedTuple):
 
 
 def _objective_cost(distance, angle, problem):
-    """Eq. (1): ``f = λ1·Σl + λ2·Σθ``."""
-    return problem.lambda1 * distance + problem.lambda2 * angle
+    """Eq. (1): ``f = λ1·Σl + λ2·Σθ`` (the two products kept apart, so no layout fuses them
+    into one multiply-add: the same bits in a plan, a sweep and on any device)."""
+    a, b = jax.lax.optimization_barrier((problem.lambda1 * distance, problem.lambda2 * angle))
+    return a + b
 
 
 #: TGACO, Eq. (11): ranked and paid by f of Eq. (1).

@@ -27,6 +27,8 @@ from ..grid import (
     MOVE_TYPE,
     MOVES,
     NO_MOVE,
+    TURN_CLASS,
+    TURN_CLASS_DEG,
     TURN_EXT,
     TYPE_LENGTHS,
     octile_xyz,
@@ -55,6 +57,7 @@ __all__ = [
     "walk_colony",
     "path_angle",
     "path_distance",
+    "fixed_dot",
 ]
 
 WALKING, REACHED, FAILED = 0, 1, 2
@@ -329,13 +332,30 @@ def walk_colony(
     return jax.lax.while_loop(cond, body, (jnp.int32(0), ants))[1]
 
 
+def fixed_dot(counts, weights):
+    """``Σ_k counts[..., k]·weights[k]`` with integer ``counts``, bit for bit the same in every
+    compiled layout: the products are kept apart (no fused multiply-add) and summed in a
+    fixed order, never by a reduction whose order XLA may choose."""
+    prods = jax.lax.optimization_barrier(counts.astype(jnp.float32) * jnp.asarray(weights))
+    total = prods[..., 0]
+    for k in range(1, prods.shape[-1]):
+        total = total + prods[..., k]
+    return total
+
+
 def path_distance(counts):
-    """``Σ l_i`` from the move counts, ``float32[...]``."""
-    return jnp.dot(counts.astype(jnp.float32), jnp.asarray(TYPE_LENGTHS))
+    """``Σ l_i`` from the move counts (``int32[..., 3]``), ``float32[...]``, layout-exact."""
+    return fixed_dot(counts, TYPE_LENGTHS)
 
 
 def path_angle(moves, depth):
-    """``Σ θ_j`` in degrees of the path ``moves[:depth+1]`` (``moves[0]`` = NO_MOVE)."""
-    t = jnp.asarray(TURN_EXT)[moves[..., :-1], moves[..., 1:]]
+    """``Σ θ_j`` in degrees of the path ``moves[:depth+1]`` (``moves[0]`` = NO_MOVE):
+    integer counts of each turn angle (:data:`~tgaco_jax.grid.TURN_CLASS`) times the angle,
+    so the sum is the same in every order and layout."""
+    cls = jnp.asarray(TURN_CLASS)[moves[..., :-1], moves[..., 1:]]  # (..., S)
     on = jnp.arange(1, moves.shape[-1]) <= depth[..., None]
-    return jnp.sum(jnp.where(on, t, 0.0), axis=-1)
+    k = len(TURN_CLASS_DEG)
+    counts = jnp.sum(
+        jnp.where(on[..., None], jax.nn.one_hot(cls, k, dtype=jnp.int32), 0), axis=-2
+    )  # (..., K) exact integers
+    return fixed_dot(counts, TURN_CLASS_DEG)
