@@ -11,7 +11,7 @@ The public API, by name::
     check_path, is_valid_path, path_metrics    metrics and the validity check (Eqs. 1–4)
     Config, ColonyParams, make_colony_params   static config and colony parameters
     Problem, make_problem                      the problem: Eq. (1) weights and Eqs. (2)-(4) limits
-    PlanResult                                 what every planner returns
+    PlanResult, load_result                    what every planner returns; read a --json file back
     smooth, SmoothResult                       flyable trajectories from grid paths
     plot_paths, plot_convergence               pictures (matplotlib, imported lazily)
 """
@@ -23,7 +23,7 @@ from .maps import MapData, list_maps, load_map, save_map
 from .metrics import check_path, is_valid_path, path_metrics
 from .params import ColonyParams, Config, make_colony_params
 from .problem import Problem, make_problem
-from .result import PlanResult
+from .result import PlanResult, load_result
 from .world import CORNER_RULES, MOVES, World, legal_move_mask, make_world
 
 #: names imported on first use: they pull in JAX (batch, smooth) or matplotlib (viz), which
@@ -71,6 +71,7 @@ __all__ = [
     "load_sweep_config",
     "list_maps",
     "load_map",
+    "load_result",
     "make_colony_params",
     "make_problem",
     "make_world",

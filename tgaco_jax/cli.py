@@ -195,28 +195,27 @@ def _load_settings(args) -> tuple[dict, dict, str | None]:
     A plan TOML file holds ``[params]`` (colony parameters and problem fields), ``[problem]``
     (problem fields), ``[config]`` and an optional top-level ``rule``.
     """
+    from .grid import CORNER_RULES
     from .params import check_params, config_from_dict, load_toml, parse_overrides
     from .problem import make_problem
+    from .schema import check_keys, choice, table
 
     params: dict = {}
     config: dict = {}
     rule = None
     if args.config:
+        where = str(args.config)
         d = load_toml(args.config)
-        unknown = set(d) - {"params", "problem", "config", "rule", "name", "description"}
-        if unknown:
-            raise InputError(
-                f"{args.config}: unknown table {sorted(unknown)[0]!r}; "
-                "allowed: [params], [problem], [config], rule"
-            )
-        pt = dict(d.get("params", {}))
-        check_params(pt, where=f"{args.config} [params]")
-        make_problem(dict(d.get("problem", {})), where=f"{args.config} [problem]")
+        check_keys(d, ("params", "problem", "config", "rule", "name", "description"), where)
+        pt, prob, ct = (table(d, k, where) for k in ("params", "problem", "config"))
+        check_params(pt, where=f"{where} [params]")
+        make_problem(prob, where=f"{where} [problem]")
         params.update(pt)
-        params.update(dict(d.get("problem", {})))
-        config.update(dict(d.get("config", {})))
-        config_from_dict(config, where=f"{args.config} [config]")
-        rule = d.get("rule")
+        params.update(prob)
+        config.update(ct)
+        config_from_dict(config, where=f"{where} [config]")
+        if "rule" in d:
+            rule = choice(d["rule"], CORNER_RULES, where, "rule")
     p2, c2 = parse_overrides(args.set)
     params.update(p2)
     config.update(c2)
