@@ -18,6 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tgaco_jax.engine import pheromone as ph
+from tgaco_jax.engine import walk as W
 from tgaco_jax.engine.heuristics import TG_DELTA, sign_pattern, target_guidance
 from tgaco_jax.engine.plugins import plugins_for
 from tgaco_jax.engine.walk import (
@@ -88,6 +89,8 @@ def make_ant(cell, *, prev=None, counts=(0, 0, 0), visited=()) -> AntState:
         counts=jnp.asarray(counts, jnp.int32),
         status=jnp.int32(WALKING),
         steps=jnp.int32(depth),
+        entered=jnp.zeros(N_STEPS + 1, jnp.int32),
+        n_entered=jnp.int32(0),
     )
 
 
@@ -116,13 +119,13 @@ def _mask(legal, goal, params, ant):
 @jax.jit
 def _probs(legal, goal, params, ant, tau):
     tab, ch = make_tables(legal, goal, params[0]), make_choice(params[1], plugins())
-    return move_probabilities(ant, tab, ch, tau, plugins())
+    return move_probabilities(ant, tab, ch, ph.init_state(tau), plugins())
 
 
 @partial(jax.jit, static_argnames=("deadlock",))
 def _step(legal, goal, params, ant, tau, u, deadlock="backtrack"):
     tab, ch = make_tables(legal, goal, params[0]), make_choice(params[1], plugins())
-    return walk_step(ant, u, tab, ch, tau, plugins(deadlock), N_STEPS)
+    return walk_step(ant, u, tab, ch, ph.init_state(tau), plugins(deadlock), N_STEPS)
 
 
 def mask_of(world, ant, **params) -> set[tuple[int, int, int]]:
@@ -683,7 +686,7 @@ def _pocket_walk(key, legal, params, deadlock):
     ch = make_choice(params[1], plugins())
     ant0 = init_ant(jnp.asarray(P_START, jnp.int32), POCKET.shape, P_STEPS)
     ants = jax.tree.map(lambda x: jnp.broadcast_to(x, (8,) + x.shape), ant0)
-    tau = jnp.ones((POCKET.size,), jnp.float32)
+    tau = ph.init_state(jnp.ones((POCKET.size,), jnp.float32))
     return walk_colony(key, ants, tab, ch, tau, plugins(deadlock), P_STEPS, 8)
 
 
@@ -712,3 +715,73 @@ def test_without_backtracking_the_same_ant_fails_in_the_pocket():
     assert np.all(np.asarray(ants.status) == FAILED)
     assert np.all(np.asarray(ants.depth) == 4)  # stuck at (5,1)
     assert np.all(np.asarray(ants.pos) == flat((5, 1, 0), POCKET.shape))
+
+
+# --------------------------------------------------------------------------- 6. lazy evaporation
+
+
+def _eager_reference(tau0, deposits, rho, tau_min, tau_max):
+    """Eqs. (10)–(11) eagerly in float64: evaporate every cell, add the deposits, clip."""
+    tau = np.full(N_PH, tau0, np.float64)
+    out = []
+    for idx, amt in deposits:
+        tau = tau * (1.0 - rho)
+        np.add.at(tau, idx[idx >= 0], amt[idx >= 0])
+        tau = np.clip(tau, tau_min, tau_max)
+        out.append(tau.copy())
+    return out
+
+
+@pytest.mark.parametrize(
+    "rho, tau_min, tau_max",
+    [
+        (0.2, 0.0, math.inf),
+        (0.2, 0.05, 3.0),
+        (0.9, 0.01, 50.0),
+        (1.0, 0.0, math.inf),
+        (0.0, 0.2, 2.0),
+    ],
+)
+def test_lazy_evaporation_equals_the_eager_update(rho, tau_min, tau_max):
+    """lazy_update (a global decay factor, only deposited cells touched, bounds on read and on
+    deposit) gives the eager τ of Eqs. (10)–(11) to float32 rounding over 40 iterations,
+    including renormalisation (ρ = 0.9 underflows the factor) and ρ = 1."""
+    rng = np.random.default_rng(int(rho * 10))
+    deposits = []
+    for _ in range(40):
+        idx = rng.integers(-1, N_PH, 12)  # -1: no deposit (a failed ant's slot)
+        deposits.append((idx, rng.uniform(0.0, 2.0, 12)))
+    want = _eager_reference(1.0, deposits, rho, tau_min, tau_max)
+    upd = jax.jit(ph.lazy_update)
+    state = ph.init_state(ph.NODE.init(N_PH, jnp.float32(1.0)))
+    for (idx, amt), w in zip(deposits, want, strict=True):
+        state = upd(
+            state,
+            jnp.asarray(idx, jnp.int32),
+            jnp.asarray(amt, jnp.float32),
+            jnp.float32(rho),
+            jnp.float32(tau_min),
+            jnp.float32(tau_max),
+        )
+        got = np.asarray(ph.read_tau(state, state.store, jnp.float32(tau_min)), np.float64)
+        np.testing.assert_allclose(got, w, rtol=2e-5, atol=1e-30)
+    assert float(state.g) >= ph.G_FLOOR
+
+
+def test_reset_clears_exactly_the_bitset_words_a_walk_touched():
+    """reset_ants after a walk gives ants equal to fresh ones (bitsets, positions, counts),
+    clearing only the words of the cells entered, not the whole bitset."""
+    w = make_world(POCKET, P_START, P_GOAL)
+    ants = _pocket_walk(
+        jax.random.key(3), jnp.asarray(w.legal), make_params(beta=50.0), "backtrack"
+    )
+    assert int(np.asarray(ants.visited).sum()) > 0 and int(ants.n_entered[0]) == 4 + 9
+    fresh = init_ant(jnp.asarray(P_START, jnp.int32), POCKET.shape, P_STEPS)
+    back = W.reset_ants(ants, fresh)
+    for name in ("pos", "xyz", "depth", "visited", "counts", "status", "steps", "n_entered"):
+        got = np.asarray(getattr(back, name))
+        np.testing.assert_array_equal(
+            got, np.broadcast_to(np.asarray(getattr(fresh, name)), got.shape)
+        )
+    assert np.all(np.asarray(back.moves)[:, 0] == NO_MOVE)
+    assert np.all(np.asarray(back.stack)[:, 0] == flat(P_START, POCKET.shape))

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from tgaco_jax.engine import walk as W
+from tgaco_jax.engine.pheromone import init_state
 from tgaco_jax.engine.plugins import plugins_for
 from tgaco_jax.maps import random_boxes
 from tgaco_jax.metrics import check_path, objective
@@ -44,8 +45,12 @@ PARAM_SETS = [
 
 PLUG = plugins_for(Config())  # TGACO: target heuristic, node pheromone, backtracking
 _cand = jax.jit(lambda ant, tc: W.candidate_mask(ant, tc[0]))
-_probs = jax.jit(lambda ant, tc, tau: W.move_probabilities(ant, tc[0], tc[1], tau, PLUG))
-_step = jax.jit(lambda ant, u, tc, tau: W.walk_step(ant, u, tc[0], tc[1], tau, PLUG, N_STEPS))
+_probs = jax.jit(
+    lambda ant, tc, tau: W.move_probabilities(ant, tc[0], tc[1], init_state(tau), PLUG)
+)
+_step = jax.jit(
+    lambda ant, u, tc, tau: W.walk_step(ant, u, tc[0], tc[1], init_state(tau), PLUG, N_STEPS)
+)
 
 
 @pytest.fixture(scope="module")

@@ -27,7 +27,7 @@ import numpy as np
 from ..params import ColonyParams, Config
 from ..problem import ProblemArrays
 from .geodesic import detour_excess
-from .pheromone import clip_tau, evaporate
+from .pheromone import TauState, init_state, lazy_update
 from .plugins import plugins_for
 from .postopt import shortcut_colony
 from .walk import (
@@ -38,6 +38,7 @@ from .walk import (
     make_tables,
     path_angle,
     path_distance,
+    reset_ants,
     walk_colony,
 )
 
@@ -67,7 +68,8 @@ class ColonyState(NamedTuple):
 
     key: jax.Array  # the run's key; iteration t uses fold_in(key, t)
     t: jax.Array  # int32[], the iteration about to run
-    tau: jax.Array  # float32[N] (node) or float32[N, 26] (edge)
+    tau: TauState  # the pheromone: store float32[N] (node) or [N, 26] (edge), factor g
+    ants: AntState  # the colony at the start, bitsets cleared (leading ant axis)
     best_f: jax.Array  # float32[], best-so-far cost (inf until an ant succeeds)
     best_cells: jax.Array  # int32[S+1], flat cells of the best path
     best_moves: jax.Array  # int32[S+1], the moves that entered them
@@ -113,11 +115,12 @@ def init(
 ) -> ColonyState:
     """The state before the first iteration: τ0 everywhere, no best path yet."""
     ant0 = _first_ant(world, config)
-    tau = plugins_for(config).pheromone.init(int(np.prod(world.legal.shape)), params.tau0)
+    store = plugins_for(config).pheromone.init(int(np.prod(world.legal.shape)), params.tau0)
     return ColonyState(
         key=key,
         t=jnp.int32(0),
-        tau=tau,
+        tau=init_state(store),
+        ants=jax.tree.map(lambda x: jnp.broadcast_to(x, (config.n_ants,) + x.shape), ant0),
         best_f=jnp.float32(jnp.inf),
         best_cells=ant0.stack,
         best_moves=ant0.moves,
@@ -157,12 +160,11 @@ def colony_step(
         excess = detour_excess(world.geo, world.start, world.goal, shape)
         choice = choice._replace(geodesic=choice.geodesic * excess)
     ant0 = _first_ant(world, config)
-    ants0 = jax.tree.map(lambda x: jnp.broadcast_to(x, (config.n_ants,) + x.shape), ant0)
 
     def step(s: ColonyState) -> tuple[ColonyState, IterStats]:
         ants = walk_colony(
             jax.random.fold_in(s.key, s.t),
-            ants0,
+            s.ants,
             tab,
             choice,
             s.tau,
@@ -180,14 +182,13 @@ def colony_step(
         s = _update_best(s, ants, f)
         # Eqs. (7), (10)-(11): evaporate, then deposit on every path the rule pays
         amt, amt_best = plugins.deposit.amounts(s.t < n_early, params.q, f, ok, s.best_f)
-        tau = plugins.pheromone.deposit(
-            evaporate(s.tau, params.rho),
+        idx, val = plugins.pheromone.entries(
             jnp.concatenate([ants.stack, s.best_cells[None]], 0),
             jnp.concatenate([ants.moves, s.best_moves[None]], 0),
             jnp.concatenate([ants.depth, s.best_depth[None]], 0),
             jnp.concatenate([amt, jnp.reshape(amt_best, (1,))], 0),
         )
-        tau = clip_tau(tau, params.tau_min, params.tau_max)
+        tau = lazy_update(s.tau, idx, val, params.rho, params.tau_min, params.tau_max)
         n_ok = jnp.sum(ok)
         total = _ordered_sum(jnp.where(ok, f, 0.0))
         mean_f = jnp.where(n_ok > 0, total / jnp.maximum(n_ok, 1), jnp.inf)
@@ -198,7 +199,7 @@ def colony_step(
             success_rate=jnp.asarray(n_ok / config.n_ants, jnp.float32),
             ant_steps=jnp.sum(ants.steps).astype(jnp.float32),
         )
-        return s._replace(t=s.t + 1, tau=tau), stats
+        return s._replace(t=s.t + 1, tau=tau, ants=reset_ants(ants, ant0)), stats
 
     return step
 

@@ -11,6 +11,9 @@ Two kinds of plug-in, each a small NamedTuple of functions (like optax's
 
 A new pheromone model is one new :class:`Pheromone` here, registered in :data:`PHEROMONES`.
 
+The colony runs the update lazily (:func:`lazy_update`): evaporation is one global factor and
+only the deposited cells are touched, so an iteration costs what the ants walked, not the map.
+
 Paths arrive as padded stacks: ``cells int32[A, S+1]`` (flat cell indices), ``moves
 int32[A, S+1]`` (``moves[a, d]`` = the move that entered ``cells[a, d]``), and ``depth
 int32[A]`` (the path is ``cells[a, :depth+1]``). Each path visits a cell at most once, so
@@ -34,6 +37,13 @@ __all__ = [
     "deposit_amount",
     "tgaco_amounts",
     "ant_system_amounts",
+    "node_entries",
+    "edge_entries",
+    "TauState",
+    "G_FLOOR",
+    "init_state",
+    "read_tau",
+    "lazy_update",
     "Pheromone",
     "NODE",
     "EDGE",
@@ -90,6 +100,84 @@ def edge_deposit(tau, cells, moves, depth, amount):
     return flat.reshape(tau.shape)
 
 
+def node_entries(cells, moves, depth, amount):
+    """The deposits of Eqs. (10)–(11) as flat entries: ``(index int32[E], amount float32[E])``
+    with one entry per path cell (``index = N`` past a path's end or for a zero amount, which
+    the update drops; ``N`` is filled in by :func:`lazy_update` through ``n``)."""
+    on = _path_mask(depth, cells.shape[1]) & (amount[:, None] != 0)
+    idx = jnp.where(on, cells, -1)
+    return idx.ravel(), jnp.broadcast_to(amount[:, None], cells.shape).ravel()
+
+
+def edge_entries(cells, moves, depth, amount):
+    """The deposits of Eq. (7) as flat entries into the ``[N, 26]`` store: step d of a path is
+    the edge ``(cells[d], moves[d+1])``, index ``cells[d]·26 + moves[d+1]``."""
+    width = cells.shape[1]
+    on = (jnp.arange(width - 1)[None, :] < depth[:, None]) & (amount[:, None] != 0)
+    idx = jnp.where(on, cells[:, :-1] * 26 + moves[:, 1:], -1)
+    return idx.ravel(), jnp.broadcast_to(amount[:, None], idx.shape).ravel()
+
+
+class TauState(NamedTuple):
+    """The pheromone with evaporation as one global factor: the true τ of an entry is
+    ``max(store·g, τ_min)`` (the upper bound is applied when it is deposited on)."""
+
+    store: jax.Array  # float32[N] (node) or float32[N, 26] (edge), τ / g
+    g: jax.Array  # float32[], Π (1 − ρ) since the store was last renormalised
+
+
+#: Below this factor the store is renormalised (one O(cells) pass) before it could underflow.
+G_FLOOR = 1e-20
+
+
+def init_state(store) -> TauState:
+    """τ0 everywhere (``store`` from the layout's ``init``), factor 1."""
+    return TauState(store, jnp.float32(1.0))
+
+
+def read_tau(state: TauState, raw, tau_min):
+    """The true τ of stored values ``raw`` (gathered from ``state.store``)."""
+    return jnp.maximum(raw * state.g, tau_min)
+
+
+def lazy_update(state: TauState, idx, amount, rho, tau_min, tau_max) -> TauState:
+    """One iteration of Eqs. (7)/(10)–(11) with work proportional to the deposits, not the map.
+
+    Evaporation ``τ ← (1 − ρ)·τ`` of every cell is the factor ``g ← g·(1 − ρ)``. The cells
+    that receive a deposit (``idx``, ``-1`` = none) are brought up to date: their stored value
+    is raised to ``τ_min / g`` (the lower bound the eager update would have applied), the
+    deposit is added as ``amount / g_new``, and the upper bound ``τ_max / g_new`` applied. An
+    entry read later is ``max(store·g, τ_min)``. This equals the eager update (evaporate every
+    cell, add, clip) up to float rounding. When ``g_new`` would fall below :data:`G_FLOOR`
+    (after many iterations, or ρ = 1) the update is done eagerly on every cell instead and
+    the factor restarts at 1; true τ is kept below the largest float32 times ``g_new``.
+    """
+    shape = state.store.shape
+    flat = state.store.reshape(-1)
+    n = flat.shape[0]
+    f32max = jnp.finfo(jnp.float32).max
+    keep = 1.0 - rho
+    g_new = state.g * keep
+    idx = jnp.where(idx < 0, n, idx)  # dropped by every scatter below
+    safe = jnp.minimum(idx, n - 1)
+
+    def lazy(_):
+        base = jnp.maximum(flat[safe], tau_min / state.g)
+        f = flat.at[idx].set(base, mode="drop")
+        f = f.at[idx].add(amount / g_new, mode="drop")
+        cap = jnp.minimum(tau_max / g_new, f32max)
+        f = f.at[idx].set(jnp.minimum(f[safe], cap), mode="drop")
+        return f, g_new
+
+    def eager(_):
+        true = jnp.maximum(flat * state.g, tau_min) * keep
+        f = true.at[idx].add(amount, mode="drop")
+        return jnp.clip(f, tau_min, jnp.minimum(tau_max, f32max)), jnp.float32(1.0)
+
+    f, g = jax.lax.cond(g_new < G_FLOOR, eager, lazy, None)
+    return TauState(f.reshape(shape), jnp.asarray(g, jnp.float32))
+
+
 def deposit_amount(q, f, ok):
     """``Q / f`` for the ants with ``ok``, else 0. ``f`` is floored at :data:`F_FLOOR`, so that
     a path of objective 0 (λ1 = 0 on a straight path) deposits a large but finite amount."""
@@ -121,10 +209,13 @@ class Pheromone(NamedTuple):
     init: Callable
     #: ``read(tau, pos int32[], tgt int32[26]) -> float32[26]``: τ of the 26 candidate moves
     read: Callable
-    #: ``deposit(tau, cells, moves, depth, amount) -> tau``: add every path's amount
+    #: ``deposit(tau, cells, moves, depth, amount) -> tau``: add every path's amount (eager)
     deposit: Callable
     #: float32 values per map cell (for memory estimates)
     values_per_cell: int
+    #: ``entries(cells, moves, depth, amount) -> (index, amount)``: the deposits as flat
+    #: entries of the store, for :func:`lazy_update`
+    entries: Callable
 
 
 #: One τ per cell (Eq. 10): an ant reads τ of the cell a move leads to.
@@ -134,6 +225,7 @@ NODE = Pheromone(
     lambda tau, pos, tgt: tau[tgt],
     node_deposit,
     1,
+    node_entries,
 )
 #: One τ per cell and move direction (Eq. 7): an ant reads the row of its current cell.
 EDGE = Pheromone(
@@ -142,6 +234,7 @@ EDGE = Pheromone(
     lambda tau, pos, tgt: tau[pos],
     edge_deposit,
     26,
+    edge_entries,
 )
 #: Every layout by its ``Config.pheromone`` name.
 PHEROMONES: dict[str, Pheromone] = {p.name: p for p in (NODE, EDGE)}

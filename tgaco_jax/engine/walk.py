@@ -34,6 +34,7 @@ from ..grid import (
     octile_xyz,
 )
 from ..problem import LENGTH_TOL, pitch_mask, turn_mask
+from .pheromone import TauState, read_tau
 from .plugins import Plugins
 
 __all__ = [
@@ -55,6 +56,7 @@ __all__ = [
     "walk_chunk",
     "walk_uniforms",
     "walk_colony",
+    "reset_ants",
     "path_angle",
     "path_distance",
     "fixed_dot",
@@ -78,6 +80,8 @@ class AntState(NamedTuple):
     counts: jax.Array  # int32[3], path moves of length 1, √2, √3 (exact Σ l_i)
     status: jax.Array  # int32[], WALKING | REACHED | FAILED
     steps: jax.Array  # int32[], steps used (forward moves and backtracks)
+    entered: jax.Array  # int32[S+1], every cell entered this walk, in order (dead ones too)
+    n_entered: jax.Array  # int32[], how many of ``entered`` are this walk's
 
 
 class WalkTables(NamedTuple):
@@ -101,6 +105,7 @@ class Choice(NamedTuple):
     beta: jax.Array  # float32[], β
     straightness: jax.Array  # float32[], TGACO-plus straightness bonus (0 = faithful)
     geodesic: jax.Array  # float32[], TGACO-plus geodesic weight (0 = off)
+    tau_min: jax.Array  # float32[], the lower pheromone bound, applied when τ is read
 
 
 def make_tables(legal3d, goal, problem, geo=None) -> WalkTables:
@@ -131,6 +136,7 @@ def make_choice(params, plugins: Plugins) -> Choice:
         beta=jnp.asarray(params.beta, jnp.float32),
         straightness=jnp.asarray(params.straightness, jnp.float32),
         geodesic=jnp.asarray(params.geodesic, jnp.float32),
+        tau_min=jnp.asarray(params.tau_min, jnp.float32),
     )
 
 
@@ -152,6 +158,8 @@ def init_ant(start, shape, n_steps: int) -> AntState:
         counts=jnp.zeros((3,), jnp.int32),
         status=jnp.int32(WALKING),
         steps=jnp.int32(0),
+        entered=jnp.zeros((n_steps + 1,), jnp.int32),
+        n_entered=jnp.int32(0),
     )
 
 
@@ -190,9 +198,12 @@ def candidate_mask(ant: AntState, tab: WalkTables):
     return mask, tgt
 
 
-def choice_logits(ant: AntState, tab: WalkTables, ch: Choice, tau, mask, tgt, plugins: Plugins):
+def choice_logits(
+    ant: AntState, tab: WalkTables, ch: Choice, tau: TauState, mask, tgt, plugins: Plugins
+):
     """Eq. (6) in log space: ``α·log τ_j + β·log η_j`` (+ TGACO-plus terms), −inf off the mask."""
-    log_tau = jnp.log(jnp.maximum(plugins.pheromone.read(tau, ant.pos, tgt), 1e-30))
+    tau_j = read_tau(tau, plugins.pheromone.read(tau.store, ant.pos, tgt), ch.tau_min)
+    log_tau = jnp.log(jnp.maximum(tau_j, 1e-30))
     log_eta = plugins.heuristic.log_eta(ch.log_eta, ant.xyz, tab.goal_xyz)
     logits = ch.alpha * log_tau + ch.beta * log_eta
     prev = ant.moves[ant.depth]
@@ -252,6 +263,8 @@ def walk_step(
     visited = ant.visited.at[jnp.where(fwd, word_i, ant.visited.shape[0])].set(
         ant.visited[word_i] | bit, mode="drop"
     )
+    entered = ant.entered.at[jnp.where(fwd, ant.n_entered, s)].set(new_pos, mode="drop")
+    n_entered = ant.n_entered + fwd.astype(jnp.int32)
     # stuck: the deadlock plug-in decides; a backtrack pops the current cell (it stays
     # blocked: marked dead) and returns to the previous one
     can_back = back & plugins.deadlock.can_backtrack(ant.depth)
@@ -270,7 +283,27 @@ def walk_step(
     reached = fwd & (new_pos == tab.goal_flat)
     failed = (back & ~can_back) | (walking & ~reached & (steps >= n_steps))
     status = jnp.where(reached, REACHED, jnp.where(failed, FAILED, ant.status))
-    return AntState(pos, xyz, depth, stack, moves, visited, counts, status.astype(jnp.int32), steps)
+    status = status.astype(jnp.int32)
+    return AntState(
+        pos, xyz, depth, stack, moves, visited, counts, status, steps, entered, n_entered
+    )
+
+
+def reset_ants(ants: AntState, ant0: AntState) -> AntState:
+    """The colony's ants back at the start for the next iteration, with work proportional to
+    their walks: only the bitset words of the cells each ant entered are cleared (not the
+    whole ``N/32``-word bitset), and the start's word is set again. The stacks keep stale
+    entries past depth 0, which nothing reads."""
+
+    def one(a: AntState) -> AntState:
+        on = jnp.arange(a.entered.shape[0]) < a.n_entered
+        words = jnp.where(on, a.entered >> 5, a.visited.shape[0])
+        visited = a.visited.at[words].set(0, mode="drop")
+        w0 = ant0.pos >> 5
+        visited = visited.at[w0].set(ant0.visited[w0])
+        return ant0._replace(visited=visited, stack=a.stack, moves=a.moves, entered=a.entered)
+
+    return jax.vmap(one)(ants)
 
 
 def walk_chunk(
