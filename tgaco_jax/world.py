@@ -152,26 +152,76 @@ def legal_move_mask(occupancy: np.ndarray, rule: str = "strict") -> np.ndarray:
 
     Bit ``m`` is set when ``MOVES[m]`` from this (free) cell stays inside the map, lands on
     a free cell and passes the corner rule. Blocked cells have mask 0.
+
+    Vectorised bit operations, slab by slab along x (temporaries of a few MB, whatever the
+    map): for ``strict`` the free 2×2(×2) boxes are built once per slab from pairwise ANDs of
+    shifted views (a move is legal where the box it spans is free, read at the box's low
+    corner); the mask is assembled byte by byte (eight moves per ``uint8`` plane) and viewed
+    as ``uint32``. About 1 s for 62 M cells on one core.
     """
     occ = as_occupancy(occupancy)
     check_rule(rule)
     X, Y, Z = occ.shape
     free = np.pad(~occ, 1, constant_values=False)  # outside the box is blocked
+    out = np.empty((X, Y, Z, 4), np.uint8)  # the mask's four bytes, little-endian
+    slab = max(1, min(X, (1 << 22) // max(1, Y * Z)))  # ~4 M cells a slab
+    for x0 in range(0, X, slab):
+        x1 = min(X, x0 + slab)
+        out[x0:x1] = _mask_bytes(free[x0 : x1 + 2], rule)
+    return out.view("<u4").reshape(X, Y, Z).astype(np.uint32, copy=False)
 
-    def free_at(e) -> np.ndarray:
-        return free[1 + e[0] : 1 + e[0] + X, 1 + e[1] : 1 + e[1] + Y, 1 + e[2] : 1 + e[2] + Z]
 
-    cache: dict[tuple[int, ...], np.ndarray] = {}
-    mask = np.zeros(occ.shape, dtype=np.uint32)
-    here = ~occ
+def _mask_bytes(free: np.ndarray, rule: str) -> np.ndarray:
+    """The four mask bytes of the cells ``free[1:-1, 1:-1, 1:-1]`` (``free`` padded by one)."""
+    X, Y, Z = (n - 2 for n in free.shape)
+
+    def at(e, arr=free) -> np.ndarray:  # arr[c + e] for the inner cells c (e in -1..1)
+        return arr[1 + e[0] : 1 + e[0] + X, 1 + e[1] : 1 + e[1] + Y, 1 + e[2] : 1 + e[2] + Z]
+
+    if rule == "strict":
+        boxes = _free_boxes(free)
+
+        def legal(d) -> np.ndarray:
+            axes = tuple(a for a in range(3) if d[a])
+            low = tuple(min(int(v), 0) for v in d)
+            return at(low, boxes[axes])
+    else:
+
+        def legal(d) -> np.ndarray:
+            ok = at((0, 0, 0)) & at(d)
+            if rule == "sides":
+                for a in range(3):
+                    if d[a]:
+                        ok = ok & at(tuple(int(d[a]) if b == a else 0 for b in range(3)))
+            return ok
+
+    out = np.zeros((X, Y, Z, 4), np.uint8)
     for m, d in enumerate(MOVES):
-        ok = here.copy()
-        for e in corner_offsets(d, rule):
-            if e not in cache:
-                cache[e] = free_at(e)
-            ok &= cache[e]
-        mask |= ok.astype(np.uint32) << np.uint32(m)
-    return mask
+        plane = out[..., m >> 3]
+        plane |= legal(tuple(int(v) for v in d)).view(np.uint8) << np.uint8(m & 7)
+    return out
+
+
+def _free_boxes(free: np.ndarray) -> dict[tuple[int, ...], np.ndarray]:
+    """For every non-empty set of axes, ``box[c]`` = every cell of the 2-wide box from ``c``
+    along those axes is free (padded like ``free``; the last plane of each axis is False)."""
+
+    def shifted(arr: np.ndarray, axis: int) -> np.ndarray:  # arr[c + e_axis], False past the end
+        out = np.zeros_like(arr)
+        src = [slice(None)] * 3
+        dst = [slice(None)] * 3
+        src[axis], dst[axis] = slice(1, None), slice(None, -1)
+        out[tuple(dst)] = arr[tuple(src)]
+        return out
+
+    b: dict[tuple[int, ...], np.ndarray] = {}
+    for a in range(3):
+        b[(a,)] = free & shifted(free, a)
+    b[(0, 1)] = b[(0,)] & shifted(b[(0,)], 1)
+    b[(0, 2)] = b[(0,)] & shifted(b[(0,)], 2)
+    b[(1, 2)] = b[(1,)] & shifted(b[(1,)], 2)
+    b[(0, 1, 2)] = b[(0, 1)] & shifted(b[(0, 1)], 2)
+    return b
 
 
 def make_world(occupancy, start, goal, rule: str = "strict") -> World:
