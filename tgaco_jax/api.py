@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -127,7 +128,11 @@ def plan(
                 )
     colony = planner.kind == "colony"
     cfg, colony_params, prob = resolve(algorithm if colony else "tgaco", params, config, problem)
-    md, world = prepare_world(map_spec, start, goal, rule)
+    t0 = time.perf_counter()
+    md = resolve_map(map_spec)
+    t1 = time.perf_counter()
+    md, world = prepare_world(map_spec if isinstance(map_spec, World) else md, start, goal, rule)
+    t2 = time.perf_counter()
     extra = {} if key is None else {"key": key}
     res = planner.plan(
         world,
@@ -140,4 +145,7 @@ def plan(
     )
     res = checked(planner, res, world, prob)
     res.extras.setdefault("map", md.name)
+    times = {"load_s": t1 - t0, "prepare_s": t2 - t1}
+    times.update(res.extras.get("times", {"compile_s": res.compile_s, "run_s": res.runtime_s}))
+    res.extras["times"] = times
     return res

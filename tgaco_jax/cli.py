@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import time
 from pathlib import Path
 
 from .errors import InputError
@@ -246,6 +247,9 @@ def _plan_rows(res, md, world, cfg, prob, args, smooth_res) -> list[tuple[str, o
             (f"objective (l1={prob.lambda1:g}, l2={prob.lambda2:g})", _fmt(m.objective)),
         ]
     rows += [("runtime (s)", _fmt(res.runtime_s, 4)), ("compile (s)", _fmt(res.compile_s, 2))]
+    times = res.extras.get("times")
+    if times:
+        rows.append(("times (s)", ", ".join(f"{k[:-2]} {v:.3g}" for k, v in times.items())))
     if cfg is not None:
         rows.insert(4, ("seed", args.seed))
         rows.append(("ants x iterations", f"{cfg.n_ants} x {cfg.n_iters}"))
@@ -302,12 +306,14 @@ def _cmd_plan(args) -> int:
     params, config, rule = _load_settings(args)
     colony = args.algorithm in ALGORITHM_PRESETS
     cfg, _, prob = resolve(args.algorithm if colony else "tgaco", params, config)
-    map_spec = args.map
-    if args.free_is_one:
-        from .maps import load_map
+    from .api import resolve_map
+    from .maps import load_map
 
-        map_spec = load_map(args.map, free_is_one=True)
-    md, world = prepare_world(map_spec, args.start, args.goal, rule)
+    t0 = time.perf_counter()
+    md = load_map(args.map, free_is_one=True) if args.free_is_one else resolve_map(args.map)
+    t1 = time.perf_counter()
+    md, world = prepare_world(md, args.start, args.goal, rule)
+    t2 = time.perf_counter()
     # prepared once: plan() reuses its legal-move mask
     res = plan(
         world,
@@ -318,6 +324,7 @@ def _cmd_plan(args) -> int:
         memory_budget_mb=args.memory_budget,
     )
     res.extras["map"] = md.name
+    res.extras["times"].update(load_s=t1 - t0, prepare_s=t2 - t1)
     smooth_res = None
     if args.smooth:
         if not res.success:

@@ -141,7 +141,9 @@ def plan_colony(
     """
     cfg, p, prob = resolve(algorithm, params, config, problem)
     check_colony_memory(world.occupancy.shape, cfg, memory_budget_mb)
+    t_geo = time.perf_counter()
     geo = world_geo(world, cfg, [float(p.geodesic)]) if geo is None else geo
+    t_geo = time.perf_counter() - t_geo
     dev = device_world(world, geo)
     exe, compile_s, traces = compiled_run(dev, prob.device(), p, cfg)
     key = jax.random.key(int(seed)) if key is None else run_key(key)
@@ -150,6 +152,7 @@ def plan_colony(
     runtime_s = time.perf_counter() - t0
     res = colony_result(algorithm, out, world, prob, cfg, runtime_s=runtime_s, compile_s=compile_s)
     res.extras["traces"] = traces
+    res.extras["times"] = {"geodesic_s": t_geo, "compile_s": compile_s, "run_s": runtime_s}
     return res
 
 
