@@ -26,7 +26,7 @@ MAPS = ("paper-20", "paper-30", "walls-20")
 ALGORITHMS = ("tgaco", "tgaco-plus", "aco", "astar", "optimal")
 SEEDS = (0, 1, 2)
 #: extras that are timings or depend on the machine, never results
-TIMING_EXTRAS = {"ant_steps_per_s", "traces"}
+TIMING_EXTRAS = {"ant_steps_per_s", "traces", "times"}
 
 
 def _num(v):

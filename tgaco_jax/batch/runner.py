@@ -27,6 +27,7 @@ from .plan import default_width
 
 __all__ = [
     "RunParams",
+    "RunSlot",
     "ColonyOutput",
     "ColonyWorld",
     "run_batch",
@@ -70,30 +71,52 @@ def stack_worlds(devs: Sequence[ColonyWorld]) -> ColonyWorld:
     return jax.tree.map(lambda *a: jnp.stack(a), *devs)
 
 
-def _device_runs(keys, params, map_idx, valid, worlds, config: Config, width: int):
+class RunSlot(NamedTuple):
+    """Where one run of a batch plans: its map and geodesic field in the stacked world, and its
+    endpoints (several queries on one map share the map's arrays)."""
+
+    map_idx: jax.Array  # int32[], the map of the stacked world
+    geo_idx: jax.Array  # int32[], the geodesic field of the stack (its goal's)
+    start: jax.Array  # int32[3]
+    goal: jax.Array  # int32[3]
+
+
+def _device_runs(keys, params, slots, valid, worlds, config: Config, width: int):
     """The runs of one device: ``lax.map`` over them, ``width`` at a time in a ``vmap``.
 
-    ``worlds`` is a stack of maps of one shape (``legal uint32[M, X, Y, Z]``); run ``i``
-    plans on map ``map_idx[i]`` (a single map is used as it is, never copied per run).
-    ``valid bool[n]`` marks the padding of the last chunk; with width 1 a padded slot is
-    skipped by a ``lax.cond`` and costs nothing.
+    ``worlds`` is a stack of maps of one shape (``legal uint32[M, X, Y, Z]``, ``geo
+    float32[G, N]`` or None); run ``i`` plans on map ``slots.map_idx[i]`` with field
+    ``slots.geo_idx[i]`` from ``slots.start[i]`` to ``slots.goal[i]`` (a single map or field
+    is used as it is, never copied per run). ``valid bool[n]`` marks the padding of the last
+    chunk; with width 1 a padded slot is skipped by a ``lax.cond`` and costs nothing.
     """
     n = keys.shape[0]
     single = worlds.legal.shape[0] == 1
+    one_geo = worlds.geo is None or worlds.geo.shape[0] == 1
 
-    def one_run(k, p, m):
-        w = jax.tree.map(lambda a: a[0] if single else a[m], worlds)
-        return run(k, w, p.problem, p.colony, config)
+    def one_run(k, p, sl):
+        legal = worlds.legal[0] if single else worlds.legal[sl.map_idx]
+        geo = None if worlds.geo is None else worlds.geo[0 if one_geo else sl.geo_idx]
+        return run(k, ColonyWorld(legal, sl.start, sl.goal, geo), p.problem, p.colony, config)
 
-    def one(kpmv):
-        k, p, m, v = kpmv
-        out_shape = jax.eval_shape(one_run, k, p, m)
+    def one(kpsv):
+        k, p, sl, v = kpsv
+        out_shape = jax.eval_shape(one_run, k, p, sl)
         zeros = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), out_shape)
-        return jax.lax.cond(v, lambda: one_run(k, p, m), lambda: zeros)
+        return jax.lax.cond(v, lambda: one_run(k, p, sl), lambda: zeros)
 
     if width == 0 or width >= n:
-        return jax.vmap(one_run)(keys, params, map_idx)
-    return jax.lax.map(one, (keys, params, map_idx, valid), batch_size=width if width > 1 else None)
+        return jax.vmap(one_run)(keys, params, slots)
+    return jax.lax.map(one, (keys, params, slots, valid), batch_size=width if width > 1 else None)
+
+
+def _slots(world_dev, b: int, map_idx, starts, goals, geo_idx) -> RunSlot:
+    """Every run's :class:`RunSlot`: by default its map's own endpoints and field."""
+    m = np.zeros((b,), np.int32) if map_idx is None else np.asarray(map_idx, np.int32)
+    s = np.asarray(world_dev.start)[m] if starts is None else np.asarray(starts, np.int32)
+    g = np.asarray(world_dev.goal)[m] if goals is None else np.asarray(goals, np.int32)
+    gi = m if geo_idx is None else np.asarray(geo_idx, np.int32)
+    return RunSlot(*(jnp.asarray(x, jnp.int32) for x in (m, gi, s, g)))
 
 
 _COMPILED: dict[tuple, Any] = {}
@@ -110,9 +133,16 @@ def run_batch(
     width: int | None = None,
     valid=None,
     map_idx=None,
+    starts=None,
+    goals=None,
+    geo_idx=None,
 ):
     """Run a batch of (key, params) pairs sharded over ``devices``: ``(output, compile_s,
     traces)``; ``traces`` is how often the batched program was traced (0 when cached).
+
+    ``starts``, ``goals`` (``int[B, 3]``) and ``geo_idx`` (``int[B]``, into a stack of
+    geodesic fields ``world_dev.geo float32[G, N]``) plan many queries on one map; by default
+    each run uses its map's own endpoints and field.
 
     The batch axis is split over the devices with ``shard_map``; each device runs its share
     with :func:`_device_runs` (``width`` runs at a time, see :func:`default_width`). The
@@ -128,7 +158,7 @@ def run_batch(
         raise InputError(f"batch of {b} runs is not a multiple of {len(devices)} devices")
     if map_idx is None:
         world_dev = jax.tree.map(lambda a: a[None], world_dev)
-        map_idx = np.zeros((b,), np.int32)
+    slots = _slots(world_dev, b, map_idx, starts, goals, geo_idx)
     mesh = jax.sharding.Mesh(np.array(devices), ("batch",))
     spec_b = jax.sharding.PartitionSpec("batch")
     spec_r = jax.sharding.PartitionSpec()
@@ -137,7 +167,7 @@ def run_batch(
     valid = jax.device_put(valid, shard_b)
     keys = jax.device_put(keys, shard_b)
     params = jax.device_put(params, shard_b)
-    map_idx = jax.device_put(jnp.asarray(map_idx, jnp.int32), shard_b)
+    slots = jax.device_put(slots, shard_b)
     world_dev = jax.device_put(world_dev, jax.sharding.NamedSharding(mesh, spec_r))
     ck = (
         config,
@@ -163,12 +193,12 @@ def run_batch(
             out_specs=spec_b,
             check_vma=False,  # the worlds are replicated; the colony mixes them with per-run data
         )
-        exe = jax.jit(fn).lower(keys, params, map_idx, valid, world_dev).compile()
+        exe = jax.jit(fn).lower(keys, params, slots, valid, world_dev).compile()
         compile_s = time.perf_counter() - t0
         if len(_COMPILED) >= _MAX_COMPILED:  # keep a few programs, not every one ever made
             _COMPILED.pop(next(iter(_COMPILED)))
         _COMPILED[ck] = exe
-    out = jax.block_until_ready(exe(keys, params, map_idx, valid, world_dev))
+    out = jax.block_until_ready(exe(keys, params, slots, valid, world_dev))
     return out, compile_s, len(traces)
 
 
@@ -183,10 +213,14 @@ def run_chunk(
     width: int,
     *,
     map_idx=None,
+    starts=None,
+    goals=None,
+    geo_idx=None,
     where: str = "params",
 ) -> tuple[ColonyOutput, float, float, int]:
     """Runs ``lo .. lo + size`` of a list (run ``i``: parameter dict ``sets[i]``, colony seed
-    ``seeds[i]``, map ``map_idx[i]`` of a stacked ``world_dev``) in one :func:`run_batch`.
+    ``seeds[i]``, map ``map_idx[i]`` of a stacked ``world_dev``, optionally its own
+    ``starts[i]``, ``goals[i]`` and geodesic field ``geo_idx[i]``) in one :func:`run_batch`.
 
     A chunk past the end of the list is padded with copies of its last run, which are
     skipped. Returns the host output of the real runs (the padding cut off), the call's
@@ -208,6 +242,9 @@ def run_chunk(
         width=width,
         valid=valid,
         map_idx=None if map_idx is None else np.asarray(map_idx, np.int32)[idx],
+        starts=None if starts is None else np.asarray(starts, np.int32)[idx],
+        goals=None if goals is None else np.asarray(goals, np.int32)[idx],
+        geo_idx=None if geo_idx is None else np.asarray(geo_idx, np.int32)[idx],
     )
     dt = time.perf_counter() - t0 - cs
     host = jax.device_get(out)
