@@ -3,6 +3,7 @@
 The public API, by name::
 
     plan, ALGORITHMS            one call for every planner (tgaco, aco, tgaco-plus, astar, optimal)
+    plan_many                   many start/goal pairs on one map, the colonies in one compiled call
     sweep, SweepResult, SweepSpec, load_sweep_config
                                 batched (parameter set × seed) runs in one compiled, sharded call
     (tgaco_jax.tune.tune, TuneResult: evolution-strategies tuning with optax, kept in its module)
@@ -19,6 +20,7 @@ The public API, by name::
 from typing import Any
 
 from .api import ALGORITHMS, plan
+from .many import plan_many
 from .maps import MapData, list_maps, load_map, save_map
 from .metrics import check_path, is_valid_path, path_metrics
 from .params import ColonyParams, Config, make_colony_params
@@ -77,6 +79,7 @@ __all__ = [
     "make_world",
     "path_metrics",
     "plan",
+    "plan_many",
     "plot_convergence",
     "plot_paths",
     "save_map",

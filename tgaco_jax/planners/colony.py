@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import time
+import weakref
 from collections.abc import Mapping
 from typing import Any
 
@@ -40,12 +41,28 @@ _MAX_COMPILED = 32
 _MAP_CACHE: dict[tuple, Any] = {}  # (what, legal-mask digest, endpoints) -> per-map result
 
 
+_DIGESTS: dict[int, tuple[Any, str]] = {}
+
+
+def _digest(legal) -> str:
+    """The SHA-1 of a legal-move mask, computed once per array object (a query on a 62 M-cell
+    map would otherwise hash 250 MB again)."""
+    hit = _DIGESTS.get(id(legal))
+    if hit is not None and hit[0]() is legal:
+        return hit[1]
+    d = hashlib.sha1(np.ascontiguousarray(legal).view(np.uint8).data).hexdigest()
+    if len(_DIGESTS) > 64:
+        _DIGESTS.clear()
+    _DIGESTS[id(legal)] = (weakref.ref(legal), d)
+    return d
+
+
 def _per_map(what: str, world: World, compute):
     """``compute()`` once per map and endpoints (a few kept): the geodesic field, and
     whether the goal is reachable at all (asked for every failed run of a sweep)."""
     key = (
         what,
-        hashlib.sha1(np.ascontiguousarray(world.legal).view(np.uint8).data).hexdigest(),
+        _digest(world.legal),
         tuple(int(v) for v in world.start),
         tuple(int(v) for v in world.goal),
     )
