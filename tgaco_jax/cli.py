@@ -106,6 +106,81 @@ def _add_maps(sub) -> None:
     p.set_defaults(func=_cmd_maps)
 
 
+def _add_scen(sub) -> None:
+    from .api import ALGORITHMS
+
+    p = sub.add_parser(
+        "scen",
+        help="run the scenarios of a MovingAI .3dmap.3dscen file",
+        description="Plan scenarios of a MovingAI scenario file (its map resolved beside it) "
+        "and report success, validity, distance / optimal cost, f, turns and times.",
+        epilog=EXIT_CODES.replace("(a path was found)", "(every scenario found a path)"),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("file", help="a .3dmap.3dscen file; the .3dmap it names must be beside it")
+    p.add_argument(
+        "--algorithm", default="tgaco", choices=ALGORITHMS, help="planner (default tgaco)"
+    )
+    pick = p.add_mutually_exclusive_group()
+    pick.add_argument("--sample", type=int, metavar="N", help="a seeded sample of N scenarios")
+    pick.add_argument("--index", metavar="I,J,...", help="these scenarios (0-based)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sample and of the colonies")
+    p.add_argument("--config", help="TOML file with [config], [params] and [problem] tables")
+    p.add_argument(
+        "--set", action="append", metavar="KEY=VALUE", help="override a key (repeatable)"
+    )
+    p.add_argument("--memory-budget", type=float, metavar="MB", help="memory of one batched call")
+    p.add_argument("--json", metavar="FILE", help="write every scenario and the summary as JSON")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_scen, rule=None)
+
+
+def _cmd_scen(args) -> int:
+    from .provenance import environment, output_path, write_json_atomic
+    from .result import jsonable
+    from .scen import run_scenarios
+
+    if args.json:
+        output_path(args.json)
+    index = None
+    if args.index:
+        try:
+            index = [int(v) for v in args.index.split(",")]
+        except ValueError:
+            raise InputError(f"--index {args.index!r}: expected integers I,J,...") from None
+    params, config, _ = _load_settings(args)
+    rep = run_scenarios(
+        args.file,
+        algorithm=args.algorithm,
+        sample=args.sample,
+        seed=args.seed,
+        index=index,
+        params=params,
+        config=config,
+        progress=not args.no_progress,
+        memory_budget_mb=args.memory_budget,
+    )
+    if len(rep.rows) <= 20:
+        print(f"{'#':>5} {'optimal':>8} {'distance':>9} {'ratio':>6} {'f':>9} {'turns':>5}  valid")
+        for r in rep.rows:
+            print(
+                f"{r['index']:>5} {r['optimal_cost']:>8.2f} {_fmt(r['distance'], 2):>9} "
+                f"{_fmt(r['ratio'], 3):>6} {_fmt(r['objective'], 2):>9} {r['turns']:>5}  {r['valid']}"
+            )
+    sm = rep.summary
+    print(
+        f"{rep.algorithm} on {rep.map}: {sm['scenarios']} scenarios, success "
+        f"{100 * sm['success_rate']:.0f}%, valid {100 * sm['valid_rate']:.0f}%, distance / optimal "
+        f"mean {_fmt(sm['ratio_mean'])}, median {_fmt(sm['ratio_median'])}, worst "
+        f"{_fmt(sm['ratio_worst'])}; run time median {sm['runtime_median_s']:.4f} s, compile "
+        f"{sm['compile_s']:.2f} s, wall {sm['wall_s']:.2f} s"
+    )
+    if args.json:
+        doc = {**rep.to_dict(), "seed": args.seed, "params": params, "config": config}
+        write_json_atomic(args.json, jsonable({**doc, "environment": environment()}))
+    return 0 if sm["success_rate"] == 1.0 else 1
+
+
 def _add_sweep(sub) -> None:
     from .batch import DEFAULT_BUDGET_MB
 
@@ -180,6 +255,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_plan(sub)
     _add_maps(sub)
     _add_sweep(sub)
+    _add_scen(sub)
     _add_tune(sub)
     return parser
 
@@ -220,7 +296,7 @@ def _load_settings(args) -> tuple[dict, dict, str | None]:
     p2, c2 = parse_overrides(args.set)
     params.update(p2)
     config.update(c2)
-    return params, config, args.rule or rule
+    return params, config, getattr(args, "rule", None) or rule
 
 
 def _plan_rows(res, md, world, cfg, prob, args, smooth_res) -> list[tuple[str, object]]:
