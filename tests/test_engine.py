@@ -22,6 +22,7 @@ from tgaco_jax.engine import walk as W
 from tgaco_jax.engine.heuristics import TG_DELTA, sign_pattern, target_guidance
 from tgaco_jax.engine.plugins import plugins_for
 from tgaco_jax.engine.walk import (
+    EXHAUSTED,
     FAILED,
     NO_MOVE,
     REACHED,
@@ -559,7 +560,7 @@ def test_walk_step_budget_exhausted_fails_and_finished_ants_stay_put():
     p = make_params()
     ant = make_ant((2, 2, 2))._replace(steps=jnp.int32(N_STEPS - 1))
     a = _step(legal, goal, p, ant, tau, jnp.float32(0.5))
-    assert int(a.status) == FAILED and int(a.steps) == N_STEPS
+    assert int(a.status) == EXHAUSTED and int(a.steps) == N_STEPS
     b = _step(legal, goal, p, a, tau, jnp.float32(0.5))
     for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))

@@ -31,6 +31,8 @@ from .pheromone import TauState, init_state, lazy_update
 from .plugins import plugins_for
 from .postopt import shortcut_colony
 from .walk import (
+    EXHAUSTED,
+    FAILED,
     REACHED,
     AntState,
     init_ant,
@@ -83,6 +85,8 @@ class IterStats(NamedTuple):
     iter_best_objective: jax.Array  # float32[], the iteration's best cost
     mean_objective: jax.Array  # float32[], mean cost of the successful ants (inf if none)
     success_rate: jax.Array  # float32[], share of ants that reached the goal
+    stuck_rate: jax.Array  # float32[], share of ants stuck in a dead end (no way back)
+    exhausted_rate: jax.Array  # float32[], share of ants that ran out of the step budget
     ant_steps: jax.Array  # float32[], steps walked by all ants
 
 
@@ -197,6 +201,8 @@ def colony_step(
             iter_best_objective=jnp.min(f),
             mean_objective=jnp.asarray(mean_f, jnp.float32),
             success_rate=jnp.asarray(n_ok / config.n_ants, jnp.float32),
+            stuck_rate=jnp.mean((ants.status == FAILED).astype(jnp.float32)),
+            exhausted_rate=jnp.mean((ants.status == EXHAUSTED).astype(jnp.float32)),
             ant_steps=jnp.sum(ants.steps).astype(jnp.float32),
         )
         return s._replace(t=s.t + 1, tau=tau, ants=reset_ants(ants, ant0)), stats

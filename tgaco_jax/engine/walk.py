@@ -41,6 +41,7 @@ __all__ = [
     "WALKING",
     "REACHED",
     "FAILED",
+    "EXHAUSTED",
     "NO_MOVE",
     "AntState",
     "WalkTables",
@@ -62,7 +63,9 @@ __all__ = [
     "fixed_dot",
 ]
 
-WALKING, REACHED, FAILED = 0, 1, 2
+#: An ant's status: walking, at the goal, stuck (no candidate and no way back: a dead end),
+#: or out of its step budget.
+WALKING, REACHED, FAILED, EXHAUSTED = 0, 1, 2, 3
 
 _TRIU = np.triu(np.ones((26, 26), np.float32))  # (26, 26) c = w @ _TRIU is cumsum(w)
 _MX, _MY, _MZ = (np.ascontiguousarray(MOVES[:, a]) for a in range(3))  # (26,) each
@@ -78,7 +81,7 @@ class AntState(NamedTuple):
     moves: jax.Array  # int32[S+1], moves[d] entered stack[d]; moves[0] = NO_MOVE
     visited: jax.Array  # uint32[W], bit set: entered this walk (on the path or dead)
     counts: jax.Array  # int32[3], path moves of length 1, √2, √3 (exact Σ l_i)
-    status: jax.Array  # int32[], WALKING | REACHED | FAILED
+    status: jax.Array  # int32[], WALKING | REACHED | FAILED (stuck) | EXHAUSTED (budget)
     steps: jax.Array  # int32[], steps used (forward moves and backtracks)
     entered: jax.Array  # int32[S+1], every cell entered this walk, in order (dead ones too)
     n_entered: jax.Array  # int32[], how many of ``entered`` are this walk's
@@ -281,8 +284,11 @@ def walk_step(
     steps = ant.steps + walking.astype(jnp.int32)
 
     reached = fwd & (new_pos == tab.goal_flat)
-    failed = (back & ~can_back) | (walking & ~reached & (steps >= n_steps))
-    status = jnp.where(reached, REACHED, jnp.where(failed, FAILED, ant.status))
+    stuck = back & ~can_back
+    exhausted = walking & ~reached & ~stuck & (steps >= n_steps)
+    status = jnp.where(
+        reached, REACHED, jnp.where(stuck, FAILED, jnp.where(exhausted, EXHAUSTED, ant.status))
+    )
     status = status.astype(jnp.int32)
     return AntState(
         pos, xyz, depth, stack, moves, visited, counts, status, steps, entered, n_entered

@@ -99,6 +99,22 @@ def step_distances(occupancy: np.ndarray, start, rule: str = "strict") -> np.nda
     return _wavefront(legal, s, None).reshape(legal.shape)
 
 
+def moves_between(
+    occupancy: np.ndarray, start, goal, rule: str = "strict", *, legal: np.ndarray | None = None
+) -> int:
+    """The fewest moves from ``start`` to ``goal`` under ``rule`` (a BFS that stops at the
+    goal), or ``-1`` when the goal cannot be reached."""
+    legal = legal_move_mask(occupancy, rule) if legal is None else np.asarray(legal)
+    occ = np.asarray(occupancy).astype(bool)
+    s = _cell_in(legal.shape, start, "start")
+    g = _cell_in(legal.shape, goal, "goal")
+    if occ[tuple(s)] or occ[tuple(g)]:
+        return -1
+    if np.array_equal(s, g):
+        return 0
+    return int(_wavefront(legal, s, g)[flat_index(g.astype(np.int64), legal.shape)])
+
+
 def reachable(
     occupancy: np.ndarray, start, goal, rule: str = "strict", *, legal: np.ndarray | None = None
 ) -> bool:

@@ -9,6 +9,7 @@ dynamic parameters neither retraces nor recompiles — and turns the engine's ou
 from __future__ import annotations
 
 import hashlib
+import math
 import time
 import weakref
 from collections.abc import Mapping
@@ -203,22 +204,58 @@ def check_colony_memory(shape, cfg: Config, memory_budget_mb: float | None) -> N
     )
 
 
-def _failure_reason(world: World, cfg: Config, max_steps: int) -> str:
-    from ..maps.generators import reachable
+def _failure_reason(world: World, cfg: Config, max_steps: int, hist, problem: Problem) -> str:
+    """Why no ant reached the goal, in the user's terms: unreachable under the rule, or what
+    the ants' walks ended in (a dead end, the step budget) and what to change."""
+    from ..maps.generators import moves_between
 
-    if not _per_map(
-        "reachable",
+    k = _per_map(
+        "moves",
         world,
-        lambda: reachable(world.occupancy, world.start, world.goal, world.rule, legal=world.legal),
-    ):
+        lambda: moves_between(
+            world.occupancy, world.start, world.goal, world.rule, legal=world.legal
+        ),
+    )
+    if k < 0:
         return (
             f"the goal {tuple(int(v) for v in world.goal)} is not reachable from the start "
             f"under rule {world.rule!r}"
         )
-    return (
-        f"no ant reached the goal in {cfg.n_iters} iterations x {cfg.n_ants} ants "
-        f"(step budget {max_steps}); the turn/pitch/length limits may forbid every path"
+    straight = int(np.max(np.abs(np.asarray(world.goal) - np.asarray(world.start))))
+    behind = (
+        f" The goal lies behind an obstacle: its fewest moves are {k}, a straight line "
+        f"takes {straight}, and the heuristic's pull towards the goal leads the walks into the obstacle first."
+        if k >= 2 * straight
+        else ""
     )
+    stuck = 100 * float(np.mean(hist.get("stuck_rate", [0.0])))
+    out = 100 * float(np.mean(hist.get("exhausted_rate", [0.0])))
+    why = (
+        f"no ant reached the goal in {cfg.n_iters} iterations x {cfg.n_ants} ants, although it is "
+        f"reachable: {stuck:.0f}% of the walks got stuck in a dead end"
+        + (" (no anti-deadlock backtracking)" if cfg.deadlock == "fail" else "")
+        + f", {out:.0f}% used up the step budget of {max_steps}"
+    )
+    hints = []
+    if out >= stuck:
+        hints.append("raise max_steps")
+    if cfg.deadlock == "fail" and stuck > out:
+        hints.append("use deadlock = backtrack (tgaco)")
+    limits = [
+        f"{name} {v:g}"
+        for name, v, on in (
+            ("max_turn_deg", problem.max_turn_deg, problem.max_turn_deg < 180),
+            ("max_pitch_deg", problem.max_pitch_deg, problem.max_pitch_deg < 90),
+            ("l_max", problem.l_max, math.isfinite(problem.l_max)),
+        )
+        if on
+    ]
+    if limits:
+        hints.append(
+            f"loosen the limits ({', '.join(limits)}), which narrow the ways an ant can take"
+        )
+    hints.append("more ants or iterations, or tgaco-plus (its geodesic pull leads around walls)")
+    return why + "." + behind + " To do: " + "; ".join(hints)
 
 
 def colony_result(
@@ -244,7 +281,7 @@ def colony_result(
     }
     path = output_path(out, world.occupancy.shape)
     if len(path) == 0:
-        why = _failure_reason(world, cfg, max_steps)
+        why = _failure_reason(world, cfg, max_steps, hist, problem)
         return failed_result(
             algorithm, why, runtime_s=runtime_s, compile_s=compile_s, history=hist, extras=extras
         )
