@@ -744,9 +744,9 @@ def _eager_reference(tau0, deposits, rho, tau_min, tau_max):
     ],
 )
 def test_lazy_evaporation_equals_the_eager_update(rho, tau_min, tau_max):
-    """lazy_update (a global decay factor, only deposited cells touched, bounds on read and on
-    deposit) gives the eager τ of Eqs. (10)–(11) to float32 rounding over 40 iterations,
-    including renormalisation (ρ = 0.9 underflows the factor) and ρ = 1."""
+    """lazy_update (a clock and a last-update iteration per cell, only deposited cells touched,
+    bounds on read and on deposit) gives the eager τ of Eqs. (10)–(11) to float32 rounding
+    over 40 iterations, for ρ = 0, 0.2, 0.9 (τ decays below float32) and 1."""
     rng = np.random.default_rng(int(rho * 10))
     deposits = []
     for _ in range(40):
@@ -764,9 +764,9 @@ def test_lazy_evaporation_equals_the_eager_update(rho, tau_min, tau_max):
             jnp.float32(tau_min),
             jnp.float32(tau_max),
         )
-        got = np.asarray(ph.read_tau(state, state.store, jnp.float32(tau_min)), np.float64)
+        got = np.asarray(ph.true_tau(state, jnp.float32(rho), jnp.float32(tau_min)), np.float64)
         np.testing.assert_allclose(got, w, rtol=2e-5, atol=1e-30)
-    assert float(state.g) >= ph.G_FLOOR
+    assert int(state.t) == 40
 
 
 def test_reset_clears_exactly_the_bitset_words_a_walk_touched():
@@ -786,3 +786,27 @@ def test_reset_clears_exactly_the_bitset_words_a_walk_touched():
         )
     assert np.all(np.asarray(back.moves)[:, 0] == NO_MOVE)
     assert np.all(np.asarray(back.stack)[:, 0] == flat(P_START, POCKET.shape))
+
+
+def test_lazy_edge_evaporation_equals_the_eager_update():
+    """The edge layout (a row of 26 per cell, one clock per cell) agrees with an eager update."""
+    rng = np.random.default_rng(3)
+    rho, tmin, tmax = 0.3, 0.02, 4.0
+    tau = np.full((N_PH, 26), 1.0)
+    state = ph.init_state(ph.EDGE.init(N_PH, jnp.float32(1.0)))
+    for _ in range(25):
+        idx = rng.integers(-1, N_PH * 26, 9)
+        amt = rng.uniform(0.0, 2.0, 9)
+        tau = tau * (1 - rho)
+        np.add.at(tau.reshape(-1), idx[idx >= 0], amt[idx >= 0])
+        tau = np.clip(tau, tmin, tmax)
+        state = ph.lazy_update(
+            state,
+            jnp.asarray(idx, jnp.int32),
+            jnp.asarray(amt, jnp.float32),
+            jnp.float32(rho),
+            jnp.float32(tmin),
+            jnp.float32(tmax),
+        )
+        got = np.asarray(ph.true_tau(state, jnp.float32(rho), jnp.float32(tmin)), np.float64)
+        np.testing.assert_allclose(got, tau, rtol=2e-5)

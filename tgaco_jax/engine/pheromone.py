@@ -11,8 +11,9 @@ Two kinds of plug-in, each a small NamedTuple of functions (like optax's
 
 A new pheromone model is one new :class:`Pheromone` here, registered in :data:`PHEROMONES`.
 
-The colony runs the update lazily (:func:`lazy_update`): evaporation is one global factor and
-only the deposited cells are touched, so an iteration costs what the ants walked, not the map.
+The colony runs the update lazily (:func:`lazy_update`): evaporation is implied by a clock and
+each cell's last-update iteration, and only the deposited cells are touched, so an iteration
+costs what the ants walked, not the map.
 
 Paths arrive as padded stacks: ``cells int32[A, S+1]`` (flat cell indices), ``moves
 int32[A, S+1]`` (``moves[a, d]`` = the move that entered ``cells[a, d]``), and ``depth
@@ -40,9 +41,9 @@ __all__ = [
     "node_entries",
     "edge_entries",
     "TauState",
-    "G_FLOOR",
     "init_state",
-    "read_tau",
+    "read_log_tau",
+    "true_tau",
     "lazy_update",
     "Pheromone",
     "NODE",
@@ -119,63 +120,73 @@ def edge_entries(cells, moves, depth, amount):
 
 
 class TauState(NamedTuple):
-    """The pheromone with evaporation as one global factor: the true τ of an entry is
-    ``max(store·g, τ_min)`` (the upper bound is applied when it is deposited on)."""
+    """The pheromone with lazy evaporation: each cell remembers the iteration it was last
+    brought up to date (``last``); its true τ at iteration ``t`` is
+    ``max(store·(1 − ρ)^(t − last), τ_min)`` (the upper bound is applied on deposit)."""
 
-    store: jax.Array  # float32[N] (node) or float32[N, 26] (edge), τ / g
-    g: jax.Array  # float32[], Π (1 − ρ) since the store was last renormalised
-
-
-#: Below this factor the store is renormalised (one O(cells) pass) before it could underflow.
-G_FLOOR = 1e-20
+    store: jax.Array  # float32[N] (node) or float32[N, 26] (edge), τ as of ``last``
+    last: jax.Array  # int32[N], the iteration each cell's values are up to date for
+    t: jax.Array  # int32[], the iteration the colony is in
 
 
 def init_state(store) -> TauState:
-    """τ0 everywhere (``store`` from the layout's ``init``), factor 1."""
-    return TauState(store, jnp.float32(1.0))
+    """τ0 everywhere (``store`` from the layout's ``init``), up to date at iteration 0."""
+    n = store.shape[0]
+    return TauState(store, jnp.zeros((n,), jnp.int32), jnp.int32(0))
 
 
-def read_tau(state: TauState, raw, tau_min):
-    """The true τ of stored values ``raw`` (gathered from ``state.store``)."""
-    return jnp.maximum(raw * state.g, tau_min)
+def _decay(keep, age):
+    """``keep ** age`` with ``0 ** 0 = 1`` (ρ = 1 evaporates everything but this iteration's)."""
+    return jnp.where(age == 0, 1.0, jnp.power(keep, age.astype(jnp.float32)))
+
+
+def read_log_tau(state: TauState, cells, raw, log_keep, tau_min):
+    """``log τ`` of stored values ``raw`` of ``cells`` at the current iteration:
+    ``max(log raw + (t − last)·log(1 − ρ), log τ_min)``, floored at ``log 1e-30`` (no
+    transcendental beyond the log Eq. (6) needs anyway)."""
+    age = state.t - state.last[cells]
+    decayed = jnp.log(jnp.maximum(raw, 1e-30)) + jnp.where(age == 0, 0.0, age * log_keep)
+    return jnp.maximum(decayed, jnp.log(jnp.maximum(tau_min, 1e-30)))
+
+
+def true_tau(state: TauState, rho, tau_min):
+    """The true τ of every entry (O(cells): for tests and pictures, not for the colony)."""
+    age = state.t - state.last
+    d = _decay(1.0 - rho, age)
+    d = d if state.store.ndim == 1 else d[:, None]
+    return jnp.maximum(state.store * d, tau_min)
 
 
 def lazy_update(state: TauState, idx, amount, rho, tau_min, tau_max) -> TauState:
     """One iteration of Eqs. (7)/(10)–(11) with work proportional to the deposits, not the map.
 
-    Evaporation ``τ ← (1 − ρ)·τ`` of every cell is the factor ``g ← g·(1 − ρ)``. The cells
-    that receive a deposit (``idx``, ``-1`` = none) are brought up to date: their stored value
-    is raised to ``τ_min / g`` (the lower bound the eager update would have applied), the
-    deposit is added as ``amount / g_new``, and the upper bound ``τ_max / g_new`` applied. An
-    entry read later is ``max(store·g, τ_min)``. This equals the eager update (evaporate every
-    cell, add, clip) up to float rounding. When ``g_new`` would fall below :data:`G_FLOOR`
-    (after many iterations, or ρ = 1) the update is done eagerly on every cell instead and
-    the factor restarts at 1; true τ is kept below the largest float32 times ``g_new``.
+    Evaporation ``τ ← (1 − ρ)·τ`` of every cell is implied by the clock: ``t`` advances and an
+    entry's age grows. The cells that receive a deposit (``idx``: flat entries of the store,
+    ``-1`` = none; for the edge layout the cell's whole row of 26) are brought up to date —
+    their current τ (decayed, at least ``τ_min``) evaporated once more — then the deposit is
+    added and ``τ_max`` applied, and they are marked up to date for the next iteration. This
+    equals the eager update (evaporate every cell, add, clip) up to float rounding, for every
+    ρ in [0, 1], with no renormalisation and no pass over the map.
     """
-    shape = state.store.shape
-    flat = state.store.reshape(-1)
-    n = flat.shape[0]
-    f32max = jnp.finfo(jnp.float32).max
+    store = state.store
+    w = 1 if store.ndim == 1 else store.shape[1]
+    rows2 = store.reshape(-1, w)  # (N, W)
+    n = rows2.shape[0]
     keep = 1.0 - rho
-    g_new = state.g * keep
-    idx = jnp.where(idx < 0, n, idx)  # dropped by every scatter below
-    safe = jnp.minimum(idx, n - 1)
-
-    def lazy(_):
-        base = jnp.maximum(flat[safe], tau_min / state.g)
-        f = flat.at[idx].set(base, mode="drop")
-        f = f.at[idx].add(amount / g_new, mode="drop")
-        cap = jnp.minimum(tau_max / g_new, f32max)
-        f = f.at[idx].set(jnp.minimum(f[safe], cap), mode="drop")
-        return f, g_new
-
-    def eager(_):
-        true = jnp.maximum(flat * state.g, tau_min) * keep
-        f = true.at[idx].add(amount, mode="drop")
-        return jnp.clip(f, tau_min, jnp.minimum(tau_max, f32max)), jnp.float32(1.0)
-
-    f, g = jax.lax.cond(g_new < G_FLOOR, eager, lazy, None)
-    return TauState(f.reshape(shape), jnp.asarray(g, jnp.float32))
+    entry = jnp.where(idx < 0, n * w, idx)
+    row = jnp.where(idx < 0, n, idx // w)
+    was = state.last.at[row].get(mode="clip")  # the same indices as the scatter
+    # mark the rows up to date right after reading them, with a value computed from what was
+    # read (max(was, t + 1) = t + 1): XLA then updates `last` in place; a constant, or a
+    # write after the store's updates, made it copy all N entries every iteration
+    last = state.last.at[row].set(jnp.maximum(was, state.t + 1), mode="drop")
+    age = state.t - was
+    cur = jnp.maximum(rows2.at[row].get(mode="clip") * _decay(keep, age)[:, None], tau_min)
+    rows2 = rows2.at[row].set(cur * keep, mode="drop")
+    flat = rows2.reshape(-1).at[entry].add(amount, mode="drop")
+    cap = jnp.minimum(tau_max, jnp.finfo(jnp.float32).max)
+    flat = flat.at[entry].set(jnp.minimum(flat.at[entry].get(mode="clip"), cap), mode="drop")
+    return TauState(flat.reshape(store.shape), last, state.t + 1)
 
 
 def deposit_amount(q, f, ok):

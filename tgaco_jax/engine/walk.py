@@ -34,7 +34,7 @@ from ..grid import (
     octile_xyz,
 )
 from ..problem import LENGTH_TOL, pitch_mask, turn_mask
-from .pheromone import TauState, read_tau
+from .pheromone import TauState, read_log_tau
 from .plugins import Plugins
 
 __all__ = [
@@ -109,6 +109,7 @@ class Choice(NamedTuple):
     straightness: jax.Array  # float32[], TGACO-plus straightness bonus (0 = faithful)
     geodesic: jax.Array  # float32[], TGACO-plus geodesic weight (0 = off)
     tau_min: jax.Array  # float32[], the lower pheromone bound, applied when τ is read
+    log_keep: jax.Array  # float32[], log(1 − ρ): the evaporation of one iteration (Eq. 10)
 
 
 def make_tables(legal3d, goal, problem, geo=None) -> WalkTables:
@@ -140,6 +141,7 @@ def make_choice(params, plugins: Plugins) -> Choice:
         straightness=jnp.asarray(params.straightness, jnp.float32),
         geodesic=jnp.asarray(params.geodesic, jnp.float32),
         tau_min=jnp.asarray(params.tau_min, jnp.float32),
+        log_keep=jnp.log(1.0 - jnp.asarray(params.rho, jnp.float32)),
     )
 
 
@@ -205,8 +207,9 @@ def choice_logits(
     ant: AntState, tab: WalkTables, ch: Choice, tau: TauState, mask, tgt, plugins: Plugins
 ):
     """Eq. (6) in log space: ``α·log τ_j + β·log η_j`` (+ TGACO-plus terms), −inf off the mask."""
-    tau_j = read_tau(tau, plugins.pheromone.read(tau.store, ant.pos, tgt), ch.tau_min)
-    log_tau = jnp.log(jnp.maximum(tau_j, 1e-30))
+    cells = tgt if tau.store.ndim == 1 else ant.pos  # whose clock the read values follow
+    raw = plugins.pheromone.read(tau.store, ant.pos, tgt)
+    log_tau = read_log_tau(tau, cells, raw, ch.log_keep, ch.tau_min)
     log_eta = plugins.heuristic.log_eta(ch.log_eta, ant.xyz, tab.goal_xyz)
     logits = ch.alpha * log_tau + ch.beta * log_eta
     prev = ant.moves[ant.depth]
