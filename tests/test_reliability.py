@@ -83,6 +83,21 @@ CLI_CASES = [
     ("huge_3dmap", ["--map", "HUGE", "--algorithm", "astar"], 2, ["1290x1290x1290", "needs about"]),
     ("no_path", ["--algorithm", "astar", "--set", "max_turn_deg=10"], 1, []),
     ("seed_negative", ["--seed", "-3"], 2, ["seed must be in [0, 2**32)"]),
+    (
+        "steps_huge_few_ants",
+        ["--set", "max_steps=100000000", "--set", "n_ants=4"],
+        2,
+        ["needs about", "memory available"],
+    ),
+    ("json_empty", ["--json", ""], 2, ["output file name is empty"]),
+    ("json_proc", ["--json", "/proc/x.json"], 2, ["/proc/x.json: cannot write there"]),
+    (
+        "same_file_twice",
+        ["--json", "OUT/a.json", "--plot", "OUT/a.json"],
+        2,
+        ["name the same file"],
+    ),
+    ("float_map", ["--map", "FLOATMAP"], 2, ["found 0.5 at"]),
 ]
 
 
@@ -96,13 +111,16 @@ def test_cli_table(name, args, code, words, tmp_path, capsys):
     if "NOT_UTF8" in args:
         (tmp_path / "bad.toml").write_bytes(b"\xff\xfe[params]\n")
         subst["NOT_UTF8"] = str(tmp_path / "bad.toml")
+    if "FLOATMAP" in args:
+        np.save(tmp_path / "half.npy", np.full((4, 4, 4), 0.5))
+        subst["FLOATMAP"] = str(tmp_path / "half.npy")
     if "HUGE" in args:
         (tmp_path / "huge.3dmap").write_text("voxel 1290 1290 1290\n1 1 1\n")
         subst["HUGE"] = str(tmp_path / "huge.3dmap")
     args = [
         a.replace("OUT", subst["OUT"]) if a.startswith("OUT") else subst.get(a, a) for a in args
     ]
-    extra = FAST if not any(a.startswith("n_") or a == "max_steps=100000000" for a in args) else []
+    extra = FAST if not any(a.startswith(("n_", "max_steps")) for a in args) else []
     rc, out, err = run(["plan", *args, *extra], capsys)
     assert rc == code, err
     if code == 2:
@@ -345,6 +363,39 @@ API_CASES = [
         "must be a number",
     ),
     ("unknown_algorithm", lambda: tj.plan(OCC, algorithm="dijkstra"), ValueError, "allowed: tgaco"),
+    (
+        "world_other_rule",
+        lambda: tj.plan(
+            tj.make_world(OCC, (0, 0, 0), (4, 4, 4), "sides"), rule="none", algorithm="astar"
+        ),
+        ValueError,
+        "owns its rule",
+    ),
+    ("problem_f32_overflow", lambda: tj.Problem(lambda1=1e39), ValueError, "becomes inf"),
+    (
+        "check_path_problem_dict",
+        lambda: tj.check_path([[0, 0, 0], [1, 1, 1]], OCC, problem={"max_turn_deg": 400}),
+        ValueError,
+        "max_turn_deg = 400",
+    ),
+    (
+        "check_path_negative_limit",
+        lambda: tj.check_path([[0, 0, 0]], OCC, max_turn_deg=-5),
+        ValueError,
+        "max_turn_deg = -5",
+    ),
+    (
+        "smooth_iterations",
+        lambda: tj.smooth([[0, 0, 0], [1, 0, 0], [2, 0, 0]], OCC, iterations=10**12),
+        ValueError,
+        "iterations must be",
+    ),
+    (
+        "sweep_seed_count",
+        lambda: sweep(OCC, params_batch=[{}], seeds=10**12),
+        ValueError,
+        "seeds must be a count",
+    ),
 ]
 
 
@@ -383,3 +434,73 @@ def test_output_path_refuses_what_is_not_a_regular_file(tmp_path):
     with pytest.raises(ValueError, match="not a regular file"):
         output_path("/dev/null")
     assert output_path(tmp_path / "new.json") == Path(os.path.realpath(tmp_path)) / "new.json"
+
+
+SWEEP_FILES = [
+    ("axes_list", "axes = [1, 2]\n", "axes must be a table"),
+    ("axis_scalar", "[axes]\nalpha = 2\n", "axis 'alpha' must be a list"),
+    ("cases_ints", 'mode = "cases"\ncases = [1, 2]\n', "entry 0 must be a table"),
+    ("cases_lists", "cases = [[1, 2]]\n", "entry 0 must be a table"),
+    (
+        "grid_huge",
+        'mode = "grid"\n[axes]\n'
+        + "".join(
+            f"{k} = [{', '.join(['1.0'] * 10)}]\n"
+            for k in ("alpha", "beta", "rho", "q", "tau0", "mu1", "mu2", "straightness")
+        ),
+        "10000000",
+    ),
+    ("seeds_huge", "seeds = 100000000000\n[axes]\nalpha = [1.0]\n", "seeds must be a count"),
+    (
+        "grid_and_cases",
+        'mode = "grid"\n[axes]\nalpha = [1.0]\n[[cases]]\nalpha = 2.0\n',
+        "not both",
+    ),
+]
+
+
+@pytest.mark.parametrize("name, body, words", SWEEP_FILES, ids=[c[0] for c in SWEEP_FILES])
+def test_bad_sweep_files_are_one_line(tmp_path, capsys, name, body, words):
+    """Each bad sweep file: exit 2 and one line (no traceback, no hang), before any run."""
+    f = tmp_path / "s.toml"
+    f.write_text('map = "paper-20"\n' + body)
+    rc, _, err = run(["sweep", "--config", str(f), "--out", str(tmp_path / "o")], capsys)
+    assert rc == 2 and err.count("\n") == 1 and words in err, err
+
+
+def test_a_run_copied_to_another_slot_is_not_trusted(tmp_path):
+    """A stored run moved to another (set, seed) with its labels rewritten fails its digest:
+    reported and recomputed, and the resumed sweep equals the uninterrupted one."""
+    out = tmp_path / "sw"
+    first = _first_sweep(out)
+    chunks = sorted(out.glob("runs_*.json"))
+    a, b = (json.loads(c.read_text()) for c in chunks[:2])
+    moved = dict(b["runs"][0], set=a["runs"][0]["set"], seed=a["runs"][0]["seed"])
+    a["runs"][0] = moved
+    chunks[0].write_text(json.dumps(a))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        again = sweep(
+            OCC,
+            (0, 0, 0),
+            (4, 4, 4),
+            [{"alpha": 1.0}, {"rho": 0.5}],
+            [0, 1],
+            SMALL,
+            out_dir=out,
+            resume=True,
+            progress=False,
+        )
+    assert any("digest" in str(w.message) for w in caught)
+    for x, y in zip(first.results, again.results, strict=True):
+        np.testing.assert_array_equal(x.path, y.path)
+
+
+def test_load_result_refuses_nan_and_folders(tmp_path):
+    """load_result: NaN is not strict JSON; a folder is not a result file (ValueError each)."""
+    f = tmp_path / "r.json"
+    f.write_text('{"algorithm": "astar", "success": true, "path": [], "distance": NaN}')
+    with pytest.raises(ValueError, match="not strict JSON"):
+        tj.load_result(f)
+    with pytest.raises(ValueError, match="is a folder"):
+        tj.load_result(tmp_path)

@@ -345,3 +345,32 @@ def test_every_tunable_name_is_a_parameter():
         assert n == "mu_balance" or n in PARAM_RANGES
     assert "lambda1" not in T.TUNABLE and "lambda2" not in T.TUNABLE
     assert math.isfinite(T.Z_MAX)
+
+
+@pytest.mark.parametrize("damage", ["garbage", "negative_step"])
+def test_a_broken_tune_state_restarts_with_a_warning(tiny_spec, tmp_path, damage):
+    """--resume over an unusable state.npz: one warning naming it, then a fresh tune whose
+    history equals an uninterrupted one (never a traceback)."""
+    import warnings
+
+    out = tmp_path / "t"
+    T.tune(tiny_spec, out_dir=out, progress=False, stop_after=1)
+    state = out / "state.npz"
+    if damage == "garbage":
+        state.write_bytes(b"garbage")
+    else:
+        with np.load(state) as s:
+            arrays = dict(s)
+        arrays["step"] = np.array(-5)
+        np.savez(state, **arrays)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = T.tune(
+            tiny_spec, out_dir=out, resume=True, progress=False, evaluate_report=False, plot=False
+        )
+    msgs = [str(w.message) for w in caught if "not a usable tune state" in str(w.message)]
+    assert len(msgs) == 1 and "state.npz" in msgs[0]
+    fresh = T.tune(
+        tiny_spec, out_dir=tmp_path / "f", progress=False, evaluate_report=False, plot=False
+    )
+    assert [h["fitness"] for h in res.history] == [h["fitness"] for h in fresh.history]

@@ -50,7 +50,12 @@ def prepare_world(
     """
     md = resolve_map(map_spec)
     if isinstance(map_spec, World):
-        rule = map_spec.rule if rule is None else rule
+        if rule is not None and rule != map_spec.rule:
+            raise InputError(
+                f"this World was made under corner rule {map_spec.rule!r}, not {rule!r}: the world "
+                f"owns its rule (make one with tgaco_jax.make_world(..., rule={rule!r}))"
+            )
+        rule = map_spec.rule
         same = all(
             c is None or np.array_equal(np.asarray(c), own)
             for c, own in ((start, map_spec.start), (goal, map_spec.goal))

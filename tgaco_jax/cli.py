@@ -439,12 +439,16 @@ def _check_outputs(args) -> None:
 
     if args.csv and not args.smooth:
         raise InputError("--csv needs --smooth")
+    seen: dict = {}
     for flag, file in (("--json", args.json), ("--csv", args.csv), ("--plot", args.plot)):
-        if file:
+        if file is not None:
             try:
-                output_path(file)
+                target = output_path(file)
             except InputError as e:
                 raise InputError(f"{flag} {e}") from None
+            if target in seen:
+                raise InputError(f"{flag} and {seen[target]} name the same file {file}")
+            seen[target] = flag
     if args.plot:
         from .viz import picture_format
 

@@ -59,7 +59,9 @@ def _run_terms(shape, config) -> tuple[int, int, int]:
     n = int(np.prod(shape))
     s = config.steps_for(shape)
     words = (n + 31) // 32
-    per_ant = 4 * (words + 3 * (s + 1) + 16)  # bitset, path and move stacks, draws, scalars
+    # bitset; path, move and entered stacks; draws; the deposit's index and amount; turn
+    # classes; scalars
+    per_ant = 4 * (words + 8 * (s + 1) + 16)
     per_iter = 4 * 8  # the per-iteration statistics (scan outputs) and their copy
     fixed = 4 * n * plugins_for(config).pheromone.values_per_cell + 4 * 2 * (s + 1)
     return 2 * per_ant, 2 * per_iter, 2 * fixed  # a while loop keeps an input and an output
@@ -106,6 +108,8 @@ def _what_fits(shape, config, budget: int, other: int) -> str:
     terms = {"n_ants": config.n_ants * per_ant, "n_iters": config.n_iters * per_iter}
     name = max(terms, key=terms.get)  # type: ignore[arg-type]
     if room <= 0:
+        if fixed > other:
+            return "lower max_steps (the best path's stacks alone do not fit)"
         return "the map alone does not fit; use a smaller map or raise the budget"
     if name == "n_ants":
         fit = int((room - config.n_iters * per_iter) // per_ant)

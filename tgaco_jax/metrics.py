@@ -209,8 +209,18 @@ def check_path(
             occupancy.rule,
         )
     if problem is not None:
+        if not isinstance(problem, Problem):
+            from .problem import make_problem
+
+            problem = make_problem(problem, where="check_path: problem")
         max_turn_deg, max_pitch_deg = problem.max_turn_deg, problem.max_pitch_deg
         l_max = problem.l_max
+    else:
+        from .problem import make_problem
+
+        make_problem(  # the keyword limits mean what a Problem's do
+            max_turn_deg=max_turn_deg, max_pitch_deg=max_pitch_deg, l_max=l_max, where="check_path"
+        )
     check_rule(rule)
     occ = as_occupancy(occupancy)
     try:

@@ -80,6 +80,10 @@ def turn_mask(max_turn_deg, turn=None):
     return turn <= max_turn_deg + ANGLE_TOL_DEG
 
 
+def _inside(v: float, lo: float, hi: float, lo_inc: bool, hi_inc: bool) -> bool:
+    return (v >= lo if lo_inc else v > lo) and (v <= hi if hi_inc else v < hi)
+
+
 class ProblemArrays(NamedTuple):
     """The problem as the compiled colony reads it: float32 scalars (vectors in a sweep)."""
 
@@ -115,11 +119,16 @@ class Problem:
                 raise InputTypeError(f"problem.{f.name} must be a number, got {v!r}")
             v = float(v)
             lo, hi, lo_inc, hi_inc = PROBLEM_RANGES[f.name]
-            if math.isnan(v) or not (
-                (v >= lo if lo_inc else v > lo) and (v <= hi if hi_inc else v < hi)
-            ):
-                rng = f"{'[' if lo_inc else '('}{lo:g}, {hi:g}{']' if hi_inc else ')'}"
+            rng = f"{'[' if lo_inc else '('}{lo:g}, {hi:g}{']' if hi_inc else ')'}"
+            if math.isnan(v) or not _inside(v, lo, hi, lo_inc, hi_inc):
                 raise InputError(f"problem.{f.name} = {v:g} is out of range; allowed: {rng}")
+            with np.errstate(over="ignore", under="ignore"):
+                v32 = float(np.float32(v))
+            if math.isinf(v32) and not math.isinf(v):
+                raise InputError(
+                    f"problem.{f.name} = {v:g} becomes inf in the engine's float32 (at most "
+                    f"3.4e+38); allowed: {rng}"
+                )
             object.__setattr__(self, f.name, v)
 
     def replace(self, **changes: float) -> Problem:

@@ -52,6 +52,8 @@ def output_path(path: str | os.PathLike) -> Path:
     """Where a write to ``path`` lands: symlinks followed to their target, which must be a
     regular file or not exist yet (a device, FIFO, socket or folder is refused: one
     :class:`InputError` naming it). Checked before any work, so a bad output fails at once."""
+    if str(path) == "":
+        raise InputError("an output file name is empty; give the name of a file to write")
     p = Path(path)
     target = Path(os.path.realpath(p))
     if target.exists() and not target.is_file():
@@ -73,9 +75,12 @@ def _write_atomic(path: str | os.PathLike, data: str | bytes, mode: str) -> None
     """Write through symlinks, atomically (a temporary file beside the target, then a
     rename), with the mode a new file gets under the umask (an existing file keeps its own)."""
     target = output_path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    except OSError as e:
+        raise InputError(f"{path}: cannot write there ({e.strerror or e})") from None
     perm = target.stat().st_mode & 0o7777 if target.exists() else 0o666 & ~_umask()
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as f:
             f.write(data)

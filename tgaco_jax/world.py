@@ -95,7 +95,7 @@ def as_occupancy(array, *, name: str = "map", free_is_one: bool = False) -> np.n
         if bad.any():
             idx = tuple(int(i) for i in np.argwhere(bad)[0])
             raise InputError(
-                f"{name}: occupancy must be boolean-like (only 0 and 1), found {a[idx]!r} at {idx}"
+                f"{name}: occupancy must be boolean-like (only 0 and 1), found {show(a[idx])} at {idx}"
             )
         occ = a.astype(bool)
     else:

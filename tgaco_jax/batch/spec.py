@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 from ..grid import check_rule
 from ..params import (
     PAPER_DEFAULTS,
@@ -144,7 +144,9 @@ def _axis_values(name: str, vals, where: str) -> list[float]:
         raise InputError(
             f"{where}: axis {name!r} is not a parameter; allowed: {', '.join(PARAM_RANGES)}"
         )
-    if not isinstance(vals, list | tuple) or len(vals) == 0:
+    if not isinstance(vals, list | tuple):
+        raise InputTypeError(f"{where}: axis {name!r} must be a list of values, got {vals!r}")
+    if len(vals) == 0:
         raise InputError(f"{where}: axis {name!r} is empty; give a non-empty list of values")
     check_params({name: list(vals)}, where=f"{where}: axis {name!r}")
     return [float(v) for v in vals]
@@ -162,9 +164,18 @@ def build_param_sets(
     Returns ``(param_sets, labels, set_meta)``.
     """
     check_params(base, where=f"{where}: base")
+    if not isinstance(axes, Mapping):
+        raise InputTypeError(f"{where}: axes must be a table of name = [values], got {axes!r}")
     if not axes:
         raise InputError(f"{where}: no axes; give at least one axis, e.g. alpha = [1, 2]")
     ax = {k: _axis_values(k, v, where) for k, v in axes.items()}
+    n_sets = (
+        math.prod(len(v) for v in ax.values()) if mode == "grid" else sum(map(len, ax.values()))
+    )
+    if n_sets > MAX_RUNS:
+        raise InputError(
+            f"{where}: {mode} over these axes makes {n_sets:g} parameter sets; at most {MAX_RUNS:g}"
+        )
     sets, labels, meta = [], [], []
     if mode == "one-at-a-time":
         for k, vals in ax.items():
@@ -184,6 +195,10 @@ def build_param_sets(
         )
     return sets, labels, meta
 
+
+#: The most runs (or parameter sets) one sweep may have: far beyond any study, and a bound
+#: on the host memory of its records.
+MAX_RUNS = 10_000_000
 
 _SWEEP_KEYS = (
     "name",
@@ -208,6 +223,8 @@ def _cases(cases, base: Mapping[str, float], where: str):
         raise InputError(f"{where}: mode 'cases' needs a non-empty [[cases]] list")
     sets, labels, meta = [], [], []
     for i, c in enumerate(cases):
+        if not isinstance(c, Mapping):
+            raise InputTypeError(f"{where}: [[cases]] entry {i} must be a table, got {c!r}")
         c = dict(c)
         label = str(c.pop("name", f"case {i}"))
         check_params(c, where=f"{where} [[cases]] {label!r}")
@@ -220,9 +237,9 @@ def _cases(cases, base: Mapping[str, float], where: str):
 def _sweep_seeds(seeds, where: str) -> list[int]:
     """A sweep's seeds: a positive count ``n`` (``0..n-1``) or a list of seeds."""
     if isinstance(seeds, int) and not isinstance(seeds, bool):
-        if seeds < 1:
+        if not 1 <= seeds <= MAX_RUNS:
             raise InputError(
-                f"{where}: seeds must be a positive count or a non-empty list, got {seeds}"
+                f"{where}: seeds must be a count from 1 to {MAX_RUNS:g} or a non-empty list, got {seeds}"
             )
         seeds = list(range(seeds))
     if (
@@ -253,6 +270,8 @@ def load_sweep_config(path: str | Path) -> SweepSpec:
     check_params(b, where=f"{where} [base]")
     base.update({k: float(v) for k, v in b.items()})
     mode = d.get("mode", "cases" if "cases" in d else "one-at-a-time")
+    if mode != "cases" and "cases" in d or mode == "cases" and "axes" in d:
+        raise InputError(f"{where}: give [axes] (modes one-at-a-time, grid) or [[cases]], not both")
     if mode == "cases":
         sets, labels, meta = _cases(d.get("cases"), base, where)
     else:

@@ -9,6 +9,7 @@ chunking wrote them (a run is placed by its index and checked by its set and see
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import math
 import warnings
@@ -37,11 +38,20 @@ __all__ = [
 ]
 
 
-def run_record(r: PlanResult, set_i: int, seed: int) -> dict[str, Any]:
-    """The stored record of one run: its result's dict with its set and seed."""
+def run_record(r: PlanResult, set_i: int, seed: int, fingerprint: str = "") -> dict[str, Any]:
+    """The stored record of one run: its result's dict with its set and seed, and a digest of
+    them with the sweep's fingerprint (so a record copied to another run is not trusted)."""
     d = r.to_dict()
     d.update(set=set_i, seed=seed)
+    d["digest"] = record_digest(d, fingerprint)
     return d
+
+
+def record_digest(rec: Mapping[str, Any], fingerprint: str) -> str:
+    """A digest of a record's run (set, seed), path and figures under a sweep's fingerprint."""
+    keys = ("set", "seed", "path", "distance", "total_angle_deg", "turns", "objective")
+    body = json.dumps([fingerprint] + [rec.get(k) for k in keys], sort_keys=True)
+    return hashlib.sha256(body.encode()).hexdigest()[:20]
 
 
 def record_result(d: Mapping[str, Any]) -> PlanResult:
@@ -131,6 +141,7 @@ def _stored_runs(out_path: Path, spec: SweepSpec, world, set_idx, run_seeds) -> 
 
     n_runs = len(set_idx)
     problems = problems_of(spec.param_sets)
+    fp = spec.fingerprint(world)
     stored: dict[int, dict[str, Any]] = {}
     for f in sorted(out_path.glob("runs_*.json")):
         doc = _chunk_doc(f)
@@ -145,7 +156,13 @@ def _stored_runs(out_path: Path, spec: SweepSpec, world, set_idx, run_seeds) -> 
                 bad = f"run {i} is not a run of this sweep"
                 break
             if rec.get("set") != int(set_idx[i]) or rec.get("seed") != int(run_seeds[i]):
-                continue  # another layout of runs (an older chunking): not this run
+                bad = (
+                    f"run {i} holds the record of set {rec.get('set')!r}, seed {rec.get('seed')!r}"
+                )
+                break
+            if rec.get("digest") != record_digest(rec, fp):
+                bad = f"run {i} does not match its digest (edited or copied from another run)"
+                break
             why = check_record(rec, world, problems[int(set_idx[i])], spec.algorithm)
             if why is not None:
                 bad = f"run {i} is {why}"

@@ -24,7 +24,7 @@ from ..params import (
 from ..planners.colony import COLONY_ALGORITHMS
 from .plan import DEFAULT_BUDGET_MB, plan_chunks
 from .runner import chunk_results, prepare_device_world, problems_of, run_chunk
-from .spec import SweepResult, SweepSpec
+from .spec import MAX_RUNS, SweepResult, SweepSpec
 from .store import open_store, record_result, run_record, write_chunk
 
 __all__ = ["sweep", "summary_markdown"]
@@ -60,6 +60,10 @@ def _spec_from_arguments(
             s = {k: float(v) for k, v in s._asdict().items()}
         check_params(s, where=f"params_batch[{i}]")
         sets.append({**PAPER_DEFAULTS, **par0, **{k: float(v) for k, v in s.items()}})
+    if isinstance(seeds, int) and not isinstance(seeds, bool):  # a count, as in a sweep file
+        if not 1 <= seeds <= MAX_RUNS:
+            raise InputError(f"seeds must be a count from 1 to {MAX_RUNS:g} or a list, got {seeds}")
+        seeds = range(seeds)
     seeds = [check_seed(s, where="seeds") for s in seeds]
     if not seeds:
         raise InputError("seeds must be a non-empty list of non-negative integers")
@@ -139,6 +143,7 @@ def _run_chunks(
         bar = tqdm(total=n_runs, unit="run", desc=f"sweep {spec.name}", dynamic_ncols=True)
         bar.update(sum(len(_span(c, chunk, n_runs)) for c in range(n_chunks) if c not in todo))
     run_sets = [spec.param_sets[k] for k in su.set_idx]
+    fp = spec.fingerprint(su.world)
     compile_s = t_run = 0.0
     traces = 0
     try:
@@ -155,7 +160,7 @@ def _run_chunks(
                 spec.algorithm, out, su.world, spec.config, problems, runtime_s=dt / (hi - lo)
             )
             recs = [
-                run_record(r, int(su.set_idx[i]), int(su.run_seeds[i]))
+                run_record(r, int(su.set_idx[i]), int(su.run_seeds[i]), fp)
                 for i, r in zip(range(lo, hi), results, strict=True)
             ]
             records[lo:hi] = recs

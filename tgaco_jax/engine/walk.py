@@ -358,6 +358,7 @@ def walk_colony(
     walking; :func:`~tgaco_jax.engine.colony.colony_step` calls it once per iteration.
     """
     n_ants = ants.pos.shape[0]
+    chunk = min(chunk, n_steps)  # a chunk longer than the budget would only walk finished ants
     n_chunks = -(-n_steps // chunk)
     u_all = walk_uniforms(key, n_ants, n_steps)
     u_all = jnp.pad(u_all, ((0, 0), (0, n_chunks * chunk - n_steps)))
@@ -397,7 +398,11 @@ def path_angle(moves, depth):
     cls = jnp.asarray(TURN_CLASS)[moves[..., :-1], moves[..., 1:]]  # (..., S)
     on = jnp.arange(1, moves.shape[-1]) <= depth[..., None]
     k = len(TURN_CLASS_DEG)
-    counts = jnp.sum(
-        jnp.where(on[..., None], jax.nn.one_hot(cls, k, dtype=jnp.int32), 0), axis=-2
-    )  # (..., K) exact integers
+    cls = jnp.where(on, cls, k)  # past the path: dropped
+
+    def count(c):  # int32[K], exact integers (a scatter-add, not an S x K one-hot)
+        return jnp.zeros((k,), jnp.int32).at[c].add(1, mode="drop")
+
+    flat = cls.reshape(-1, cls.shape[-1])
+    counts = jax.vmap(count)(flat).reshape(cls.shape[:-1] + (k,))
     return fixed_dot(counts, TURN_CLASS_DEG)

@@ -250,8 +250,9 @@ def check_settings(s: OptimiserSettings) -> None:
     """Raise a one-line ``ValueError`` for the first bad option of ``s``."""
     if s.method not in METHODS:
         raise InputError(f"unknown method {s.method!r}; allowed: {', '.join(METHODS)}")
-    if int(s.iterations) < 1:
-        raise InputError(f"iterations must be >= 1, got {s.iterations}")
+    it = s.iterations
+    if isinstance(it, bool) or not isinstance(it, int | np.integer) or not 1 <= it <= 100_000:
+        raise InputError(f"iterations must be an integer from 1 to 100000, got {it!r}")
     if int(s.samples_per_step) < 1:
         raise InputError(f"samples_per_step must be >= 1, got {s.samples_per_step}")
     if not 0.0 <= s.margin <= 0.5:

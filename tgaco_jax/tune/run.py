@@ -116,6 +116,20 @@ def _load_state(path: Path, fingerprint: str, state0: ESState) -> tuple[int, ESS
         return int(s["step"]), state, json.loads(str(s["history"]))
 
 
+def _check_state(step: int, state: ESState, history, state0: ESState, spec: TuneSpec) -> None:
+    """A loaded state must fit the config: a step in [0, steps], a finite z of the space's
+    dimension, one history entry a step."""
+    z = np.asarray(state.z)
+    if z.shape != np.shape(state0.z) or not np.all(np.isfinite(z)):
+        raise InputError(
+            f"z has shape {z.shape} or non-finite values; expected {np.shape(state0.z)}"
+        )
+    if not 0 <= step <= spec.steps or not isinstance(history, list) or len(history) != step:
+        raise InputError(
+            f"step {step} with {len(history) if isinstance(history, list) else '?'} history entries"
+        )
+
+
 def _start(
     spec: TuneSpec, out: Path | None, resume: bool, state0: ESState
 ) -> tuple[int, ESState, list]:
@@ -128,7 +142,25 @@ def _start(
             raise InputError(
                 f"{out}: already holds a tune; pass --resume to continue it, or choose another --out"
             )
-        return _load_state(state_path, spec.fingerprint(), state0)
+        try:
+            step, state, history = _load_state(state_path, spec.fingerprint(), state0)
+            _check_state(step, state, history, state0, spec)
+            return step, state, history
+        except InputError as e:
+            if "holds a different tune" in str(e):
+                raise
+            why = e
+        except (OSError, ValueError, KeyError, TypeError, json.JSONDecodeError) as e:
+            why = e
+        import warnings
+
+        warnings.warn(
+            f"{state_path}: not a usable tune state ({str(why).splitlines()[0][:120]}); "
+            "the tune starts again from step 0",
+            UserWarning,
+            stacklevel=2,
+        )
+        state_path.replace(state_path.with_name(state_path.name + ".rejected"))
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
     return 0, state0, []
