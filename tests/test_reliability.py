@@ -448,7 +448,7 @@ SWEEP_FILES = [
             f"{k} = [{', '.join(['1.0'] * 10)}]\n"
             for k in ("alpha", "beta", "rho", "q", "tau0", "mu1", "mu2", "straightness")
         ),
-        "10000000",
+        "at most 1e+07",
     ),
     ("seeds_huge", "seeds = 100000000000\n[axes]\nalpha = [1.0]\n", "seeds must be a count"),
     (
