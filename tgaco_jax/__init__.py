@@ -26,17 +26,19 @@ from .metrics import check_path, is_valid_path, path_metrics
 from .params import ColonyParams, Config, make_colony_params
 from .problem import Problem, make_problem
 from .result import PlanResult, load_result
+
+# imported now (JAX with it): the package `tgaco_jax.smooth` and its function `smooth` share a
+# name, and a lazy import would leave the module where the function belongs
+from .smooth import SmoothResult, smooth  # noqa: E402
 from .world import CORNER_RULES, MOVES, World, legal_move_mask, make_world
 
-#: names imported on first use: they pull in JAX (batch, smooth) or matplotlib (viz), which
-#: ``import tgaco_jax`` (and ``tgaco --help``) need not pay for
+#: names imported on first use: they pull in the batch machinery or matplotlib (viz), which
+#: ``import tgaco_jax`` need not pay for
 _LAZY = {
     "SweepResult": "batch",
     "SweepSpec": "batch",
     "load_sweep_config": "batch",
     "sweep": "batch",
-    "SmoothResult": "smooth",
-    "smooth": "smooth",
     "plot_convergence": "viz",
     "plot_paths": "viz",
 }

@@ -82,8 +82,8 @@ def _write_atomic(path: str | os.PathLike, data: str | bytes, mode: str) -> None
         raise InputError(f"{path}: cannot write there ({e.strerror or e})") from None
     perm = target.stat().st_mode & 0o7777 if target.exists() else 0o666 & ~_umask()
     try:
-        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as f:
-            f.write(data)
+        with os.fdopen(fd, "wb") as f:
+            f.write(data if isinstance(data, bytes) else data.encode("utf-8"))
         os.chmod(tmp, perm)
         os.replace(tmp, target)
     except BaseException:

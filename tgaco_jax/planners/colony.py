@@ -207,7 +207,7 @@ def check_colony_memory(shape, cfg: Config, memory_budget_mb: float | None) -> N
 def _failure_reason(world: World, cfg: Config, max_steps: int, hist, problem: Problem) -> str:
     """Why no ant reached the goal, in the user's terms: unreachable under the rule, or what
     the ants' walks ended in (a dead end, the step budget) and what to change."""
-    from ..maps.generators import moves_between
+    from ..maps.reach import moves_between
 
     k = _per_map(
         "moves",

@@ -149,7 +149,7 @@ def _start(
         except InputError as e:
             if "holds a different tune" in str(e):
                 raise
-            why = e
+            why: Exception = e
         except (OSError, ValueError, KeyError, TypeError, json.JSONDecodeError) as e:
             why = e
         import warnings

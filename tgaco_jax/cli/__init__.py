@@ -1,0 +1,78 @@
+"""``tgaco``: the command line. Argument parsing and printing only; the work is in the API.
+
+Bad input gives one line on stderr (``tgaco: error: ...``) and exit code 2, never a traceback;
+a plan that finds no path exits 1. The subcommands live in :mod:`.plan` (``tgaco plan``)
+and :mod:`.commands` (``maps``, ``sweep``, ``scen``, ``tune``); :mod:`.common` holds what they
+share.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import InputError
+from .commands import add_maps, add_scen, add_sweep, add_tune
+from .common import EXIT_CODES, CLIError, Parser, join_negative_values
+from .plan import add_plan
+
+__all__ = ["main", "build_parser", "CLIError"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = Parser(
+        prog="tgaco",
+        description="3D UAV path planning on voxel grids with TGACO (JAX).",
+        epilog=EXIT_CODES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    from importlib import metadata
+
+    try:
+        version = metadata.version("tgaco-jax")
+    except metadata.PackageNotFoundError:
+        version = "unknown"
+    parser.add_argument("--version", action="version", version=f"tgaco {version}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    add_plan(sub)
+    add_maps(sub)
+    add_sweep(sub)
+    add_scen(sub)
+    add_tune(sub)
+    return parser
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings of the package (a stored run that is recomputed, ...) as one line each."""
+    print(f"tgaco: warning: {message}", file=sys.stderr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``tgaco`` console script."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        return _main(argv)
+
+
+def _main(argv: list[str] | None) -> int:
+    parser = build_parser()
+    argv = join_negative_values(list(sys.argv[1:] if argv is None else argv))
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return 2
+        return int(args.func(args) or 0)
+    except (InputError, OSError) as e:  # the user's input or file system; anything else is a bug
+        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+        print(f"tgaco: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("tgaco: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,85 @@
+"""Shared pieces of the command line: the exit codes, the one-line error type, settings."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..errors import InputError
+
+__all__ = ["EXIT_CODES", "CLIError", "Parser", "fmt", "load_settings", "join_negative_values"]
+
+
+#: The exit status of every command (``--help`` and the README say the same).
+EXIT_CODES = """exit status:
+  0  success (a path was found)
+  1  no path found (the result, with the reason, is still printed and written)
+  2  bad input: one line on stderr that says what was wrong"""
+
+
+class CLIError(InputError):
+    """A usage error: printed as one line, exit code 2."""
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        raise CLIError(message)
+
+
+def fmt(v, digits=3) -> str:
+    if isinstance(v, float):
+        return "inf" if not math.isfinite(v) else f"{v:.{digits}f}"
+    return str(v)
+
+
+def load_settings(args) -> tuple[dict, dict, str | None]:
+    """(params dict, config dict, rule) from --config and --set, validated with file/flag names.
+
+    A plan TOML file holds ``[params]`` (colony parameters and problem fields), ``[problem]``
+    (problem fields), ``[config]`` and an optional top-level ``rule``.
+    """
+    from ..grid import CORNER_RULES
+    from ..params import check_params, config_from_dict, load_toml, parse_overrides
+    from ..problem import make_problem
+    from ..schema import check_keys, choice, table
+
+    params: dict = {}
+    config: dict = {}
+    rule = None
+    if args.config:
+        where = str(args.config)
+        d = load_toml(args.config)
+        check_keys(d, ("params", "problem", "config", "rule", "name", "description"), where)
+        pt, prob, ct = (table(d, k, where) for k in ("params", "problem", "config"))
+        check_params(pt, where=f"{where} [params]")
+        make_problem(prob, where=f"{where} [problem]")
+        params.update(pt)
+        params.update(prob)
+        config.update(ct)
+        config_from_dict(config, where=f"{where} [config]")
+        if "rule" in d:
+            rule = choice(d["rule"], CORNER_RULES, where, "rule")
+    p2, c2 = parse_overrides(args.set)
+    params.update(p2)
+    config.update(c2)
+    return params, config, getattr(args, "rule", None) or rule
+
+
+#: Options whose value may start with a minus (a cell such as ``-1,0,0``): argparse would
+#: read it as an option, so ``--start -1,0,0`` is joined to ``--start=-1,0,0`` first.
+_CELL_OPTIONS = ("--start", "--goal")
+
+
+def join_negative_values(argv: list[str]) -> list[str]:
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        nxt = argv[i + 1] if i + 1 < len(argv) else None
+        if a in _CELL_OPTIONS and nxt is not None and nxt[:1] == "-" and nxt[1:2].isdigit():
+            out.append(f"{a}={nxt}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out

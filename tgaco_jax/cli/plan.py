@@ -1,0 +1,237 @@
+"""``tgaco plan``: plan one path and print its metrics (parsing and printing only)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from ..errors import InputError
+from .common import EXIT_CODES, fmt, load_settings
+
+__all__ = ["add_plan"]
+
+
+def add_plan(sub) -> None:
+    from ..api import ALGORITHMS
+    from ..maps import DEFAULT_MAP
+    from ..world import CORNER_RULES
+
+    p = sub.add_parser(
+        "plan",
+        help="plan a path and print its metrics",
+        description="Plan a 3D path on a voxel map.",
+        epilog=EXIT_CODES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "--map",
+        default=DEFAULT_MAP,
+        help=f"built-in map name or .npy/.npz/.3dmap file (default {DEFAULT_MAP})",
+    )
+    p.add_argument("--start", help="start cell x,y,z (default: the map's own, else 0,0,0)")
+    p.add_argument(
+        "--goal", help="goal cell x,y,z (default: the map's own, else the opposite corner)"
+    )
+    p.add_argument(
+        "--algorithm", default="tgaco", choices=ALGORITHMS, help="planner (default tgaco)"
+    )
+    p.add_argument(
+        "--rule", choices=CORNER_RULES, help="corner rule (default strict, or the config's)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="random seed of the colonies (default 0)")
+    p.add_argument("--config", help="TOML file with [config] and [params] tables")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a parameter or config key (repeatable)",
+    )
+    p.add_argument(
+        "--free-is-one",
+        action="store_true",
+        help="the map file uses the paper's convention 0 = obstacle, 1 = free",
+    )
+    p.add_argument(
+        "--memory-budget",
+        type=float,
+        metavar="MB",
+        help="refuse a plan that needs more memory than this many MiB (default: what is available)",
+    )
+    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        help="write a 3D picture of the map and the path (.png, .pdf or .svg)",
+    )
+    p.add_argument(
+        "--smooth", action="store_true", help="also smooth the path into a flyable trajectory"
+    )
+    p.add_argument("--csv", metavar="FILE.csv", help="with --smooth: write the trajectory as CSV")
+    p.set_defaults(func=_cmd_plan)
+
+
+def _plan_rows(res, md, world, cfg, prob, args, smooth_res) -> list[tuple[str, object]]:
+    """The table ``tgaco plan`` prints."""
+    from ..metrics import path_metrics
+
+    rows = [
+        ("algorithm", res.algorithm),
+        ("map", f"{md.name} {tuple(world.occupancy.shape)}"),
+        (
+            "start -> goal",
+            f"{tuple(int(v) for v in world.start)} -> {tuple(int(v) for v in world.goal)}",
+        ),
+        ("rule", world.rule),
+        ("success", res.success),
+    ]
+    if res.success:
+        m = path_metrics(res.path, problem=prob)
+        rows += [
+            ("cells", m.n_cells),
+            ("distance", fmt(m.distance)),
+            ("total angle (deg)", fmt(m.total_angle_deg, 1)),
+            ("attitude changes", m.turns),
+            (f"objective (l1={prob.lambda1:g}, l2={prob.lambda2:g})", fmt(m.objective)),
+        ]
+    rows += [("runtime (s)", fmt(res.runtime_s, 4)), ("compile (s)", fmt(res.compile_s, 2))]
+    times = res.extras.get("times")
+    if times:
+        rows.append(("times (s)", ", ".join(f"{k[:-2]} {v:.3g}" for k, v in times.items())))
+    if cfg is not None:
+        rows.insert(4, ("seed", args.seed))
+        rows.append(("ants x iterations", f"{cfg.n_ants} x {cfg.n_iters}"))
+    rows.append(("message", res.message))
+    if smooth_res is not None:
+        b, a = smooth_res.before, smooth_res.after
+        rows += [
+            ("smoothed", f"{smooth_res.smoothed} (collision-free: {smooth_res.collision_free})"),
+            ("length before/after", f"{fmt(b['length'])} / {fmt(a['length'])}"),
+            (
+                "max curvature before/after",
+                f"{fmt(b['max_curvature'])} / {fmt(a['max_curvature'])}",
+            ),
+            (
+                "total turning (deg) before/after",
+                f"{fmt(b['total_turning_deg'], 1)} / {fmt(a['total_turning_deg'], 1)}",
+            ),
+            ("smoothing", smooth_res.message),
+        ]
+    return rows
+
+
+def _plan_json(res, md, world, cfg, prob, colony_values, args, smooth_res) -> dict:
+    """The document ``tgaco plan --json`` writes."""
+    from ..provenance import environment
+
+    d = res.to_dict()
+    out = {
+        "algorithm": res.algorithm,
+        "map": md.name,
+        "shape": list(world.occupancy.shape),
+        "start": [int(v) for v in world.start],
+        "goal": [int(v) for v in world.goal],
+        "rule": world.rule,
+        "seed": args.seed,
+        **{k: v for k, v in d.items() if k != "algorithm"},
+        "problem": prob.to_dict(),
+        "params": colony_values if cfg is not None else None,
+        "config": cfg.__dict__ if cfg is not None else None,
+        "environment": environment(),
+    }
+    if smooth_res is not None:
+        out["smoothing"] = smooth_res.to_dict()
+    return out
+
+
+def _cmd_plan(args) -> int:
+    from ..api import plan, prepare_world
+    from ..params import ALGORITHM_PRESETS, COLONY_DEFAULTS, resolve, split_params
+    from ..provenance import write_json_atomic
+    from ..result import jsonable
+
+    _check_outputs(args)
+    params, config, rule = load_settings(args)
+    colony = args.algorithm in ALGORITHM_PRESETS
+    cfg, _, prob = resolve(args.algorithm if colony else "tgaco", params, config)
+    from ..api import resolve_map
+    from ..maps import load_map
+
+    t0 = time.perf_counter()
+    md = load_map(args.map, free_is_one=True) if args.free_is_one else resolve_map(args.map)
+    t1 = time.perf_counter()
+    md, world = prepare_world(md, args.start, args.goal, rule)
+    t2 = time.perf_counter()
+    # prepared once: plan() reuses its legal-move mask
+    res = plan(
+        world,
+        algorithm=args.algorithm,
+        params=params,
+        config=cfg,
+        seed=args.seed,
+        memory_budget_mb=args.memory_budget,
+    )
+    res.extras["map"] = md.name
+    res.extras["times"].update(load_s=t1 - t0, prepare_s=t2 - t1)
+    smooth_res = None
+    if args.smooth:
+        if not res.success:
+            print("tgaco: note: no path, nothing to smooth", file=sys.stderr)
+        else:
+            from ..smooth import smooth, write_trajectory_csv
+
+            smooth_res = smooth(res.path, world.occupancy, rule=world.rule)
+            if args.csv:
+                write_trajectory_csv(args.csv, smooth_res.trajectory)
+    shown_cfg = cfg if colony else None
+    rows = _plan_rows(res, md, world, shown_cfg, prob, args, smooth_res)
+    w = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        print(f"{k:<{w}}  {v}")
+    if args.json:
+        values = {**COLONY_DEFAULTS, **ALGORITHM_PRESETS.get(args.algorithm, ({}, {}))[1]}
+        values.update(split_params(params)[0])
+        doc = _plan_json(res, md, world, shown_cfg, prob, values, args, smooth_res)
+        write_json_atomic(args.json, jsonable(doc, keep_inf=True))
+    if args.plot:
+        _plan_plot(res, md, world, smooth_res, args.plot)
+    return 0 if res.success else 1
+
+
+def _check_outputs(args) -> None:
+    """Every output path and picture format of ``tgaco plan``, checked before any work."""
+    from ..provenance import output_path
+
+    if args.csv and not args.smooth:
+        raise InputError("--csv needs --smooth")
+    seen: dict = {}
+    for flag, file in (("--json", args.json), ("--csv", args.csv), ("--plot", args.plot)):
+        if file is not None:
+            try:
+                target = output_path(file)
+            except InputError as e:
+                raise InputError(f"{flag} {e}") from None
+            if target in seen:
+                raise InputError(f"{flag} and {seen[target]} name the same file {file}")
+            seen[target] = flag
+    if args.plot:
+        from ..viz import picture_format
+
+        picture_format(args.plot)
+
+
+def _plan_plot(res, md, world, smooth_res, file) -> None:
+    from ..viz import plot_paths
+
+    paths = {res.algorithm: res.path} if res.success else {}
+    traj = {"smoothed": smooth_res.trajectory} if smooth_res is not None else None
+    title = f"{res.algorithm} on {md.name}" + ("" if res.success else " (no path)")
+    plot_paths(
+        world.occupancy,
+        paths,
+        file,
+        trajectories=traj,
+        start=world.start,
+        goal=world.goal,
+        title=title,
+    )
