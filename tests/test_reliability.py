@@ -224,17 +224,19 @@ def test_a_result_round_trips_through_its_json(tmp_path, capsys):
 # --------------------------------------------------------------------------- resume
 
 
-def _first_sweep(out):
+def _first_sweep(out, resume: bool = False):
+    """Two sets x two seeds on the open 5³ map, stored in ``out``."""
+    sets = [{"alpha": 1.0}, {"rho": 0.5}]
     return sweep(
-        OCC,
-        (0, 0, 0),
-        (4, 4, 4),
-        [{"alpha": 1.0}, {"rho": 0.5}],
-        [0, 1],
-        SMALL,
-        out_dir=out,
-        progress=False,
+        OCC, (0, 0, 0), (4, 4, 4), sets, [0, 1], SMALL, out_dir=out, resume=resume, progress=False
     )
+
+
+def _resume(out):
+    """Resume the sweep of :func:`_first_sweep` in ``out``: ``(result, warnings caught)``."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        return _first_sweep(out, resume=True), caught
 
 
 BROKEN = {
@@ -263,19 +265,7 @@ def test_resume_never_trusts_a_stored_run(tmp_path, how):
         chunk.write_text(chunk.read_text()[: len(chunk.read_text()) // 2])
     else:
         chunk.write_text(json.dumps(BROKEN[how](json.loads(chunk.read_text()))))
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        again = sweep(
-            OCC,
-            (0, 0, 0),
-            (4, 4, 4),
-            [{"alpha": 1.0}, {"rho": 0.5}],
-            [0, 1],
-            SMALL,
-            out_dir=out,
-            resume=True,
-            progress=False,
-        )
+    again, caught = _resume(out)
     msgs = [str(w.message) for w in caught if issubclass(w.category, StoreWarning)]
     assert len(msgs) == 1 and chunk.name in msgs[0] and "computed again" in msgs[0]
     for a, b in zip(first.results, again.results, strict=True):
@@ -478,19 +468,7 @@ def test_a_run_copied_to_another_slot_is_not_trusted(tmp_path):
     moved = dict(b["runs"][0], set=a["runs"][0]["set"], seed=a["runs"][0]["seed"])
     a["runs"][0] = moved
     chunks[0].write_text(json.dumps(a))
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        again = sweep(
-            OCC,
-            (0, 0, 0),
-            (4, 4, 4),
-            [{"alpha": 1.0}, {"rho": 0.5}],
-            [0, 1],
-            SMALL,
-            out_dir=out,
-            resume=True,
-            progress=False,
-        )
+    again, caught = _resume(out)
     assert any("digest" in str(w.message) for w in caught)
     for x, y in zip(first.results, again.results, strict=True):
         np.testing.assert_array_equal(x.path, y.path)
