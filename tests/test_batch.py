@@ -80,7 +80,8 @@ def test_sweep_compiles_once_for_new_parameter_values():
 
 
 def test_two_cpu_devices_shard_the_batch_and_agree_with_single_plans(tmp_path):
-    """With 2 forced CPU devices the sweep shards over both and every run still equals plan()."""
+    """With 2 forced CPU devices the sweep shards over both and every run still equals plan()
+    (one device) bit for bit, histories included: the device count changes no result."""
     code = textwrap.dedent(
         """
         import json, sys, numpy as np, jax
@@ -94,12 +95,12 @@ def test_two_cpu_devices_shard_the_batch_and_agree_with_single_plans(tmp_path):
         for w in (1, 0):
             r = sweep(occ, (0, 0, 0), (7, 7, 5), sets, [0, 1, 2], cfg, width=w, progress=False)
             out[f"n_devices_{w}"] = r.n_devices
-            out[f"equal_{w}"] = all(
-                np.array_equal(x.path, plan(occ, (0, 0, 0), (7, 7, 5), params=sets[r.set_index[i]], config=cfg,
-                                            seed=int(r.seeds[i])).path) and
-                x.objective == plan(occ, (0, 0, 0), (7, 7, 5), params=sets[r.set_index[i]], config=cfg,
-                                    seed=int(r.seeds[i])).objective
-                for i, x in enumerate(r.results))
+            singles = [plan(occ, (0, 0, 0), (7, 7, 5), params=sets[r.set_index[i]], config=cfg,
+                            seed=int(r.seeds[i])) for i in range(len(r.results))]
+            out[f"equal_{w}"] = all(  # bit for bit: path, objective and every history
+                np.array_equal(x.path, y.path) and x.objective == y.objective
+                and all(np.array_equal(x.history[k], y.history[k]) for k in y.history)
+                for x, y in zip(r.results, singles))
         print(json.dumps(out))
         """
     )

@@ -1,8 +1,8 @@
 """The defects the restructure fixed stay fixed, and the golden results stay what they were.
 
 * the corner rule lives in the world alone: a world made under any rule plans under it;
-* the random draws are a function of (key, iteration, ant, step): the chunk size, a sweep's
-  width and the number of devices leave every path and figure unchanged;
+* the random draws are a function of (key, iteration, ant, step): the chunk size and a
+  sweep's width leave every path and figure unchanged (the device count: test_batch.py);
 * the planners still return the golden results recorded before the restructure
   (``experiments/golden.py``; a subset here, the whole record with the script).
 """
@@ -10,8 +10,6 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -70,26 +68,8 @@ def test_sweep_width_leaves_paths_and_figures_unchanged():
                 np.testing.assert_array_equal(res.results[i].history[k], v)
 
 
-@pytest.mark.slow
-def test_device_count_leaves_paths_and_figures_unchanged():
-    """The same sweep on 1 and on 2 CPU devices gives the same paths, objectives and
-    histories, bit for bit."""
-    code = (
-        "import json, tgaco_jax as tj, jax\n"
-        "r = tj.sweep('paper-20', params_batch=[{'alpha': 1.0}, {'rho': 0.4}], seeds=[0, 1, 2],"
-        " config={'n_ants': 8, 'n_iters': 4}, progress=False)\n"
-        "print(json.dumps([len(jax.devices()), [[r.path.tolist(), r.objective,"
-        " {k: v.tolist() for k, v in r.history.items()}] for r in r.results]]))"
-    )
-    out = {}
-    for n in (1, 2):
-        env = {**os.environ, "XLA_FLAGS": f"--xla_force_host_platform_device_count={n}"}
-        p = subprocess.run(
-            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
-        )
-        out[n] = json.loads(p.stdout.strip().splitlines()[-1])
-    assert out[1][0] == 1 and out[2][0] == 2
-    assert out[1][1] == out[2][1]
+# The device count: tests/test_batch.py runs a sweep on 2 CPU devices and checks every run,
+# history included, bit for bit against plan() on one.
 
 
 GOLDEN = ROOT / "tests" / "golden" / "golden.json"

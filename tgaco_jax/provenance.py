@@ -71,7 +71,7 @@ def _umask() -> int:
     return mask
 
 
-def _write_atomic(path: str | os.PathLike, data: str | bytes, mode: str) -> None:
+def _write_atomic(path: str | os.PathLike, data: str | bytes) -> None:
     """Write through symlinks, atomically (a temporary file beside the target, then a
     rename), with the mode a new file gets under the umask (an existing file keeps its own)."""
     target = output_path(path)
@@ -94,12 +94,12 @@ def _write_atomic(path: str | os.PathLike, data: str | bytes, mode: str) -> None
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically; see :func:`output_path`."""
-    _write_atomic(path, text, "w")
+    _write_atomic(path, text)
 
 
 def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically; see :func:`output_path`."""
-    _write_atomic(path, data, "wb")
+    _write_atomic(path, data)
 
 
 def write_json_atomic(path: str | os.PathLike, obj: Any) -> None:
