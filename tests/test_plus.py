@@ -335,3 +335,36 @@ def test_detour_scaled_pull_is_off_where_obstacles_do_not_bend_the_way():
     geo = geodesic_field(legal_move_mask(occ), (7, 0, 0))
     excess = float(detour_excess(geo, jnp.array([0, 0, 0]), jnp.array([7, 0, 0]), occ.shape))
     assert excess > 0.5
+
+
+@pytest.mark.parametrize("rule", ["strict", "sides", "none"])
+def test_geodesic_field_equals_a_dijkstra_to_the_goal(rule):
+    """The worklist field is the exact shortest-path length to the goal from every cell (a
+    heapq Dijkstra over reversed legal moves, float64), unreachable cells the stand-in value."""
+    import heapq
+
+    from tgaco_jax.engine.geodesic import geodesic_field, unreachable_value
+    from tgaco_jax.world import MOVE_LENGTHS
+
+    rng = np.random.default_rng(7)
+    occ = rng.random((7, 6, 5)) < 0.3
+    goal = (6, 5, 4)
+    occ[goal] = False
+    legal = legal_move_mask(occ, rule)
+    got = np.asarray(geodesic_field(legal, goal)).reshape(occ.shape)
+    want = np.full(occ.shape, np.inf)
+    want[goal] = 0.0
+    heap = [(0.0, goal)]
+    while heap:
+        dv, v = heapq.heappop(heap)
+        if dv > want[v]:
+            continue
+        for m, d in enumerate(MOVES):
+            u = tuple(int(a - b) for a, b in zip(v, d, strict=True))
+            if min(u) < 0 or any(a >= s for a, s in zip(u, occ.shape, strict=True)):
+                continue
+            if (int(legal[u]) >> m) & 1 and dv + MOVE_LENGTHS[m] < want[u]:
+                want[u] = dv + MOVE_LENGTHS[m]
+                heapq.heappush(heap, (want[u], u))
+    want = np.where(np.isfinite(want), want, unreachable_value(occ.shape))
+    np.testing.assert_allclose(got, want, rtol=1e-6)
