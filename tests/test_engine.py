@@ -721,6 +721,20 @@ def test_without_backtracking_the_same_ant_fails_in_the_pocket():
 # --------------------------------------------------------------------------- 6. lazy evaporation
 
 
+def _lazy_step(update, state, idx, amt, rho, tau_min, tau_max):
+    """One lazy_update with float32 inputs; the new state and its true τ (float64)."""
+    f32 = jnp.float32
+    state = update(
+        state,
+        jnp.asarray(idx, jnp.int32),
+        jnp.asarray(amt, f32),
+        f32(rho),
+        f32(tau_min),
+        f32(tau_max),
+    )
+    return state, np.asarray(ph.true_tau(state, f32(rho), f32(tau_min)), np.float64)
+
+
 def _eager_reference(tau0, deposits, rho, tau_min, tau_max):
     """Eqs. (10)–(11) eagerly in float64: evaporate every cell, add the deposits, clip."""
     tau = np.full(N_PH, tau0, np.float64)
@@ -756,15 +770,7 @@ def test_lazy_evaporation_equals_the_eager_update(rho, tau_min, tau_max):
     upd = jax.jit(ph.lazy_update)
     state = ph.init_state(ph.NODE.init(N_PH, jnp.float32(1.0)))
     for (idx, amt), w in zip(deposits, want, strict=True):
-        state = upd(
-            state,
-            jnp.asarray(idx, jnp.int32),
-            jnp.asarray(amt, jnp.float32),
-            jnp.float32(rho),
-            jnp.float32(tau_min),
-            jnp.float32(tau_max),
-        )
-        got = np.asarray(ph.true_tau(state, jnp.float32(rho), jnp.float32(tau_min)), np.float64)
+        state, got = _lazy_step(upd, state, idx, amt, rho, tau_min, tau_max)
         np.testing.assert_allclose(got, w, rtol=2e-5, atol=1e-30)
     assert int(state.t) == 40
 
@@ -800,13 +806,5 @@ def test_lazy_edge_evaporation_equals_the_eager_update():
         tau = tau * (1 - rho)
         np.add.at(tau.reshape(-1), idx[idx >= 0], amt[idx >= 0])
         tau = np.clip(tau, tmin, tmax)
-        state = ph.lazy_update(
-            state,
-            jnp.asarray(idx, jnp.int32),
-            jnp.asarray(amt, jnp.float32),
-            jnp.float32(rho),
-            jnp.float32(tmin),
-            jnp.float32(tmax),
-        )
-        got = np.asarray(ph.true_tau(state, jnp.float32(rho), jnp.float32(tmin)), np.float64)
+        state, got = _lazy_step(ph.lazy_update, state, idx, amt, rho, tmin, tmax)
         np.testing.assert_allclose(got, tau, rtol=2e-5)

@@ -21,7 +21,7 @@ from .grid import (
     check_rule,
     corner_offsets,
 )
-from .problem import ANGLE_TOL_DEG, LENGTH_TOL, Problem, pitch_mask, turn_mask
+from .problem import ANGLE_TOL_DEG, LENGTH_TOL, Problem, make_problem, pitch_mask, turn_mask
 from .world import World, as_occupancy
 
 __all__ = [
@@ -210,14 +210,10 @@ def check_path(
         )
     if problem is not None:
         if not isinstance(problem, Problem):
-            from .problem import make_problem
-
             problem = make_problem(problem, where="check_path: problem")
         max_turn_deg, max_pitch_deg = problem.max_turn_deg, problem.max_pitch_deg
         l_max = problem.l_max
     else:
-        from .problem import make_problem
-
         make_problem(  # the keyword limits mean what a Problem's do
             max_turn_deg=max_turn_deg, max_pitch_deg=max_pitch_deg, l_max=l_max, where="check_path"
         )

@@ -156,7 +156,7 @@ def run_scenarios(
         progress=progress,
         memory_budget_mb=memory_budget_mb,
     )
-    prob = resolve("tgaco", params if not hasattr(params, "_fields") else None, None, problem)[2]
+    prob = resolve("tgaco", params, None, problem)[2]  # the problem plan_many planned under
     rows = [
         _row(k, scen[k], r, world._replace(start=scen[k].start, goal=scen[k].goal), prob)
         for k, r in zip(chosen, results, strict=True)

@@ -218,7 +218,8 @@ class Pheromone(NamedTuple):
     name: str
     #: ``init(n_cells, tau0) -> tau`` filled with τ0
     init: Callable
-    #: ``read(tau, pos int32[], tgt int32[26]) -> float32[26]``: τ of the 26 candidate moves
+    #: ``read(store, pos int32[], tgt int32[26]) -> (float32[26], cells)``: the stored τ of
+    #: the 26 candidate moves and the cells whose clock (last update) they follow
     read: Callable
     #: ``deposit(tau, cells, moves, depth, amount) -> tau``: add every path's amount (eager)
     deposit: Callable
@@ -233,7 +234,7 @@ class Pheromone(NamedTuple):
 NODE = Pheromone(
     "node",
     lambda n, tau0: jnp.full((n,), tau0, dtype=jnp.float32),
-    lambda tau, pos, tgt: tau[tgt],
+    lambda store, pos, tgt: (store[tgt], tgt),
     node_deposit,
     1,
     node_entries,
@@ -242,7 +243,7 @@ NODE = Pheromone(
 EDGE = Pheromone(
     "edge",
     lambda n, tau0: jnp.full((n, 26), tau0, dtype=jnp.float32),
-    lambda tau, pos, tgt: tau[pos],
+    lambda store, pos, tgt: (store[pos], pos),
     edge_deposit,
     26,
     edge_entries,

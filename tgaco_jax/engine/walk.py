@@ -207,8 +207,7 @@ def choice_logits(
     ant: AntState, tab: WalkTables, ch: Choice, tau: TauState, mask, tgt, plugins: Plugins
 ):
     """Eq. (6) in log space: ``α·log τ_j + β·log η_j`` (+ TGACO-plus terms), −inf off the mask."""
-    cells = tgt if tau.store.ndim == 1 else ant.pos  # whose clock the read values follow
-    raw = plugins.pheromone.read(tau.store, ant.pos, tgt)
+    raw, cells = plugins.pheromone.read(tau.store, ant.pos, tgt)
     log_tau = read_log_tau(tau, cells, raw, ch.log_keep, ch.tau_min)
     log_eta = plugins.heuristic.log_eta(ch.log_eta, ant.xyz, tab.goal_xyz)
     logits = ch.alpha * log_tau + ch.beta * log_eta

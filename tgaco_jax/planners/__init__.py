@@ -27,7 +27,7 @@ def _colony(world, problem, *, algorithm: str, params=None, config=None, seed: i
     )
 
 
-def _exact(name: str, world, problem, *, memory_budget_mb=None, **kw):
+def _check_exact_memory(name: str, world, memory_budget_mb) -> None:
     from ..memory import budget_bytes, check_memory, exact_bytes, map_bytes
 
     shape = world.occupancy.shape
@@ -37,12 +37,19 @@ def _exact(name: str, world, problem, *, memory_budget_mb=None, **kw):
         budget_bytes(memory_budget_mb),
         explicit=memory_budget_mb is not None,
     )
-    if name == "astar":
-        from .astar import plan_astar
 
-        return plan_astar(world, problem, **kw)
+
+def _astar(world, problem, *, memory_budget_mb=None, **kw):
+    from .astar import plan_astar
+
+    _check_exact_memory("astar", world, memory_budget_mb)
+    return plan_astar(world, problem, **kw)
+
+
+def _optimal(world, problem, *, memory_budget_mb=None, **kw):
     from .optimal import plan_optimal
 
+    _check_exact_memory("optimal", world, memory_budget_mb)
     return plan_optimal(world, problem, **kw)
 
 
@@ -54,12 +61,12 @@ def _astar_hint(msg: str) -> str:
 
 for _name in ALGORITHM_PRESETS:
     register(Planner(_name, "colony", functools.partial(_colony, algorithm=_name), "best colony"))
-register(Planner("astar", "exact", functools.partial(_exact, "astar"), "shortest", _astar_hint))
+register(Planner("astar", "exact", _astar, "shortest", _astar_hint))
 register(
     Planner(
         "optimal",
         "exact",
-        functools.partial(_exact, "optimal"),
+        _optimal,
         "f-optimal",
         lambda msg: "optimal does not search under this limit; a colony (tgaco) does",
     )
