@@ -36,6 +36,7 @@ from tgaco_jax.engine.walk import (
     walk_colony,
     walk_step,
 )
+from tgaco_jax.grid import TURN_CLASS_DEG
 from tgaco_jax.metrics import ANGLE_TOL_DEG, LENGTH_TOL, check_path
 from tgaco_jax.params import Config, make_colony_params, split_params
 from tgaco_jax.problem import make_problem
@@ -88,6 +89,7 @@ def make_ant(cell, *, prev=None, counts=(0, 0, 0), visited=()) -> AntState:
         moves=jnp.asarray(moves),
         visited=jnp.asarray(pack_bits([tuple(cell), *visited])),
         counts=jnp.asarray(counts, jnp.int32),
+        turns=jnp.zeros(len(TURN_CLASS_DEG), jnp.int32),
         status=jnp.int32(WALKING),
         steps=jnp.int32(depth),
         entered=jnp.zeros(N_STEPS + 1, jnp.int32),
@@ -785,13 +787,57 @@ def test_reset_clears_exactly_the_bitset_words_a_walk_touched():
     assert int(np.asarray(ants.visited).sum()) > 0 and int(ants.n_entered[0]) == 4 + 9
     fresh = init_ant(jnp.asarray(P_START, jnp.int32), POCKET.shape, P_STEPS)
     back = W.reset_ants(ants, fresh)
-    for name in ("pos", "xyz", "depth", "visited", "counts", "status", "steps", "n_entered"):
+    # a walk's running turn counts are those of its final path (forward moves add the turn
+    # into the new cell, backtracks take the popped cell's away)
+    np.testing.assert_array_equal(
+        np.asarray(ants.turns), np.asarray(W.path_turns(ants.moves, ants.depth))
+    )
+    assert int(np.asarray(ants.turns)[:, 1:].sum()) > 0  # the walk did turn
+    names = ("pos", "xyz", "depth", "visited", "counts", "turns", "status", "steps", "n_entered")
+    for name in names:
         got = np.asarray(getattr(back, name))
         np.testing.assert_array_equal(
             got, np.broadcast_to(np.asarray(getattr(fresh, name)), got.shape)
         )
     assert np.all(np.asarray(back.moves)[:, 0] == NO_MOVE)
     assert np.all(np.asarray(back.stack)[:, 0] == flat(P_START, POCKET.shape))
+
+
+@pytest.mark.parametrize("layout", ["node", "edge"])
+def test_deposit_paths_block_by_block_equals_one_update_of_all_entries(layout):
+    """deposit_paths (stack columns a block at a time, up to the deepest paying path) gives the
+    τ of one lazy_update of every path's entries, over iterations with repeated cells within
+    and across paths, zero amounts and paths of every depth up to the budget."""
+    lay = ph.PHEROMONES[layout]
+    rng = np.random.default_rng(5)
+    n_paths, width, rho, tmin, tmax = 5, 23, 0.25, 0.01, 6.0
+    upd = jax.jit(ph.lazy_update)
+    blk = jax.jit(partial(ph.deposit_paths, entries=lay.entries, block=4))
+    a = b = ph.init_state(lay.init(N_PH, jnp.float32(1.0)))
+    for it in range(12):
+        cells = jnp.asarray(rng.integers(0, 12, (n_paths, width)), jnp.int32)  # many repeats
+        moves = jnp.asarray(rng.integers(0, 26, (n_paths, width)), jnp.int32)
+        depth = jnp.asarray(rng.integers(0, width, n_paths), jnp.int32)
+        amt = jnp.asarray(rng.uniform(0.0, 2.0, n_paths) * (rng.random(n_paths) < 0.7), jnp.float32)
+        cols = jnp.arange(width, dtype=jnp.int32)
+        nxt = jnp.concatenate([moves[:, 1:], moves[:, -1:]], 1)
+        idx, val = lay.entries(cells, nxt, cols, depth, amt)
+        a = upd(a, idx, val, jnp.float32(rho), jnp.float32(tmin), jnp.float32(tmax))
+        b = blk(
+            b,
+            cells=cells,
+            moves=moves,
+            depth=depth,
+            amount=amt,
+            rho=jnp.float32(rho),
+            tau_min=jnp.float32(tmin),
+            tau_max=jnp.float32(tmax),
+        )
+        assert int(a.t) == int(b.t) == it + 1
+        np.testing.assert_array_equal(np.asarray(a.last), np.asarray(b.last))
+        np.testing.assert_allclose(
+            np.asarray(ph.true_tau(b, rho, tmin)), np.asarray(ph.true_tau(a, rho, tmin)), rtol=1e-6
+        )
 
 
 def test_lazy_edge_evaporation_equals_the_eager_update():

@@ -25,7 +25,7 @@ from hypothesis import strategies as st
 import tgaco_jax
 from tgaco_jax.cli import main as cli_main
 from tgaco_jax.engine.postopt import shortcut_path
-from tgaco_jax.engine.walk import NO_MOVE, make_tables, path_angle, path_distance
+from tgaco_jax.engine.walk import NO_MOVE, make_tables, path_angle, path_distance, path_turns
 from tgaco_jax.metrics import check_path, move_indices, objective
 from tgaco_jax.params import Config
 from tgaco_jax.problem import make_problem
@@ -231,7 +231,7 @@ def test_postopt_never_worsens_f_nor_breaks_the_path(
         ).device(),
     )
     cells, moves, depth = engine_stacks(path, rng)
-    oc, om, od, cnt = _shortcut(
+    oc, om, od, cnt, tcnt = _shortcut(
         jnp.asarray(cells), jnp.asarray(moves), jnp.int32(depth), tab, lam1, lam2
     )
     od = int(od)
@@ -248,6 +248,8 @@ def test_postopt_never_worsens_f_nor_breaks_the_path(
     np.testing.assert_array_equal(om[1 : od + 1], move_indices(new))
     lengths = np.abs(MOVES[move_indices(new)]).sum(1) - 1
     np.testing.assert_array_equal(cnt, np.bincount(lengths, minlength=3))
+    # the turn counts the shortcut keeps are those of its new path
+    np.testing.assert_array_equal(tcnt, np.asarray(path_turns(jnp.asarray(om), jnp.int32(od))))
     f_engine = lam1 * float(path_distance(jnp.asarray(cnt))) + lam2 * float(
         path_angle(jnp.asarray(om), jnp.int32(od))
     )
@@ -267,7 +269,7 @@ def test_postopt_shortcuts_a_detour():
         make_problem(max_turn_deg=180.0).device(),
     )
     cells, moves, depth = engine_stacks(path, np.random.default_rng(0))
-    oc, _, od, _ = _shortcut(
+    oc, _, od, _, _ = _shortcut(
         jnp.asarray(cells), jnp.asarray(moves), jnp.int32(depth), tab, 0.8, 0.2
     )
     new = np.stack(np.unravel_index(np.asarray(oc)[: int(od) + 1], PO_SHAPE), -1)

@@ -27,10 +27,11 @@ import numpy as np
 from ..params import ColonyParams, Config
 from ..problem import ProblemArrays
 from .geodesic import detour_excess
-from .pheromone import TauState, init_state, lazy_update
+from .pheromone import TauState, deposit_paths, init_state
 from .plugins import plugins_for
 from .postopt import shortcut_colony
 from .walk import (
+    BLOCK,
     EXHAUSTED,
     FAILED,
     REACHED,
@@ -38,9 +39,9 @@ from .walk import (
     init_ant,
     make_choice,
     make_tables,
-    path_angle,
     path_distance,
     reset_ants,
+    turns_angle,
     walk_colony,
 )
 
@@ -179,20 +180,23 @@ def colony_step(
         if config.postopt:
             ants = shortcut_colony(ants, tab, problem, shape)
         ok = ants.status == REACHED
-        cost = plugins.deposit.cost(
-            path_distance(ants.counts), path_angle(ants.moves, ants.depth), problem
-        )
+        cost = plugins.deposit.cost(path_distance(ants.counts), turns_angle(ants.turns), problem)
         f = jnp.where(ok, cost, jnp.inf)
         s = _update_best(s, ants, f)
         # Eqs. (7), (10)-(11): evaporate, then deposit on every path the rule pays
         amt, amt_best = plugins.deposit.amounts(s.t < n_early, params.q, f, ok, s.best_f)
-        idx, val = plugins.pheromone.entries(
+        tau = deposit_paths(
+            s.tau,
+            plugins.pheromone.entries,
             jnp.concatenate([ants.stack, s.best_cells[None]], 0),
             jnp.concatenate([ants.moves, s.best_moves[None]], 0),
             jnp.concatenate([ants.depth, s.best_depth[None]], 0),
             jnp.concatenate([amt, jnp.reshape(amt_best, (1,))], 0),
+            params.rho,
+            params.tau_min,
+            params.tau_max,
+            block=BLOCK,
         )
-        tau = lazy_update(s.tau, idx, val, params.rho, params.tau_min, params.tau_max)
         n_ok = jnp.sum(ok)
         total = _ordered_sum(jnp.where(ok, f, 0.0))
         mean_f = jnp.where(n_ok > 0, total / jnp.maximum(n_ok, 1), jnp.inf)

@@ -45,6 +45,7 @@ __all__ = [
     "read_log_tau",
     "true_tau",
     "lazy_update",
+    "deposit_paths",
     "Pheromone",
     "NODE",
     "EDGE",
@@ -101,21 +102,22 @@ def edge_deposit(tau, cells, moves, depth, amount):
     return flat.reshape(tau.shape)
 
 
-def node_entries(cells, moves, depth, amount):
-    """The deposits of Eqs. (10)–(11) as flat entries: ``(index int32[E], amount float32[E])``
-    with one entry per path cell (``index = N`` past a path's end or for a zero amount, which
-    the update drops; ``N`` is filled in by :func:`lazy_update` through ``n``)."""
-    on = _path_mask(depth, cells.shape[1]) & (amount[:, None] != 0)
+def node_entries(cells, moves_next, cols, depth, amount):
+    """The deposits of Eqs. (10)–(11) in columns ``cols`` of the paths, as flat entries of the
+    store: ``(index int32[E], amount float32[E])``, one entry per path cell (``-1`` past a
+    path's end or for a zero amount: dropped). ``cells int32[P, C]`` are the stacks' columns
+    ``cols int32[C]``; ``moves_next`` (the columns ``cols + 1`` of the moves) is unused: a
+    node model does not care how a cell was left."""
+    on = (cols[None, :] <= depth[:, None]) & (amount[:, None] != 0)
     idx = jnp.where(on, cells, -1)
     return idx.ravel(), jnp.broadcast_to(amount[:, None], cells.shape).ravel()
 
 
-def edge_entries(cells, moves, depth, amount):
-    """The deposits of Eq. (7) as flat entries into the ``[N, 26]`` store: step d of a path is
-    the edge ``(cells[d], moves[d+1])``, index ``cells[d]·26 + moves[d+1]``."""
-    width = cells.shape[1]
-    on = (jnp.arange(width - 1)[None, :] < depth[:, None]) & (amount[:, None] != 0)
-    idx = jnp.where(on, cells[:, :-1] * 26 + moves[:, 1:], -1)
+def edge_entries(cells, moves_next, cols, depth, amount):
+    """The deposits of Eq. (7) in columns ``cols`` as flat entries into the ``[N, 26]`` store:
+    step d of a path is the edge ``(cells[d], moves[d+1])``, index ``cells[d]·26 + moves[d+1]``."""
+    on = (cols[None, :] < depth[:, None]) & (amount[:, None] != 0)
+    idx = jnp.where(on, cells * 26 + moves_next, -1)
     return idx.ravel(), jnp.broadcast_to(amount[:, None], idx.shape).ravel()
 
 
@@ -157,6 +159,35 @@ def true_tau(state: TauState, rho, tau_min):
     return jnp.maximum(state.store * d, tau_min)
 
 
+def _lazy_add(state: TauState, idx, amount, keep, tau_min, tau_max) -> TauState:
+    """Add the deposits ``idx, amount`` of iteration ``state.t`` (the clock does not move).
+
+    A row not yet touched this iteration (``last <= t``) is first brought up to date: its
+    current τ (decayed, at least ``τ_min``) evaporated once more; a row already touched this
+    iteration (``last = t + 1``) only receives the deposit. Then ``τ_max`` is applied (the
+    amounts are never negative, so capping after every batch of entries is capping once)."""
+    store = state.store
+    w = 1 if store.ndim == 1 else store.shape[1]
+    rows2 = store.reshape(-1, w)  # (N, W)
+    n = rows2.shape[0]
+    entry = jnp.where(idx < 0, n * w, idx)
+    row = jnp.where(idx < 0, n, idx // w)
+    was = state.last.at[row].get(mode="clip")  # the same indices as the scatter
+    # mark the rows up to date right after reading them, with a value computed from what was
+    # read (max(was, t + 1) = t + 1): XLA then updates `last` in place; a constant, or a
+    # write after the store's updates, made it copy all N entries every iteration
+    last = state.last.at[row].set(jnp.maximum(was, state.t + 1), mode="drop")
+    done = was > state.t  # already brought up to date this iteration
+    raw = rows2.at[row].get(mode="clip")
+    age = jnp.where(done, 0, state.t - was)
+    cur = jnp.maximum(raw * _decay(keep, age)[:, None], tau_min) * keep
+    rows2 = rows2.at[row].set(jnp.where(done[:, None], raw, cur), mode="drop")
+    flat = rows2.reshape(-1).at[entry].add(amount, mode="drop")
+    cap = jnp.minimum(tau_max, jnp.finfo(jnp.float32).max)
+    flat = flat.at[entry].set(jnp.minimum(flat.at[entry].get(mode="clip"), cap), mode="drop")
+    return TauState(flat.reshape(store.shape), last, state.t)
+
+
 def lazy_update(state: TauState, idx, amount, rho, tau_min, tau_max) -> TauState:
     """One iteration of Eqs. (7)/(10)–(11) with work proportional to the deposits, not the map.
 
@@ -168,25 +199,36 @@ def lazy_update(state: TauState, idx, amount, rho, tau_min, tau_max) -> TauState
     equals the eager update (evaporate every cell, add, clip) up to float rounding, for every
     ρ in [0, 1], with no renormalisation and no pass over the map.
     """
-    store = state.store
-    w = 1 if store.ndim == 1 else store.shape[1]
-    rows2 = store.reshape(-1, w)  # (N, W)
-    n = rows2.shape[0]
+    state = _lazy_add(state, idx, amount, 1.0 - rho, tau_min, tau_max)
+    return state._replace(t=state.t + 1)
+
+
+def deposit_paths(
+    state: TauState, entries, cells, moves, depth, amount, rho, tau_min, tau_max, block: int = 64
+) -> TauState:
+    """:func:`lazy_update` with the deposits of whole paths, a block of ``block`` stack columns
+    at a time up to the deepest paying path: the cost follows the paths, not the step budget.
+
+    ``cells, moves int32[P, S+1]`` are padded stacks, ``depth int32[P]``, ``amount
+    float32[P]`` (0 = no deposit); ``entries`` is the layout's (:attr:`Pheromone.entries`).
+    The same update as one :func:`lazy_update` of all the entries; only the order in which
+    several deposits on one entry are summed differs (column block by column block).
+    """
+    width = cells.shape[1]
     keep = 1.0 - rho
-    entry = jnp.where(idx < 0, n * w, idx)
-    row = jnp.where(idx < 0, n, idx // w)
-    was = state.last.at[row].get(mode="clip")  # the same indices as the scatter
-    # mark the rows up to date right after reading them, with a value computed from what was
-    # read (max(was, t + 1) = t + 1): XLA then updates `last` in place; a constant, or a
-    # write after the store's updates, made it copy all N entries every iteration
-    last = state.last.at[row].set(jnp.maximum(was, state.t + 1), mode="drop")
-    age = state.t - was
-    cur = jnp.maximum(rows2.at[row].get(mode="clip") * _decay(keep, age)[:, None], tau_min)
-    rows2 = rows2.at[row].set(cur * keep, mode="drop")
-    flat = rows2.reshape(-1).at[entry].add(amount, mode="drop")
-    cap = jnp.minimum(tau_max, jnp.finfo(jnp.float32).max)
-    flat = flat.at[entry].set(jnp.minimum(flat.at[entry].get(mode="clip"), cap), mode="drop")
-    return TauState(flat.reshape(store.shape), last, state.t + 1)
+    top = jnp.max(jnp.where(amount != 0, depth, -1))
+    n_blocks = (top + block) // block
+
+    def body(c):
+        b, st = c
+        cols = b * block + jnp.arange(block, dtype=jnp.int32)
+        cc = cells[:, jnp.minimum(cols, width - 1)]
+        mn = moves[:, jnp.minimum(cols + 1, width - 1)]
+        idx, val = entries(cc, mn, cols, depth, amount)
+        return b + 1, _lazy_add(st, idx, val, keep, tau_min, tau_max)
+
+    state = jax.lax.while_loop(lambda c: c[0] < n_blocks, body, (jnp.int32(0), state))[1]
+    return state._replace(t=state.t + 1)
 
 
 def deposit_amount(q, f, ok):
@@ -225,8 +267,8 @@ class Pheromone(NamedTuple):
     deposit: Callable
     #: float32 values per map cell (for memory estimates)
     values_per_cell: int
-    #: ``entries(cells, moves, depth, amount) -> (index, amount)``: the deposits as flat
-    #: entries of the store, for :func:`lazy_update`
+    #: ``entries(cells, moves_next, cols, depth, amount) -> (index, amount)``: the deposits of
+    #: stack columns ``cols`` as flat entries of the store, for :func:`lazy_update`
     entries: Callable
 
 

@@ -24,7 +24,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..grid import MOVE_LENGTHS, MOVE_LOOKUP, MOVES, NO_MOVE, TURN_EXT
+from ..grid import MOVE_LENGTHS, MOVE_LOOKUP, MOVES, NO_MOVE, TURN_CLASS, TURN_CLASS_DEG, TURN_EXT
 from .walk import REACHED
 
 __all__ = ["shortcut_path", "shortcut_colony"]
@@ -34,7 +34,8 @@ _LEN_EXT = np.append(MOVE_LENGTHS, 0.0).astype(np.float32)  # (27,) length of a 
 
 def shortcut_path(cells, moves, depth, tab, lambda1, lambda2, shape, *, window: int):
     """Shortcut one path. ``cells, moves int32[S+1]`` as in the walk's stack; returns the new
-    ``(cells, moves, depth, counts)`` with the same shapes."""
+    ``(cells, moves, depth, counts, turns)`` with the same shapes (``counts``: moves per length
+    class, ``turns``: turns per angle class, as in the walk's ``AntState``)."""
     X, Y, Z = shape
     s1 = cells.shape[0]
     idx = jnp.arange(s1)
@@ -52,8 +53,10 @@ def shortcut_path(cells, moves, depth, tab, lambda1, lambda2, shape, *, window: 
         j, *_ = c
         return j < depth
 
+    turn_cls = jnp.asarray(TURN_CLASS)
+
     def body(c):
-        j, m_in, out_c, out_m, nd, cnt = c
+        j, m_in, out_c, out_m, nd, cnt, tcnt = c
         ks = j + offs
         valid = ks <= depth
         ksafe = jnp.minimum(ks, s1 - 1)
@@ -82,7 +85,8 @@ def shortcut_path(cells, moves, depth, tab, lambda1, lambda2, shape, *, window: 
         out_c = out_c.at[nd].set(cells[k])
         out_m = out_m.at[nd].set(mk)
         cnt = cnt.at[jnp.abs(jnp.asarray(MOVES)[mk]).sum() - 1].add(1)
-        return k, mk, out_c, out_m, nd, cnt
+        tcnt = tcnt.at[turn_cls[m_in, mk]].add(1)
+        return k, mk, out_c, out_m, nd, cnt, tcnt
 
     init = (
         jnp.int32(0),
@@ -91,9 +95,10 @@ def shortcut_path(cells, moves, depth, tab, lambda1, lambda2, shape, *, window: 
         jnp.full_like(moves, NO_MOVE),
         jnp.int32(0),
         jnp.zeros((3,), jnp.int32),
+        jnp.zeros((len(TURN_CLASS_DEG),), jnp.int32),
     )
-    _, _, out_c, out_m, nd, cnt = jax.lax.while_loop(cond, body, init)
-    return out_c, out_m, nd, cnt
+    _, _, out_c, out_m, nd, cnt, tcnt = jax.lax.while_loop(cond, body, init)
+    return out_c, out_m, nd, cnt, tcnt
 
 
 def shortcut_colony(ants, tab, problem, shape, *, window: int = 32):
@@ -104,11 +109,12 @@ def shortcut_colony(ants, tab, problem, shape, *, window: int = 32):
             c, m, d, tab, problem.lambda1, problem.lambda2, shape, window=window
         )
     )
-    c2, m2, d2, n2 = fn(ants.stack, ants.moves, ants.depth)
+    c2, m2, d2, n2, t2 = fn(ants.stack, ants.moves, ants.depth)
     ok = ants.status == REACHED
     return ants._replace(
         stack=jnp.where(ok[:, None], c2, ants.stack),
         moves=jnp.where(ok[:, None], m2, ants.moves),
         depth=jnp.where(ok, d2, ants.depth),
         counts=jnp.where(ok[:, None], n2, ants.counts),
+        turns=jnp.where(ok[:, None], t2, ants.turns),
     )

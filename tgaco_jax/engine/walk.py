@@ -58,7 +58,10 @@ __all__ = [
     "walk_uniforms",
     "walk_colony",
     "reset_ants",
+    "BLOCK",
+    "path_turns",
     "path_angle",
+    "turns_angle",
     "path_distance",
     "fixed_dot",
 ]
@@ -81,6 +84,7 @@ class AntState(NamedTuple):
     moves: jax.Array  # int32[S+1], moves[d] entered stack[d]; moves[0] = NO_MOVE
     visited: jax.Array  # uint32[W], bit set: entered this walk (on the path or dead)
     counts: jax.Array  # int32[3], path moves of length 1, √2, √3 (exact Σ l_i)
+    turns: jax.Array  # int32[K], path turns of each angle class of TURN_CLASS_DEG (exact Σ θ_j)
     status: jax.Array  # int32[], WALKING | REACHED | FAILED (stuck) | EXHAUSTED (budget)
     steps: jax.Array  # int32[], steps used (forward moves and backtracks)
     entered: jax.Array  # int32[S+1], every cell entered this walk, in order (dead ones too)
@@ -161,6 +165,7 @@ def init_ant(start, shape, n_steps: int) -> AntState:
         moves=jnp.full((n_steps + 1,), NO_MOVE, jnp.int32),
         visited=visited,
         counts=jnp.zeros((3,), jnp.int32),
+        turns=jnp.zeros((len(TURN_CLASS_DEG),), jnp.int32),
         status=jnp.int32(WALKING),
         steps=jnp.int32(0),
         entered=jnp.zeros((n_steps + 1,), jnp.int32),
@@ -256,6 +261,7 @@ def walk_step(
     fwd = walking & has
     back = walking & ~has
     new_pos = ant.pos + tab.flat_off[move]
+    prev_move = ant.moves[ant.depth]
     s = n_steps + 1
 
     # forward: push the chosen cell. The stack is only ever written inside the walk (the
@@ -279,6 +285,14 @@ def walk_step(
     typ_b = jnp.asarray(MOVE_TYPE)[last_move]
     counts = ant.counts + jnp.where(fwd, jax.nn.one_hot(typ_f, 3, dtype=jnp.int32), 0)
     counts = counts - jnp.where(can_back, jax.nn.one_hot(typ_b, 3, dtype=jnp.int32), 0)
+    # the turn into the new cell (from the move that entered the current one), or the turn
+    # into the popped cell: Σ θ kept as exact integer counts per angle class, like Σ l
+    cls = jnp.asarray(TURN_CLASS)
+    k = len(TURN_CLASS_DEG)
+    cls_f = cls[prev_move, move]
+    cls_b = cls[ant.moves[jnp.maximum(ant.depth - 1, 0)], ant.moves[ant.depth]]
+    turns = ant.turns + jnp.where(fwd, jax.nn.one_hot(cls_f, k, dtype=jnp.int32), 0)
+    turns = turns - jnp.where(can_back, jax.nn.one_hot(cls_b, k, dtype=jnp.int32), 0)
     mv = jnp.asarray(MOVES)
     xyz = jnp.where(fwd, ant.xyz + mv[move], jnp.where(can_back, ant.xyz - mv[last_move], ant.xyz))
     pos = jnp.where(fwd, new_pos, jnp.where(can_back, prev_pos, ant.pos))
@@ -293,25 +307,44 @@ def walk_step(
     )
     status = status.astype(jnp.int32)
     return AntState(
-        pos, xyz, depth, stack, moves, visited, counts, status, steps, entered, n_entered
+        pos, xyz, depth, stack, moves, visited, counts, turns, status, steps, entered, n_entered
     )
+
+
+#: Columns of the stacks handled together by the per-iteration passes over paths (the bitset
+#: reset here, the deposit in :func:`~tgaco_jax.engine.pheromone.deposit_paths`): a pass stops
+#: after the block that holds the longest walk, so its cost follows the walks, not the budget.
+BLOCK = 64
+
+
+def _blocks(top, block: int = BLOCK):
+    """How many blocks of ``block`` columns hold the columns ``0..top`` (0 when ``top < 0``)."""
+    return (jnp.maximum(top, -1) + block) // block
 
 
 def reset_ants(ants: AntState, ant0: AntState) -> AntState:
     """The colony's ants back at the start for the next iteration, with work proportional to
     their walks: only the bitset words of the cells each ant entered are cleared (not the
-    whole ``N/32``-word bitset), and the start's word is set again. The stacks keep stale
-    entries past depth 0, which nothing reads."""
+    whole ``N/32``-word bitset), a block of :data:`BLOCK` entries at a time up to the longest
+    walk (not the whole step budget), and the start's word is set again. The stacks keep
+    stale entries past depth 0, which nothing reads."""
+    width = ants.entered.shape[1]
+    n_words = ants.visited.shape[1]
 
-    def one(a: AntState) -> AntState:
-        on = jnp.arange(a.entered.shape[0]) < a.n_entered
-        words = jnp.where(on, a.entered >> 5, a.visited.shape[0])
-        visited = a.visited.at[words].set(0, mode="drop")
-        w0 = ant0.pos >> 5
-        visited = visited.at[w0].set(ant0.visited[w0])
-        return ant0._replace(visited=visited, stack=a.stack, moves=a.moves, entered=a.entered)
+    def body(c):
+        b, visited = c
+        cols = b * BLOCK + jnp.arange(BLOCK)
+        cells = ants.entered[:, jnp.minimum(cols, width - 1)]  # (A, BLOCK)
+        words = jnp.where(cols[None, :] < ants.n_entered[:, None], cells >> 5, n_words)
+        visited = jax.vmap(lambda v, w: v.at[w].set(0, mode="drop"))(visited, words)
+        return b + 1, visited
 
-    return jax.vmap(one)(ants)
+    n_blocks = _blocks(jnp.max(ants.n_entered) - 1)
+    visited = jax.lax.while_loop(lambda c: c[0] < n_blocks, body, (jnp.int32(0), ants.visited))[1]
+    w0 = ant0.pos >> 5
+    visited = visited.at[:, w0].set(ant0.visited[w0])
+    fresh = jax.tree.map(lambda x: jnp.broadcast_to(x, (ants.pos.shape[0],) + x.shape), ant0)
+    return fresh._replace(visited=visited, stack=ants.stack, moves=ants.moves, entered=ants.entered)
 
 
 def walk_chunk(
@@ -331,14 +364,21 @@ def walk_chunk(
     return jax.vmap(one_ant)(ants, us)
 
 
-def walk_uniforms(key, n_ants: int, n_steps: int):
-    """The roulette draws of one iteration, ``float32[n_ants, n_steps]``.
+def walk_uniforms(key, n_ants: int, steps):
+    """The roulette draws of ``steps`` (``int32[C]``) of every ant, ``float32[n_ants, C]``.
 
-    Ant ``a`` draws ``uniform(fold_in(key, a), (n_steps,))``: step ``s`` of ant ``a`` gets the
-    same number whatever the chunk size, the number of ants walked together, or the device.
+    Step ``s`` of ant ``a`` draws ``uniform(fold_in(fold_in(key, a), s))``: the same number
+    whatever the chunk size, the number of ants walked together, or the device, and only the
+    steps a chunk walks are drawn (not the whole budget up front).
     """
     ants = jnp.arange(n_ants, dtype=jnp.uint32)
-    return jax.vmap(lambda a: jax.random.uniform(jax.random.fold_in(key, a), (n_steps,)))(ants)
+    steps = jnp.asarray(steps).astype(jnp.uint32)
+
+    def one(a):
+        ka = jax.random.fold_in(key, a)
+        return jax.vmap(lambda s: jax.random.uniform(jax.random.fold_in(ka, s)))(steps)
+
+    return jax.vmap(one)(ants)
 
 
 def walk_colony(
@@ -354,13 +394,12 @@ def walk_colony(
     """Walk a colony (a leading ant axis on ``ants``) until every ant finished or the budget.
 
     Chunks of :func:`walk_chunk` in a ``lax.while_loop`` that stops as soon as no ant is
-    walking; :func:`~tgaco_jax.engine.colony.colony_step` calls it once per iteration.
+    walking; :func:`~tgaco_jax.engine.colony.colony_step` calls it once per iteration. Each
+    chunk draws its own steps' numbers (:func:`walk_uniforms`).
     """
     n_ants = ants.pos.shape[0]
     chunk = min(chunk, n_steps)  # a chunk longer than the budget would only walk finished ants
     n_chunks = -(-n_steps // chunk)
-    u_all = walk_uniforms(key, n_ants, n_steps)
-    u_all = jnp.pad(u_all, ((0, 0), (0, n_chunks * chunk - n_steps)))
 
     def cond(carry):
         i, a = carry
@@ -368,7 +407,7 @@ def walk_colony(
 
     def body(carry):
         i, a = carry
-        us = jax.lax.dynamic_slice_in_dim(u_all, i * chunk, chunk, axis=1)
+        us = walk_uniforms(key, n_ants, i * chunk + jnp.arange(chunk, dtype=jnp.int32))
         return i + 1, walk_chunk(a, us, tab, ch, tau, plugins, n_steps)
 
     return jax.lax.while_loop(cond, body, (jnp.int32(0), ants))[1]
@@ -390,10 +429,9 @@ def path_distance(counts):
     return fixed_dot(counts, TYPE_LENGTHS)
 
 
-def path_angle(moves, depth):
-    """``Σ θ_j`` in degrees of the path ``moves[:depth+1]`` (``moves[0]`` = NO_MOVE):
-    integer counts of each turn angle (:data:`~tgaco_jax.grid.TURN_CLASS`) times the angle,
-    so the sum is the same in every order and layout."""
+def path_turns(moves, depth):
+    """The turn counts per angle class (``int32[..., K]``) of the path ``moves[:depth+1]``,
+    what a walk's ``AntState.turns`` holds, computed from the stack (O(budget))."""
     cls = jnp.asarray(TURN_CLASS)[moves[..., :-1], moves[..., 1:]]  # (..., S)
     on = jnp.arange(1, moves.shape[-1]) <= depth[..., None]
     k = len(TURN_CLASS_DEG)
@@ -403,5 +441,16 @@ def path_angle(moves, depth):
         return jnp.zeros((k,), jnp.int32).at[c].add(1, mode="drop")
 
     flat = cls.reshape(-1, cls.shape[-1])
-    counts = jax.vmap(count)(flat).reshape(cls.shape[:-1] + (k,))
-    return fixed_dot(counts, TURN_CLASS_DEG)
+    return jax.vmap(count)(flat).reshape(cls.shape[:-1] + (k,))
+
+
+def path_angle(moves, depth):
+    """``Σ θ_j`` in degrees of the path ``moves[:depth+1]`` (``moves[0]`` = NO_MOVE):
+    integer counts of each turn angle (:data:`~tgaco_jax.grid.TURN_CLASS`) times the angle,
+    so the sum is the same in every order and layout."""
+    return turns_angle(path_turns(moves, depth))
+
+
+def turns_angle(turns):
+    """``Σ θ_j`` in degrees from turn counts per angle class (``AntState.turns``)."""
+    return fixed_dot(turns, TURN_CLASS_DEG)
