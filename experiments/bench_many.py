@@ -40,7 +40,7 @@ def main(argv=None) -> int:
     goals = np.stack([s.goal for s in scen])
     kw = dict(algorithm=args.algorithm)
     tj.plan(occ, starts[0], goals[0], **kw)  # warm-up: compile
-    tj.plan_many(occ, starts[:2], goals[:2], width=args.width, **kw)
+    tj.plan_many(occ, starts, goals, width=args.width, **kw)  # the same call sizes
     t0 = time.perf_counter()
     loop = [tj.plan(occ, s, g, **kw) for s, g in zip(starts, goals, strict=True)]
     t_loop = time.perf_counter() - t0

@@ -854,3 +854,17 @@ def test_lazy_edge_evaporation_equals_the_eager_update():
         tau = np.clip(tau, tmin, tmax)
         state, got = _lazy_step(ph.lazy_update, state, idx, amt, rho, tmin, tmax)
         np.testing.assert_allclose(got, tau, rtol=2e-5)
+
+
+def test_batch_loop_bounds_reduce_over_the_batch_and_stay_unbatched():
+    """any_in_batch / max_in_batch: plain any / max alone; under vmap one value for the whole
+    batch (so a while loop bounded by it selects nothing per run)."""
+    from tgaco_jax.engine.loops import any_in_batch, max_in_batch
+
+    x = jnp.array([[0, 3, 1], [7, 2, 0]], jnp.int32)
+    assert int(max_in_batch(x[0])) == 3 and bool(any_in_batch(x[1] > 6))
+    got = jax.vmap(max_in_batch)(x)
+    assert got.shape == () and int(got) == 7
+    assert bool(jax.vmap(any_in_batch)(x > 6)) and not bool(jax.vmap(any_in_batch)(x > 7))
+    # nested: vmap over runs of a vmap over ants
+    assert int(jax.vmap(jax.vmap(max_in_batch))(x[:, :, None])) == 7

@@ -132,6 +132,18 @@ def _bar(progress: bool, n: int, algorithm: str):
     return tqdm(total=n, unit="query", desc=algorithm, dynamic_ncols=True)
 
 
+#: The most queries one device runs in one call of plan_many (a progress bar step).
+MAX_CHUNK = 16
+
+
+def stable_chunk(per_device: int, width: int) -> int:
+    """Queries per device and call: the next power of two of ``per_device``, at most
+    :data:`MAX_CHUNK` (and a multiple of ``width``). The calls then have one of a few sizes,
+    each compiled once, whatever the number of queries; a short last call is padded."""
+    c = min(MAX_CHUNK, 1 << max(per_device - 1, 0).bit_length())
+    return -(-c // width) * width
+
+
 def _colonies(algorithm, worlds, cfg, colony_params, prob, seeds, budget_mb, devices, width, bar):
     """The colony queries as the runs of batched calls on the shared map."""
     import jax
@@ -163,8 +175,10 @@ def _colonies(algorithm, worlds, cfg, colony_params, prob, seeds, budget_mb, dev
     devices = list(devices or jax.devices())
     budget = (available_bytes() / 2**20) if budget_mb is None else budget_mb
     chunk, width = plan_chunks(
-        shape, cfg, len(worlds), budget_mb=budget, devices=devices, width=width
+        shape, cfg, len(worlds), budget_mb=budget, devices=devices, width=width, target_chunks=None
     )
+    if width > 0:  # calls of a few fixed sizes, so another number of queries compiles nothing new
+        chunk = len(devices) * stable_chunk(chunk // len(devices), width)
     starts = np.stack([w.start for w in worlds])
     ends = np.stack([w.goal for w in worlds])
     results: list[PlanResult] = []

@@ -149,7 +149,7 @@ class Config:
     heuristic: str = "target"
     deadlock: str = "backtrack"
     deposit: str = "tgaco"
-    chunk: int = 16
+    chunk: int = 8
     postopt: bool = False
     geo_field: bool = False
     geo_scale: str = "fixed"

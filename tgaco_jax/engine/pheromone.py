@@ -29,6 +29,8 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
+from .loops import max_in_batch
+
 __all__ = [
     "F_FLOOR",
     "evaporate",
@@ -216,7 +218,7 @@ def deposit_paths(
     """
     width = cells.shape[1]
     keep = 1.0 - rho
-    top = jnp.max(jnp.where(amount != 0, depth, -1))
+    top = max_in_batch(jnp.where(amount != 0, depth, -1))  # blocks past a path: no-ops
     n_blocks = (top + block) // block
 
     def body(c):

@@ -25,6 +25,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..grid import MOVE_LENGTHS, MOVE_LOOKUP, MOVES, NO_MOVE, TURN_CLASS, TURN_CLASS_DEG, TURN_EXT
+from .loops import any_in_batch
 from .walk import REACHED
 
 __all__ = ["shortcut_path", "shortcut_colony"]
@@ -51,9 +52,12 @@ def shortcut_path(cells, moves, depth, tab, lambda1, lambda2, shape, *, window: 
 
     def cond(c):
         j, *_ = c
-        return j < depth
+        # under the vmap over ants (and runs) the loop runs as long as the longest path; a
+        # trip of a path already rebuilt is a no-op (see `on` below), so nothing is selected
+        return any_in_batch(j < depth)
 
     turn_cls = jnp.asarray(TURN_CLASS)
+    n_cls = len(TURN_CLASS_DEG)
 
     def body(c):
         j, m_in, out_c, out_m, nd, cnt, tcnt = c
@@ -81,12 +85,23 @@ def shortcut_path(cells, moves, depth, tab, lambda1, lambda2, shape, *, window: 
         far = window - 1 - jnp.argmax(ok[::-1])
         k = ks[far]
         mk = jnp.where(far == 0, moves[jnp.minimum(j + 1, s1 - 1)], m[far])
-        nd = nd + 1
-        out_c = out_c.at[nd].set(cells[k])
-        out_m = out_m.at[nd].set(mk)
-        cnt = cnt.at[jnp.abs(jnp.asarray(MOVES)[mk]).sum() - 1].add(1)
-        tcnt = tcnt.at[turn_cls[m_in, mk]].add(1)
-        return k, mk, out_c, out_m, nd, cnt, tcnt
+        live = j < depth  # this path is still being rebuilt
+        at = jnp.where(live, nd + 1, s1)  # out of range: dropped
+        out_c = out_c.at[at].set(cells[k], mode="drop")
+        out_m = out_m.at[at].set(mk, mode="drop")
+        cnt = cnt.at[jnp.where(live, jnp.abs(jnp.asarray(MOVES)[mk]).sum() - 1, 3)].add(
+            1, mode="drop"
+        )
+        tcnt = tcnt.at[jnp.where(live, turn_cls[m_in, mk], n_cls)].add(1, mode="drop")
+        return (
+            jnp.where(live, k, j),
+            jnp.where(live, mk, m_in),
+            out_c,
+            out_m,
+            jnp.where(live, nd + 1, nd),
+            cnt,
+            tcnt,
+        )
 
     init = (
         jnp.int32(0),

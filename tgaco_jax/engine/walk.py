@@ -34,6 +34,7 @@ from ..grid import (
     octile_xyz,
 )
 from ..problem import LENGTH_TOL, pitch_mask, turn_mask
+from .loops import any_in_batch, max_in_batch
 from .pheromone import TauState, read_log_tau
 from .plugins import Plugins
 
@@ -185,20 +186,21 @@ def _octile_after_moves(r):
     return octile_xyz(ax, ay, az).astype(jnp.float32)
 
 
-def candidate_mask(ant: AntState, tab: WalkTables):
+def candidate_mask(ant: AntState, tab: WalkTables, prev=None):
     """The candidates of DESIGN §3, ``bool[26]``, and their flat cells ``int32[26]``.
 
     Legal (bounds, obstacles, corner rule), not blocked for this ant, within the turn
     limit (Eq. 2) from the move that entered the current cell, within the pitch limit
     (Eq. 3), and able to reach the goal within L_max (Eq. 4): path length so far + step +
     octile distance to the goal (a lower bound, so no feasible completion is ever cut).
+    ``prev``: the move that entered the current cell, when the caller has read it already.
     """
     bits = tab.legal[ant.pos]
     legal = ((bits >> jnp.arange(26, dtype=jnp.uint32)) & 1).astype(bool)
     tgt = jnp.where(legal, ant.pos + tab.flat_off, 0)
     word = ant.visited[tgt >> 5]
     free = ((word >> (tgt & 31).astype(jnp.uint32)) & 1) == 0
-    prev = ant.moves[ant.depth]
+    prev = ant.moves[ant.depth] if prev is None else prev
     dist = path_distance(ant.counts)
     reach = (
         dist + jnp.asarray(MOVE_LENGTHS, jnp.float32) + _octile_after_moves(tab.goal_xyz - ant.xyz)
@@ -209,14 +211,21 @@ def candidate_mask(ant: AntState, tab: WalkTables):
 
 
 def choice_logits(
-    ant: AntState, tab: WalkTables, ch: Choice, tau: TauState, mask, tgt, plugins: Plugins
+    ant: AntState,
+    tab: WalkTables,
+    ch: Choice,
+    tau: TauState,
+    mask,
+    tgt,
+    plugins: Plugins,
+    prev=None,
 ):
     """Eq. (6) in log space: ``α·log τ_j + β·log η_j`` (+ TGACO-plus terms), −inf off the mask."""
     raw, cells = plugins.pheromone.read(tau.store, ant.pos, tgt)
     log_tau = read_log_tau(tau, cells, raw, ch.log_keep, ch.tau_min)
     log_eta = plugins.heuristic.log_eta(ch.log_eta, ant.xyz, tab.goal_xyz)
     logits = ch.alpha * log_tau + ch.beta * log_eta
-    prev = ant.moves[ant.depth]
+    prev = ant.moves[ant.depth] if prev is None else prev
     logits = logits + ch.straightness * (jnp.arange(26) == prev)
     if tab.geo is not None:
         # TGACO-plus: pull along the geodesic field, exp(-w·(D_j − D_i)) with D the
@@ -225,11 +234,11 @@ def choice_logits(
     return jnp.where(mask, logits, -jnp.inf)
 
 
-def move_weights(ant: AntState, tab: WalkTables, ch: Choice, tau, plugins: Plugins):
+def move_weights(ant: AntState, tab: WalkTables, ch: Choice, tau, plugins: Plugins, prev=None):
     """Unnormalised Eq. (6) weights ``float32[26]`` (the best candidate's is 1), whether the
     ant has a candidate at all, and the candidate mask."""
-    mask, tgt = candidate_mask(ant, tab)
-    logits = choice_logits(ant, tab, ch, tau, mask, tgt, plugins)
+    mask, tgt = candidate_mask(ant, tab, prev)
+    logits = choice_logits(ant, tab, ch, tau, mask, tgt, plugins, prev)
     m = jnp.max(logits)
     has = jnp.isfinite(m)
     w = jnp.where(mask, jnp.exp(logits - jnp.where(has, m, 0.0)), 0.0)
@@ -256,12 +265,15 @@ def walk_step(
 ) -> AntState:
     """One step of one ant, given one uniform draw ``u`` in [0, 1) (roulette wheel)."""
     walking = ant.status == WALKING
-    w, has, mask = move_weights(ant, tab, ch, tau, plugins)
+    # the moves that entered the current and the previous cell, in one gather: two reads of
+    # the stack that the step then writes made XLA copy the whole stack every step
+    two = ant.moves[jnp.stack([ant.depth, jnp.maximum(ant.depth - 1, 0)])]
+    prev_move, prev2_move = two[0], two[1]
+    w, has, mask = move_weights(ant, tab, ch, tau, plugins, prev_move)
     move = _roulette(w, mask, u)
     fwd = walking & has
     back = walking & ~has
     new_pos = ant.pos + tab.flat_off[move]
-    prev_move = ant.moves[ant.depth]
     s = n_steps + 1
 
     # forward: push the chosen cell. The stack is only ever written inside the walk (the
@@ -279,7 +291,7 @@ def walk_step(
     # stuck: the deadlock plug-in decides; a backtrack pops the current cell (it stays
     # blocked: marked dead) and returns to the previous one
     can_back = back & plugins.deadlock.can_backtrack(ant.depth)
-    last_move = jnp.minimum(ant.moves[ant.depth], 25)
+    last_move = jnp.minimum(prev_move, 25)
     prev_pos = ant.pos - tab.flat_off[last_move]
     typ_f = jnp.asarray(MOVE_TYPE)[move]
     typ_b = jnp.asarray(MOVE_TYPE)[last_move]
@@ -290,7 +302,7 @@ def walk_step(
     cls = jnp.asarray(TURN_CLASS)
     k = len(TURN_CLASS_DEG)
     cls_f = cls[prev_move, move]
-    cls_b = cls[ant.moves[jnp.maximum(ant.depth - 1, 0)], ant.moves[ant.depth]]
+    cls_b = cls[prev2_move, prev_move]
     turns = ant.turns + jnp.where(fwd, jax.nn.one_hot(cls_f, k, dtype=jnp.int32), 0)
     turns = turns - jnp.where(can_back, jax.nn.one_hot(cls_b, k, dtype=jnp.int32), 0)
     mv = jnp.asarray(MOVES)
@@ -339,7 +351,7 @@ def reset_ants(ants: AntState, ant0: AntState) -> AntState:
         visited = jax.vmap(lambda v, w: v.at[w].set(0, mode="drop"))(visited, words)
         return b + 1, visited
 
-    n_blocks = _blocks(jnp.max(ants.n_entered) - 1)
+    n_blocks = _blocks(max_in_batch(ants.n_entered) - 1)
     visited = jax.lax.while_loop(lambda c: c[0] < n_blocks, body, (jnp.int32(0), ants.visited))[1]
     w0 = ant0.pos >> 5
     visited = visited.at[:, w0].set(ant0.visited[w0])
@@ -403,7 +415,9 @@ def walk_colony(
 
     def cond(carry):
         i, a = carry
-        return (i < n_chunks) & jnp.any(a.status == WALKING)
+        # a finished ant's step is a no-op, so under a vmap over runs the loop may run as
+        # long as the longest run (no per-run select of the whole colony state)
+        return (i < n_chunks) & any_in_batch(a.status == WALKING)
 
     def body(carry):
         i, a = carry

@@ -1,0 +1,42 @@
+"""Loops whose trip count stays one number when the colony is vmapped (sweeps, ``plan_many``).
+
+A ``lax.while_loop`` whose condition depends on per-run data becomes, under ``vmap``, a loop
+that runs until every run is done and *selects* between the new and the old carry of every
+run at every trip: an O(carry) pass per trip. For the colony's loops that carry a run's
+whole pheromone store or bitsets, that select costs more than the loop's own work (on a
+1.5 M-cell map, 30 MB per trip). The loops here instead take their trip count from
+:func:`any_in_batch` / :func:`max_in_batch`, which under ``vmap`` reduce over the batch too
+and return an *unbatched* value (``jax.custom_batching.custom_vmap``): the loop runs as long
+as the longest run needs, with no select, and each loop body is written to be a no-op for a
+run that is already done (its entries masked out), so the result of every run is what it
+is alone.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+__all__ = ["any_in_batch", "max_in_batch"]
+
+
+@jax.custom_batching.custom_vmap
+def any_in_batch(x):
+    """``jnp.any(x)``; under ``vmap``, whether any element of any run is true (unbatched)."""
+    return jnp.any(x)
+
+
+@any_in_batch.def_vmap
+def _any_rule(axis_size, in_batched, x):
+    return jnp.any(x), False
+
+
+@jax.custom_batching.custom_vmap
+def max_in_batch(x):
+    """``jnp.max(x)``; under ``vmap``, the largest element over every run (unbatched)."""
+    return jnp.max(x)
+
+
+@max_in_batch.def_vmap
+def _max_rule(axis_size, in_batched, x):
+    return jnp.max(x), False
