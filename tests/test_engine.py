@@ -863,8 +863,19 @@ def test_batch_loop_bounds_reduce_over_the_batch_and_stay_unbatched():
 
     x = jnp.array([[0, 3, 1], [7, 2, 0]], jnp.int32)
     assert int(max_in_batch(x[0])) == 3 and bool(any_in_batch(x[1] > 6))
-    got = jax.vmap(max_in_batch)(x)
-    assert got.shape == () and int(got) == 7
-    assert bool(jax.vmap(any_in_batch)(x > 6)) and not bool(jax.vmap(any_in_batch)(x > 7))
+    # vmap's output is the one batch-wide value given to every run
+    np.testing.assert_array_equal(jax.vmap(max_in_batch)(x), [7, 7])
+    np.testing.assert_array_equal(jax.vmap(any_in_batch)(x > 6), [True, True])
+    np.testing.assert_array_equal(jax.vmap(any_in_batch)(x > 7), [False, False])
     # nested: vmap over runs of a vmap over ants
-    assert int(jax.vmap(jax.vmap(max_in_batch))(x[:, :, None])) == 7
+    np.testing.assert_array_equal(
+        jax.vmap(jax.vmap(max_in_batch))(x[:, :, None]), np.full((2, 3), 7)
+    )
+
+    # a loop bounded by it runs as long as the longest run, with no per-run select
+    def count_up(n):
+        return jax.lax.while_loop(lambda i: i < max_in_batch(n), lambda i: i + 1, jnp.int32(0))
+
+    jaxpr = str(jax.make_jaxpr(jax.vmap(count_up))(jnp.array([2, 5])))
+    assert "select_n" not in jaxpr
+    np.testing.assert_array_equal(jax.vmap(count_up)(jnp.array([2, 5])), [5, 5])
