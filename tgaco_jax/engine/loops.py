@@ -28,7 +28,8 @@ def any_in_batch(x):
 
 @any_in_batch.def_vmap
 def _any_rule(axis_size, in_batched, x):
-    return jnp.any(x), False
+    # itself again, so that an outer vmap (runs around ants) reduces over its batch too
+    return any_in_batch(x), False
 
 
 @jax.custom_batching.custom_vmap
@@ -39,4 +40,4 @@ def max_in_batch(x):
 
 @max_in_batch.def_vmap
 def _max_rule(axis_size, in_batched, x):
-    return jnp.max(x), False
+    return max_in_batch(x), False
