@@ -201,11 +201,14 @@ def candidate_mask(ant: AntState, tab: WalkTables, prev=None):
     word = ant.visited[tgt >> 5]
     free = ((word >> (tgt & 31).astype(jnp.uint32)) & 1) == 0
     prev = ant.moves[ant.depth] if prev is None else prev
-    dist = path_distance(ant.counts)
-    reach = (
-        dist + jnp.asarray(MOVE_LENGTHS, jnp.float32) + _octile_after_moves(tab.goal_xyz - ant.xyz)
-    )
-    length_ok = reach <= tab.l_max + LENGTH_TOL
+
+    def within_l_max():
+        dist = path_distance(ant.counts)
+        octile = _octile_after_moves(tab.goal_xyz - ant.xyz)
+        return dist + jnp.asarray(MOVE_LENGTHS, jnp.float32) + octile <= tab.l_max + LENGTH_TOL
+
+    # no L_max (the default) cuts nothing: skip the 26 octile distances (a third of a step)
+    length_ok = jax.lax.cond(jnp.isfinite(tab.l_max), within_l_max, lambda: jnp.ones((26,), bool))
     mask = legal & free & tab.turn_ok[prev] & tab.pitch_ok & length_ok
     return mask, tgt
 
