@@ -879,3 +879,55 @@ def test_batch_loop_bounds_reduce_over_the_batch_and_stay_unbatched():
     jaxpr = str(jax.make_jaxpr(jax.vmap(count_up))(jnp.array([2, 5])))
     assert "select_n" not in jaxpr
     np.testing.assert_array_equal(jax.vmap(count_up)(jnp.array([2, 5])), [5, 5])
+
+
+def test_slotted_rows_one_per_new_cell_in_order():
+    """A slotted store hands each cell one row the first time it receives a deposit, in
+    order, whatever the repeats; cells that have a row keep it; -1 entries get none."""
+    st = ph.init_tau(ph.EDGE, 10, jnp.float32(1.0), capacity=6)
+    st, rows = ph._assign_rows(st, jnp.array([7, 3, 7, -1, 3, 9], jnp.int32))
+    # new cells in sorted order get rows 0, 1, 2
+    np.testing.assert_array_equal(rows, [1, 0, 1, -1, 0, 2])
+    st, rows = ph._assign_rows(st, jnp.array([9, 0, 0, 7], jnp.int32))
+    np.testing.assert_array_equal(rows, [2, 3, 3, 1])
+    assert int(st.count) == 4
+    np.testing.assert_array_equal(st.slot, [3, -1, -1, 0, -1, -1, -1, 1, -1, 2])
+
+
+def test_slotted_edge_store_gives_the_dense_colony_bit_for_bit(monkeypatch):
+    """ACO with the edge pheromone in a slotted store (rows only for cells that received a
+    deposit) runs the same colony as with the dense [N, 26] store, bit for bit."""
+    from tgaco_jax.api import prepare_world
+    from tgaco_jax.engine import colony as C
+    from tgaco_jax.params import resolve
+
+    _, world = prepare_world("paper-20")
+    cfg, p, prob = resolve("aco", None, {"n_iters": 6, "n_ants": 8, "max_steps": 60}, None)
+    dev = C.device_world(world)
+    outs = []
+    for share in (ph.SLOTTED_SHARE, 0.0):
+        monkeypatch.setattr(ph, "SLOTTED_SHARE", share)
+        cap = ph.store_capacity(ph.EDGE, world.occupancy.size, 6, 8, 60)
+        assert (cap > 0) == (share > 0)
+        run = jax.jit(lambda k, d, pr, pa: C.run(k, d, pr, pa, cfg))  # a fresh trace each
+        outs.append(jax.device_get(run(jax.random.key(1), dev, prob.device(), p)))
+    a, b = outs
+    assert np.isfinite(a.best_objective)
+    for name, v in a.history.items():
+        np.testing.assert_array_equal(v, b.history[name], err_msg=name)
+    np.testing.assert_array_equal(a.best_cells, b.best_cells)
+
+
+def test_memory_estimate_of_aco_on_a_62m_map_uses_the_slotted_store():
+    """On a 62 M-cell map the edge pheromone is slotted: its estimate is a fraction of the
+    dense 26 values a cell (6.5 GB) and the run fits in 3 GB."""
+    from tgaco_jax.memory import run_bytes
+    from tgaco_jax.params import resolve
+
+    shape = (389, 313, 511)
+    cfg, _, _ = resolve("aco", None, None, None)
+    n = int(np.prod(shape))
+    cap = ph.store_capacity(ph.EDGE, n, cfg.n_iters, cfg.n_ants, cfg.steps_for(shape))
+    assert cap == cfg.n_iters * (cfg.n_ants + 1) * (cfg.steps_for(shape) + 1)
+    assert ph.tau_bytes(ph.EDGE, n, cap) < 0.3 * ph.tau_bytes(ph.EDGE, n, 0)
+    assert run_bytes(shape, cfg) < ph.tau_bytes(ph.EDGE, n, 0)

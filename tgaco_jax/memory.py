@@ -54,6 +54,7 @@ def fmt_bytes(n: float) -> str:
 
 def _run_terms(shape, config) -> tuple[int, int, int]:
     """``(per ant, per iteration, fixed)`` bytes of one colony run."""
+    from .engine.pheromone import store_capacity, tau_bytes
     from .engine.plugins import plugins_for
 
     n = int(np.prod(shape))
@@ -63,7 +64,9 @@ def _run_terms(shape, config) -> tuple[int, int, int]:
     # classes; scalars
     per_ant = 4 * (words + 8 * (s + 1) + 16)
     per_iter = 4 * 8  # the per-iteration statistics (scan outputs) and their copy
-    fixed = 4 * n * plugins_for(config).pheromone.values_per_cell + 4 * 2 * (s + 1)
+    layout = plugins_for(config).pheromone
+    cap = store_capacity(layout, n, config.n_iters, config.n_ants, s)
+    fixed = tau_bytes(layout, n, cap) + 4 * 2 * (s + 1)
     return 2 * per_ant, 2 * per_iter, 2 * fixed  # a while loop keeps an input and an output
 
 

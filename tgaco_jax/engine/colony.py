@@ -27,7 +27,7 @@ import numpy as np
 from ..params import ColonyParams, Config
 from ..problem import ProblemArrays
 from .geodesic import detour_excess
-from .pheromone import TauState, deposit_paths, init_state
+from .pheromone import TauState, deposit_paths, init_tau, store_capacity
 from .plugins import plugins_for
 from .postopt import shortcut_colony
 from .walk import (
@@ -120,11 +120,15 @@ def init(
 ) -> ColonyState:
     """The state before the first iteration: τ0 everywhere, no best path yet."""
     ant0 = _first_ant(world, config)
-    store = plugins_for(config).pheromone.init(int(np.prod(world.legal.shape)), params.tau0)
+    layout = plugins_for(config).pheromone
+    n = int(np.prod(world.legal.shape))
+    cap = store_capacity(
+        layout, n, config.n_iters, config.n_ants, config.steps_for(world.legal.shape)
+    )
     return ColonyState(
         key=key,
         t=jnp.int32(0),
-        tau=init_state(store),
+        tau=init_tau(layout, n, params.tau0, cap),
         ants=jax.tree.map(lambda x: jnp.broadcast_to(x, (config.n_ants,) + x.shape), ant0),
         best_f=jnp.float32(jnp.inf),
         best_cells=ant0.stack,

@@ -24,7 +24,7 @@ a scatter-add deposits on each of its cells (or edges) exactly once.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -44,6 +44,10 @@ __all__ = [
     "edge_entries",
     "TauState",
     "init_state",
+    "init_tau",
+    "store_capacity",
+    "tau_bytes",
+    "SLOTTED_SHARE",
     "read_log_tau",
     "true_tau",
     "lazy_update",
@@ -124,19 +128,86 @@ def edge_entries(cells, moves_next, cols, depth, amount):
 
 
 class TauState(NamedTuple):
-    """The pheromone with lazy evaporation: each cell remembers the iteration it was last
+    """The pheromone with lazy evaporation: each row remembers the iteration it was last
     brought up to date (``last``); its true τ at iteration ``t`` is
-    ``max(store·(1 − ρ)^(t − last), τ_min)`` (the upper bound is applied on deposit)."""
+    ``max(store·(1 − ρ)^(t − last), τ_min)`` (the upper bound is applied on deposit).
 
-    store: jax.Array  # float32[N] (node) or float32[N, 26] (edge), τ as of ``last``
-    last: jax.Array  # int32[N], the iteration each cell's values are up to date for
+    A *slotted* store (``slot`` not ``None``, :func:`init_tau` with a capacity) keeps rows only
+    for the cells that ever received a deposit: ``slot int32[N]`` gives a cell's row (−1:
+    none yet, read as the spare last row, which stays τ0), and rows are handed out in order
+    (``count``). It holds the same values as the dense store, in far less memory when a run
+    can touch only a small part of a big map (the edge pheromone of ACO: 26 values a cell).
+    """
+
+    store: jax.Array  # float32[R] (node) or float32[R, 26] (edge): τ as of ``last``
+    last: jax.Array  # int32[R], the iteration each row's values are up to date for
     t: jax.Array  # int32[], the iteration the colony is in
+    slot: Any = None  # int32[N], the row of each cell (−1 = none yet), or None: row = cell
+    count: Any = None  # int32[], rows handed out (slotted store only)
 
 
 def init_state(store) -> TauState:
     """τ0 everywhere (``store`` from the layout's ``init``), up to date at iteration 0."""
     n = store.shape[0]
     return TauState(store, jnp.zeros((n,), jnp.int32), jnp.int32(0))
+
+
+def init_tau(layout: Pheromone, n_cells: int, tau0, capacity: int = 0) -> TauState:
+    """The colony's first pheromone: dense (``capacity`` 0: one row a cell) or slotted with
+    ``capacity`` rows (plus the spare τ0 row); see :func:`store_capacity`."""
+    if not capacity:
+        return init_state(layout.init(n_cells, tau0))
+    return TauState(
+        layout.init(capacity + 1, tau0),
+        jnp.zeros((capacity + 1,), jnp.int32),
+        jnp.int32(0),
+        jnp.full((n_cells,), -1, jnp.int32),
+        jnp.int32(0),
+    )
+
+
+#: A slotted store is used where it needs at most this share of the dense store's memory.
+SLOTTED_SHARE = 0.5
+
+
+def store_capacity(layout: Pheromone, n_cells: int, n_iters: int, n_ants: int, n_steps: int):
+    """Rows a slotted store needs so that it can never run out, or 0 (dense is smaller).
+
+    Every iteration at most ``n_ants + 1`` paths deposit (the ants and the best-so-far path),
+    each on at most ``n_steps + 1`` cells, so ``n_iters·(n_ants + 1)·(n_steps + 1)`` rows
+    always suffice. Only the edge layout (26 values a cell) is worth slotting: a node row is
+    one value, as small as its slot."""
+    if layout.values_per_cell == 1:
+        return 0
+    rows = n_iters * (n_ants + 1) * (n_steps + 1)
+    dense = n_cells * (layout.values_per_cell + 1)
+    slotted = n_cells + (rows + 1) * (layout.values_per_cell + 1)
+    return rows if slotted <= SLOTTED_SHARE * dense else 0
+
+
+def tau_bytes(layout: Pheromone, n_cells: int, capacity: int) -> int:
+    """Bytes of a :class:`TauState` (values and clocks; the slots of a slotted one)."""
+    w = layout.values_per_cell
+    if not capacity:
+        return 4 * n_cells * (w + 1)
+    return 4 * (n_cells + (capacity + 1) * (w + 1))
+
+
+def _assign_rows(state: TauState, cell):
+    """Rows for the cells ``cell int32[E]`` (−1 = none) of a slotted store: cells without
+    one get the next free rows, one each however often a cell repeats. Returns the new
+    state and each entry's row (−1 for none)."""
+    n = state.slot.shape[0]
+    safe = jnp.where(cell < 0, n, cell)
+    have = state.slot.at[safe].get(mode="fill", fill_value=0)
+    key = jnp.where((cell >= 0) & (have < 0), cell, n)  # cells still without a row
+    sk = jnp.sort(key)
+    first = (sk < n) & (sk != jnp.concatenate([jnp.full((1,), -1, sk.dtype), sk[:-1]]))
+    new_row = state.count + jnp.cumsum(first) - 1
+    slot = state.slot.at[jnp.where(first, sk, n)].set(new_row, mode="drop")
+    count = state.count + jnp.sum(first).astype(jnp.int32)
+    row = slot.at[safe].get(mode="fill", fill_value=-1)
+    return state._replace(slot=slot, count=count), row
 
 
 def _decay(keep, age):
@@ -170,7 +241,10 @@ def _lazy_add(state: TauState, idx, amount, keep, tau_min, tau_max) -> TauState:
     amounts are never negative, so capping after every batch of entries is capping once)."""
     store = state.store
     w = 1 if store.ndim == 1 else store.shape[1]
-    rows2 = store.reshape(-1, w)  # (N, W)
+    if state.slot is not None:  # cell entries to row entries, new cells get rows
+        state, r = _assign_rows(state, jnp.where(idx < 0, -1, idx // w))
+        idx = jnp.where(idx < 0, -1, r * w + idx % w)
+    rows2 = store.reshape(-1, w)  # (R, W)
     n = rows2.shape[0]
     entry = jnp.where(idx < 0, n * w, idx)
     row = jnp.where(idx < 0, n, idx // w)
@@ -187,7 +261,7 @@ def _lazy_add(state: TauState, idx, amount, keep, tau_min, tau_max) -> TauState:
     flat = rows2.reshape(-1).at[entry].add(amount, mode="drop")
     cap = jnp.minimum(tau_max, jnp.finfo(jnp.float32).max)
     flat = flat.at[entry].set(jnp.minimum(flat.at[entry].get(mode="clip"), cap), mode="drop")
-    return TauState(flat.reshape(store.shape), last, state.t)
+    return state._replace(store=flat.reshape(store.shape), last=last)
 
 
 def lazy_update(state: TauState, idx, amount, rho, tau_min, tau_max) -> TauState:
@@ -262,8 +336,8 @@ class Pheromone(NamedTuple):
     name: str
     #: ``init(n_cells, tau0) -> tau`` filled with τ0
     init: Callable
-    #: ``read(store, pos int32[], tgt int32[26]) -> (float32[26], cells)``: the stored τ of
-    #: the 26 candidate moves and the cells whose clock (last update) they follow
+    #: ``read(tau: TauState, pos int32[], tgt int32[26]) -> (float32[26], rows)``: the stored
+    #: τ of the 26 candidate moves and the rows whose clock (last update) they follow
     read: Callable
     #: ``deposit(tau, cells, moves, depth, amount) -> tau``: add every path's amount (eager)
     deposit: Callable
@@ -278,16 +352,28 @@ class Pheromone(NamedTuple):
 NODE = Pheromone(
     "node",
     lambda n, tau0: jnp.full((n,), tau0, dtype=jnp.float32),
-    lambda store, pos, tgt: (store[tgt], tgt),
+    lambda tau, pos, tgt: (tau.store[tgt], tgt),
     node_deposit,
     1,
     node_entries,
 )
+
+
+def _edge_row(tau: TauState, pos):
+    """The 26 stored τ of cell ``pos`` and their row (a slotted store: the cell's row, or the
+    spare τ0 row when the cell never received a deposit)."""
+    if tau.slot is None:
+        return tau.store[pos], pos
+    r = tau.slot[pos]
+    r = jnp.where(r < 0, tau.store.shape[0] - 1, r)
+    return tau.store[r], r
+
+
 #: One τ per cell and move direction (Eq. 7): an ant reads the row of its current cell.
 EDGE = Pheromone(
     "edge",
     lambda n, tau0: jnp.full((n, 26), tau0, dtype=jnp.float32),
-    lambda store, pos, tgt: (store[pos], pos),
+    lambda tau, pos, tgt: _edge_row(tau, pos),
     edge_deposit,
     26,
     edge_entries,

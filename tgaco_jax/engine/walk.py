@@ -224,7 +224,7 @@ def choice_logits(
     prev=None,
 ):
     """Eq. (6) in log space: ``α·log τ_j + β·log η_j`` (+ TGACO-plus terms), −inf off the mask."""
-    raw, cells = plugins.pheromone.read(tau.store, ant.pos, tgt)
+    raw, cells = plugins.pheromone.read(tau, ant.pos, tgt)
     log_tau = read_log_tau(tau, cells, raw, ch.log_keep, ch.tau_min)
     log_eta = plugins.heuristic.log_eta(ch.log_eta, ant.xyz, tab.goal_xyz)
     logits = ch.alpha * log_tau + ch.beta * log_eta
