@@ -1,8 +1,8 @@
 """The geodesic distance-to-goal field: the exact shortest-path length from every cell to the goal.
 
-Computed once per map by Bellman–Ford relaxation to the fixed point
-``D[c] = min_m legal(c, m)·(l_m + D[c + m])``, as a worklist in NumPy: each round relaxes only
-the predecessors of the cells whose distance fell in the last one. Each relaxation "pulls"
+Computed once per map: the fixed point ``D[c] = min_m legal(c, m)·(l_m + D[c + m])`` by
+Dial's bucketed Dijkstra in NumPy (one bucket of unit width a vectorised step; every cell
+expanded once). Each relaxation "pulls"
 along the predecessor's own legal moves, so the field is right for asymmetric rules too
 (``sides`` is asymmetric on body diagonals). Cells that cannot reach the goal get a large finite value (never ``inf``, so
 that a zero weight times the field is exactly zero).
@@ -29,42 +29,63 @@ def geodesic_field(legal, goal) -> jax.Array:
 
     ``legal`` is the map's legal-move mask (``uint32[X, Y, Z]``, see
     :func:`tgaco_jax.world.legal_move_mask`); the corner rule is already in it. Exact: a
-    worklist Bellman–Ford in float32 from the goal outward (module docstring).
+    bucketed Dijkstra in float32 from the goal outward (module docstring).
     """
     lg = np.ascontiguousarray(np.asarray(legal, np.uint32))
     return jnp.asarray(_frontier_relax(lg, np.asarray(goal, np.int64)))
 
 
 def _frontier_relax(legal: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """The field by relaxing only what changed: from the cells whose distance fell in the
-    last round, pull every predecessor ``u`` with ``legal(u, m)`` and ``u + m = v`` down to
-    ``l_m + D[v]``; the cells lowered form the next round. It reaches the fixed point
-    ``D[c] = min_m legal(c, m)·(l_m + D[c + m])`` of the whole-map sweep (the same float32
-    values: the minimum over paths of the same monotone sums), touching each cell a few
-    times instead of once per sweep (62 M cells: 46 s instead of 140–160 s)."""
+    """The field by Dial's bucketed Dijkstra, vectorised a bucket at a time.
+
+    Bucket ``k`` holds the cells whose distance lies in ``[k, k + 1)``. Every move is at
+    least 1 long, so when bucket ``k`` comes up its cells are final (a lower value could
+    only come from a cell below ``k``, already expanded): each reachable cell is expanded
+    exactly once, pulling its predecessors ``u`` (``legal(u, m)`` and ``u + m = v``) down
+    to ``l_m + D[v]`` into bucket ``k + 1`` or ``k + 2``. The values are the fixed point
+    ``D[c] = min_m legal(c, m)·(l_m + D[c + m])`` in float32 — the same field, bit for bit,
+    as relaxing the whole map until nothing changes (the fixed point of positive steps is
+    unique) — with one expansion a cell instead of one each time it is lowered (62 M cells:
+    see BENCHMARKS.md)."""
     shape = legal.shape
     n = legal.size
     lg = legal.reshape(-1)
     off = flat_offsets(shape)
     lengths = MOVE_LENGTHS.astype(np.float32)
+    bits = [np.uint32(1 << m) for m in range(26)]
     d = np.full(n, np.inf, np.float32)
+    done = np.zeros(n, bool)
     g = int((goal[0] * shape[1] + goal[1]) * shape[2] + goal[2])
     d[g] = 0.0
-    front = np.array([g], np.int64)
-    while len(front):
-        lowered = []
+    buckets: dict[int, list[np.ndarray]] = {0: [np.array([g], np.int64)]}
+    k = 0
+    while buckets:
+        k = min(buckets)
+        parts = buckets.pop(k)
+        front = parts[0] if len(parts) == 1 else np.unique(np.concatenate(parts))
+        # drop stale entries: cells lowered into an earlier bucket since, or already final
+        front = front[~done[front] & (np.floor(d[front]) == k)]
+        if not len(front):
+            continue
+        done[front] = True
+        df = d[front]
         for m in range(26):
             u = front - off[m]  # the predecessors of the front along move m
             inside = (u >= 0) & (u < n)
-            u, v = u[inside], front[inside]
-            ok = ((lg[u] >> np.uint32(m)) & 1).astype(bool)
-            u, v = u[ok], v[ok]
-            cand = d[v] + lengths[m]
+            if not inside.all():
+                u, v_d = u[inside], df[inside]
+            else:
+                v_d = df
+            ok = (lg[u] & bits[m]) != 0
+            u, cand = u[ok], v_d[ok] + lengths[m]
             better = cand < d[u]
-            if better.any():
-                np.minimum.at(d, u[better], cand[better])
-                lowered.append(u[better])
-        front = np.unique(np.concatenate(lowered)) if lowered else np.zeros(0, np.int64)
+            if not better.any():
+                continue
+            u, cand = u[better], cand[better]
+            np.minimum.at(d, u, cand)
+            b = np.floor(cand).astype(np.int64)
+            for kb in np.unique(b):
+                buckets.setdefault(int(kb), []).append(u[b == kb])
     return np.where(np.isfinite(d), d, np.float32(unreachable_value(shape)))
 
 
