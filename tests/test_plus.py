@@ -370,3 +370,29 @@ def test_geodesic_field_equals_a_dijkstra_to_the_goal(rule):
                 heapq.heappush(heap, (want[u], u))
     want = np.where(np.isfinite(want), want, unreachable_value(occ.shape))
     np.testing.assert_allclose(got, want, rtol=1e-6)
+
+
+def test_geodesic_field_stops_at_its_radius_and_is_exact_inside():
+    """With the query's start, the field is exact for every cell within GEO_RADIUS times the
+    start's distance of the goal (and bit for bit the whole-map field there), the stand-in
+    beyond; on a map the ball covers (paper-20) it is the whole-map field exactly."""
+    from tgaco_jax.api import prepare_world
+    from tgaco_jax.engine.geodesic import GEO_RADIUS, geodesic_field, unreachable_value
+
+    occ = np.zeros((40, 30, 20), bool)
+    occ[20, 5:, :] = True
+    start, goal = (15, 2, 10), (25, 2, 10)
+    legal = legal_move_mask(occ)
+    full = np.asarray(geodesic_field(legal, goal))
+    ball = np.asarray(geodesic_field(legal, goal, [start]))
+    limit = GEO_RADIUS * full[np.ravel_multi_index(start, occ.shape)]
+    inside = full <= limit
+    np.testing.assert_array_equal(ball[inside], full[inside])
+    far = full > limit + 1.0  # beyond the last bucket expanded
+    assert far.any() and np.all(ball[far] == np.float32(unreachable_value(occ.shape)))
+
+    _, world = prepare_world("paper-20")
+    np.testing.assert_array_equal(
+        np.asarray(geodesic_field(world.legal, world.goal, [world.start])),
+        np.asarray(geodesic_field(world.legal, world.goal)),
+    )

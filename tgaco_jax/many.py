@@ -161,7 +161,13 @@ def _colonies(algorithm, worlds, cfg, colony_params, prob, seeds, budget_mb, dev
     distinct = list(dict.fromkeys(goals))
     t_geo = time.perf_counter()
     geos = [
-        world_geo(worlds[goals.index(k)], cfg, [float(colony_params.geodesic)]) for k in distinct
+        world_geo(
+            worlds[goals.index(k)],
+            cfg,
+            [float(colony_params.geodesic)],
+            starts=[w.start for w, g in zip(worlds, goals, strict=True) if g == k],
+        )
+        for k in distinct
     ]
     t_geo = time.perf_counter() - t_geo
     jnp = jax.numpy

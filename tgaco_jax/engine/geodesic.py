@@ -16,7 +16,7 @@ import numpy as np
 
 from ..grid import MOVE_LENGTHS, flat_offsets, octile
 
-__all__ = ["geodesic_field", "unreachable_value", "detour_excess"]
+__all__ = ["GEO_RADIUS", "geodesic_field", "unreachable_value", "detour_excess"]
 
 
 def unreachable_value(shape) -> float:
@@ -24,18 +24,35 @@ def unreachable_value(shape) -> float:
     return float(4.0 * np.sqrt(3.0) * sum(shape))
 
 
-def geodesic_field(legal, goal) -> jax.Array:
+#: The field reaches ``GEO_RADIUS`` times the start's distance from the goal (see
+#: :func:`geodesic_field`): every path at most this many times the shortest stays inside.
+GEO_RADIUS = 2.0
+
+
+def geodesic_field(legal, goal, starts=None, radius: float = GEO_RADIUS) -> jax.Array:
     """``float32[N]``: the shortest-path length from every cell to ``goal`` (flattened).
 
     ``legal`` is the map's legal-move mask (``uint32[X, Y, Z]``, see
     :func:`tgaco_jax.world.legal_move_mask`); the corner rule is already in it. Exact: a
     bucketed Dijkstra in float32 from the goal outward (module docstring).
+
+    With ``starts`` (cells ``[K, 3]``) the search stops once it has passed ``radius`` times
+    the largest distance of a start: every cell within that distance of the goal has its
+    exact value — a cell on any path of length ``L`` from a start to the goal is at most
+    ``L`` from the goal, so every path at most ``radius`` times the shortest lies inside —
+    and the cells beyond get the stand-in of cells that cannot reach the goal. On a short
+    query of a big map this is the work of the query's neighbourhood, not of the map; where
+    the ball holds the whole map (the paper's maps) the field is the same as without.
+    ``starts=None`` or ``radius=inf``: the whole map.
     """
     lg = np.ascontiguousarray(np.asarray(legal, np.uint32))
-    return jnp.asarray(_frontier_relax(lg, np.asarray(goal, np.int64)))
+    st = None if starts is None else np.asarray(starts, np.int64).reshape(-1, 3)
+    return jnp.asarray(_frontier_relax(lg, np.asarray(goal, np.int64), st, float(radius)))
 
 
-def _frontier_relax(legal: np.ndarray, goal: np.ndarray) -> np.ndarray:
+def _frontier_relax(
+    legal: np.ndarray, goal: np.ndarray, starts=None, radius: float = np.inf
+) -> np.ndarray:
     """The field by Dial's bucketed Dijkstra, vectorised a bucket at a time.
 
     Bucket ``k`` holds the cells whose distance lies in ``[k, k + 1)``. Every move is at
@@ -55,19 +72,33 @@ def _frontier_relax(legal: np.ndarray, goal: np.ndarray) -> np.ndarray:
     bits = [np.uint32(1 << m) for m in range(26)]
     d = np.full(n, np.inf, np.float32)
     done = np.zeros(n, bool)
+    stamp = np.zeros(n, np.int64)
     g = int((goal[0] * shape[1] + goal[1]) * shape[2] + goal[2])
     d[g] = 0.0
     buckets: dict[int, list[np.ndarray]] = {0: [np.array([g], np.int64)]}
+    if starts is not None and np.isfinite(radius):
+        sf = (starts[:, 0] * shape[1] + starts[:, 1]) * shape[2] + starts[:, 2]
+    else:
+        sf = None
+    limit = np.inf  # the last bucket to expand, known once every start is final
     k = 0
     while buckets:
         k = min(buckets)
+        if k > limit:
+            break
         parts = buckets.pop(k)
-        front = parts[0] if len(parts) == 1 else np.unique(np.concatenate(parts))
+        front = parts[0] if len(parts) == 1 else np.concatenate(parts)
         # drop stale entries: cells lowered into an earlier bucket since, or already final
         front = front[~done[front] & (np.floor(d[front]) == k)]
         if not len(front):
             continue
+        if len(parts) > 1:  # one entry a cell, without a sort: the last write of each cell wins
+            idx = np.arange(len(front))
+            stamp[front] = idx
+            front = front[stamp[front] == idx]
         done[front] = True
+        if sf is not None and not np.isfinite(limit) and done[sf].all():
+            limit = radius * float(d[sf].max())
         df = d[front]
         for m in range(26):
             u = front - off[m]  # the predecessors of the front along move m
@@ -82,10 +113,14 @@ def _frontier_relax(legal: np.ndarray, goal: np.ndarray) -> np.ndarray:
             if not better.any():
                 continue
             u, cand = u[better], cand[better]
-            np.minimum.at(d, u, cand)
-            b = np.floor(cand).astype(np.int64)
-            for kb in np.unique(b):
-                buckets.setdefault(int(kb), []).append(u[b == kb])
+            d[u] = cand  # the front is unique, so is u = front - off[m]: no minimum.at
+            # cand lies in [k + 1, k + 1 + √3): bucket k + 1 or k + 2
+            near = cand < k + 2
+            for kb, sel in ((k + 1, near), (k + 2, ~near)):
+                if sel.any():
+                    buckets.setdefault(kb, []).append(u[sel])
+    if np.isfinite(limit):  # beyond the ball: treated as cells that cannot reach the goal
+        d[~done] = np.inf
     return np.where(np.isfinite(d), d, np.float32(unreachable_value(shape)))
 
 

@@ -1,0 +1,308 @@
+"""TGACO compiled with numba, one thread, one loop per ant: the strongest CPU peer of the engine.
+
+The same faithful algorithm as the JAX engine's default and as ``numpy_tgaco.py`` (DESIGN §3:
+node pheromone, the target guidance of Eqs. 8–9, anti-deadlock backtracking with dead marks
+kept for the walk, Eq. 11's deposit, the turn/pitch/L_max candidate rule, the legal-move mask
+of the map computed once), written the way a performance-minded researcher would write it
+for a CPU: plain loops over iterations, ants, steps and the 26 moves, compiled by numba to
+machine code, the marks of a walk cleared by the cells it entered (work proportional to the
+walk). It is benchmark-only (the optional ``bench`` extra: ``pip install -e .[bench]``), never
+imported by the package.
+
+    python experiments/numba_tgaco.py --map paper-20 [--seeds 3] [--ants 50 --iters 50]
+
+Its random stream is NumPy's inside numba (``np.random.seed``): a seed repeats its path, but
+only distributions can agree with the engine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from typing import NamedTuple
+
+import numpy as np
+
+try:
+    import numba
+except ImportError:  # pragma: no cover - the bench extra is optional
+    numba = None
+
+from tgaco_jax.grid import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVES, TURN_EXT
+from tgaco_jax.metrics import ANGLE_TOL_DEG, LENGTH_TOL
+from tgaco_jax.params import PAPER_DEFAULTS, Config
+
+__all__ = ["available", "NumbaResult", "run"]
+
+
+def available() -> bool:
+    """Whether numba is installed (the ``bench`` extra)."""
+    return numba is not None
+
+
+class NumbaResult(NamedTuple):
+    success: bool
+    path: np.ndarray  # int[K, 3]
+    objective: float
+    runtime_s: float  # the colony alone (compiled; the first call compiles and is not timed)
+    ant_steps: int  # forward moves and backtracks of every walk
+
+
+def _kernel(
+    legal,  # uint32[N]
+    off,  # int64[26]
+    shape,  # int64[3]
+    start,  # int64
+    goal,  # int64
+    turn_ok,  # bool[27, 26]
+    pitch_ok,  # bool[26]
+    lengths,  # float64[26]
+    turn_deg,  # float64[27, 27]
+    moves_xyz,  # int64[26, 3]
+    p,  # float64[]: alpha beta rho q tau0 tau_min tau_max mu1 mu2 lambda1 lambda2 l_max
+    n_ants,
+    n_iters,
+    n_steps,
+    n_early,
+    seed,
+):
+    np.random.seed(seed)
+    alpha, beta, rho, q, tau0, tau_min, tau_max = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    mu1, mu2, lam1, lam2, l_max = p[7], p[8], p[9], p[10], p[11]
+    n = legal.shape[0]
+    Y, Z = shape[1], shape[2]
+    gx, gy, gz = goal // (Y * Z), (goal // Z) % Y, goal % Z
+    tau = np.full(n, tau0)
+    mark = np.zeros(n, np.uint8)  # on the path or dead, this walk
+    cells = np.zeros((n_ants, n_steps + 1), np.int64)
+    mvs = np.zeros((n_ants, n_steps + 1), np.int64)
+    depth = np.zeros(n_ants, np.int64)
+    fval = np.full(n_ants, np.inf)
+    entered = np.zeros(n_steps + 1, np.int64)
+    best_f = np.inf
+    best_cells = np.zeros(n_steps + 1, np.int64)
+    best_depth = -1
+    w = np.zeros(26)
+    total = 0
+    sqrt2m1 = math.sqrt(2.0) - 1.0
+    sqrt3m2 = math.sqrt(3.0) - math.sqrt(2.0)
+    for t in range(n_iters):
+        for a in range(n_ants):
+            d = 0
+            cells[a, 0] = start
+            mvs[a, 0] = 26  # NO_MOVE
+            mark[start] = 1
+            n_ent = 0
+            dist = 0.0
+            reached = False
+            for _ in range(n_steps):
+                total += 1
+                pos = cells[a, d]
+                prev = mvs[a, d]
+                x, y, z = pos // (Y * Z), (pos // Z) % Y, pos % Z
+                cg = abs(gx - x) + abs(gy - y) + abs(gz - z)
+                bits = legal[pos]
+                wmax = -np.inf
+                for m in range(26):
+                    w[m] = -np.inf
+                    if not (bits >> m) & 1 or not turn_ok[prev, m] or not pitch_ok[m]:
+                        continue
+                    nb = pos + off[m]
+                    if mark[nb]:
+                        continue
+                    rx = abs(gx - x - moves_xyz[m, 0])
+                    ry = abs(gy - y - moves_xyz[m, 1])
+                    rz = abs(gz - z - moves_xyz[m, 2])
+                    if l_max < np.inf:
+                        hi = max(rx, max(ry, rz))
+                        lo = min(rx, min(ry, rz))
+                        mid = rx + ry + rz - hi - lo
+                        octile = hi + sqrt2m1 * mid + sqrt3m2 * lo
+                        if dist + lengths[m] + octile > l_max:
+                            continue
+                    sg = rx + ry + rz
+                    tg = (math.sin((cg - sg) * math.pi / 6.0) + 1.0) / 2.0
+                    eta = max(mu1 / lengths[m] + mu2 * tg, 1e-12)
+                    w[m] = alpha * math.log(max(tau[nb], 1e-30)) + beta * math.log(eta)
+                    if w[m] > wmax:
+                        wmax = w[m]
+                if wmax == -np.inf:  # stuck: backtrack (the cell stays marked: dead)
+                    if d == 0:
+                        break
+                    dist -= lengths[mvs[a, d]]
+                    d -= 1
+                    continue
+                s = 0.0
+                for m in range(26):
+                    w[m] = math.exp(w[m] - wmax) if w[m] > -np.inf else 0.0
+                    s += w[m]
+                u = np.random.random() * s
+                c = 0.0
+                pick = -1
+                for m in range(26):
+                    if w[m] > 0.0:
+                        pick = m
+                        c += w[m]
+                        if c > u:
+                            break
+                nb = pos + off[pick]
+                d += 1
+                cells[a, d] = nb
+                mvs[a, d] = pick
+                mark[nb] = 1
+                entered[n_ent] = nb
+                n_ent += 1
+                dist += lengths[pick]
+                if nb == goal:
+                    reached = True
+                    break
+            # clear the marks of this walk (the cells it entered, and the start)
+            for i in range(n_ent):
+                mark[entered[i]] = 0
+            mark[start] = 0
+            depth[a] = d
+            if reached:
+                ang = 0.0
+                for i in range(1, d):
+                    ang += turn_deg[mvs[a, i], mvs[a, i + 1]]
+                fval[a] = lam1 * dist + lam2 * ang
+            else:
+                fval[a] = np.inf
+        for a in range(n_ants):
+            if fval[a] < best_f:
+                best_f = fval[a]
+                best_depth = depth[a]
+                best_cells[: best_depth + 1] = cells[a, : best_depth + 1]
+        # Eqs. (10)-(11): evaporate every cell, deposit, clip
+        for i in range(n):
+            tau[i] *= 1.0 - rho
+        if t < n_early:
+            if best_depth >= 0:
+                for i in range(best_depth + 1):
+                    tau[best_cells[i]] += q / best_f
+        else:
+            for a in range(n_ants):
+                if fval[a] < np.inf:
+                    for i in range(depth[a] + 1):
+                        tau[cells[a, i]] += q / fval[a]
+        for i in range(n):
+            tau[i] = min(max(tau[i], tau_min), tau_max)
+    return best_f, best_cells, best_depth, total
+
+
+_compiled = None
+
+
+def _jit():
+    global _compiled
+    if _compiled is None:
+        _compiled = numba.njit(cache=False, nogil=True)(_kernel)
+    return _compiled
+
+
+def run(world, config: Config | None = None, seed: int = 0, params=None) -> NumbaResult:
+    """Faithful TGACO with numba on a prepared :class:`~tgaco_jax.world.World`."""
+    if numba is None:
+        raise RuntimeError("numba is not installed: pip install -e .[bench]")
+    cfg = config or Config()
+    p = dict(PAPER_DEFAULTS, **(params or {}))
+    shape = np.asarray(world.legal.shape, np.int64)
+    X, Y, Z = (int(v) for v in shape)
+    legal = np.ascontiguousarray(np.asarray(world.legal, np.uint32).reshape(-1))
+    off = (MOVES @ np.array([Y * Z, Z, 1])).astype(np.int64)
+    flat = lambda c: int((int(c[0]) * Y + int(c[1])) * Z + int(c[2]))  # noqa: E731
+    turn_ok = np.vstack(
+        [TURN_EXT[:26, :26] <= p["max_turn_deg"] + ANGLE_TOL_DEG, np.ones((1, 26), bool)]
+    )
+    pitch_ok = MOVE_PITCH_DEG <= p["max_pitch_deg"] + ANGLE_TOL_DEG
+    l_max = float(p["l_max"]) + LENGTH_TOL  # the engine's tolerance
+    pv = np.array(
+        [
+            p[k]
+            for k in (
+                "alpha",
+                "beta",
+                "rho",
+                "q",
+                "tau0",
+                "tau_min",
+                "tau_max",
+                "mu1",
+                "mu2",
+                "lambda1",
+                "lambda2",
+            )
+        ]
+        + [l_max],
+        np.float64,
+    )
+    n_steps = cfg.steps_for(world.legal.shape)
+    n_early = int(round(cfg.early_fraction * cfg.n_iters))
+    args = (
+        legal,
+        off,
+        shape,
+        flat(world.start),
+        flat(world.goal),
+        turn_ok,
+        pitch_ok,
+        MOVE_LENGTHS.astype(np.float64),
+        TURN_EXT.astype(np.float64),
+        MOVES.astype(np.int64),
+        pv,
+        cfg.n_ants,
+        cfg.n_iters,
+        n_steps,
+        n_early,
+        int(seed),
+    )
+    fn = _jit()
+    t0 = time.perf_counter()
+    best_f, best_cells, best_depth, total = fn(*args)
+    dt = time.perf_counter() - t0
+    if best_depth < 0 or not math.isfinite(best_f):
+        path = np.zeros((0, 3), np.int64)
+    else:
+        c = best_cells[: best_depth + 1]
+        path = np.stack([c // (Y * Z), (c // Z) % Y, c % Z], -1)
+    return NumbaResult(bool(len(path)), path, float(best_f), dt, int(total))
+
+
+def warm_up(world, config: Config | None = None) -> float:
+    """Compile the kernel (one short run); returns the seconds it took."""
+    cfg = config or Config()
+    t0 = time.perf_counter()
+    run(world, Config(n_ants=2, n_iters=1, max_steps=min(8, cfg.steps_for(world.legal.shape))))
+    return time.perf_counter() - t0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--map", default="paper-20")
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--ants", type=int, default=Config.n_ants)
+    ap.add_argument("--iters", type=int, default=Config.n_iters)
+    a = ap.parse_args(argv)
+    if not available():
+        print("numba is not installed: pip install -e .[bench]", file=sys.stderr)
+        return 2
+    from tgaco_jax.api import prepare_world
+    from tgaco_jax.metrics import check_path
+
+    md, world = prepare_world(a.map)
+    cfg = Config(n_ants=a.ants, n_iters=a.iters)
+    print(f"compile {warm_up(world, cfg):.2f} s")
+    for s in range(a.seeds):
+        r = run(world, cfg, seed=s)
+        bad = check_path(r.path, world) if r.success else "no path"
+        print(
+            f"seed {s}: f {r.objective:.2f}, {r.runtime_s:.4f} s, {r.ant_steps} ant-steps "
+            f"({r.ant_steps / r.runtime_s / 1e6:.1f} M/s), valid {bad is None}"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
