@@ -72,7 +72,7 @@ def _frontier_relax(
     bits = [np.uint32(1 << m) for m in range(26)]
     d = np.full(n, np.inf, np.float32)
     done = np.zeros(n, bool)
-    stamp = np.zeros(n, np.int64)
+    stamp = np.zeros(n, np.int32)
     g = int((goal[0] * shape[1] + goal[1]) * shape[2] + goal[2])
     d[g] = 0.0
     buckets: dict[int, list[np.ndarray]] = {0: [np.array([g], np.int64)]}
@@ -93,7 +93,7 @@ def _frontier_relax(
         if not len(front):
             continue
         if len(parts) > 1:  # one entry a cell, without a sort: the last write of each cell wins
-            idx = np.arange(len(front))
+            idx = np.arange(len(front), dtype=np.int32)
             stamp[front] = idx
             front = front[stamp[front] == idx]
         done[front] = True

@@ -1,0 +1,151 @@
+"""Throughput against the compiled peer: the JAX engine vs faithful TGACO in numba (one thread).
+
+    python experiments/bench_peer.py [--seeds 3] [--out experiments/results/peer.json]
+
+Same maps, same 50 ants x 50 iterations, same faithful algorithm (DESIGN §3), steady times
+after compilation, measured in one run: paper-20, paper-100, paper-30 with 1,000 ants, and a
+batch of 64 colonies on paper-30 in one ``plan_many`` call (64 seeds of one query) on one
+device and, in a child process, on two CPU devices
+(``XLA_FLAGS=--xla_force_host_platform_device_count=2``). Useful ant-steps are the steps of
+ants still walking (numba: every step it takes). Needs the ``bench`` extra (numba); prints
+the markdown section of BENCHMARKS.md and writes the JSON with config, seeds and versions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+OUT = HERE / "results" / "peer.json"
+
+
+def _load(name: str):
+    spec = importlib.util.spec_from_file_location(name, HERE / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def batch_child(n: int) -> None:
+    """64 colonies of paper-30 in one plan_many call on every device here; prints JSON."""
+    import jax
+
+    import tgaco_jax as tj
+    from tgaco_jax.api import prepare_world
+
+    _, world = prepare_world("paper-30")
+    starts, goals = [world.start] * n, [world.goal] * n
+    seeds = list(range(n))
+    tj.plan_many("paper-30", starts, goals, seeds=seeds, devices=jax.devices())  # compile
+    t0 = time.perf_counter()
+    res = tj.plan_many("paper-30", starts, goals, seeds=seeds, devices=jax.devices())
+    dt = time.perf_counter() - t0
+    steps = sum(r.extras["useful_ant_steps"] for r in res)
+    print(json.dumps({"devices": len(jax.devices()), "wall_s": dt, "useful_steps": steps}))
+
+
+def _batch(n: int, devices: int) -> dict:
+    env = dict(os.environ)
+    if devices > 1:
+        env["XLA_FLAGS"] = f"--xla_force_host_platform_device_count={devices}"
+    p = subprocess.run(
+        [sys.executable, __file__, "--batch-child", str(n)],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
+    )
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--out", default=str(OUT))
+    ap.add_argument("--batch-child", type=int, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.batch_child:
+        batch_child(args.batch_child)
+        return 0
+    peer = _load("numba_tgaco")
+    if not peer.available():
+        print("numba is not installed: pip install -e .[bench]", file=sys.stderr)
+        return 2
+    from tgaco_jax.api import prepare_world
+    from tgaco_jax.params import Config
+    from tgaco_jax.planners.colony import plan_colony
+    from tgaco_jax.provenance import environment
+
+    env = environment()
+    rows, record = [], []
+    for name, ants in (("paper-20", 50), ("paper-100", 50), ("paper-30", 1000)):
+        _, world = prepare_world(name)
+        cfg = Config(n_ants=ants)
+        peer.warm_up(world, cfg)
+        nb = [peer.run(world, cfg, seed=s) for s in range(args.seeds)]
+        plan_colony(world, config={"n_ants": ants}, seed=0)  # compile
+        jx = [plan_colony(world, config={"n_ants": ants}, seed=s) for s in range(args.seeds)]
+        t_nb = statistics.median(r.runtime_s for r in nb)
+        t_jx = statistics.median(r.runtime_s for r in jx)
+        r_nb = statistics.median(r.ant_steps / r.runtime_s for r in nb)
+        r_jx = statistics.median(r.extras["useful_ant_steps"] / r.runtime_s for r in jx)
+        f_nb = statistics.mean(r.objective for r in nb)
+        f_jx = statistics.mean(r.objective for r in jx)
+        record.append(
+            {"map": name, "ants": ants, "jax_s": t_jx, "numba_s": t_nb, "jax_steps_per_s": r_jx,
+             "numba_steps_per_s": r_nb, "jax_f": f_jx, "numba_f": f_nb}
+        )
+        rows.append(
+            f"| {name} | {ants} | {t_jx:.3f} | {r_jx / 1e6:.2f} M | {t_nb:.4f} | {r_nb / 1e6:.1f} M "
+            f"| **{r_jx / r_nb:.2f}x** | {f_jx:.1f} / {f_nb:.1f} |"
+        )
+        print(rows[-1], flush=True)
+    # 64 colonies in one call, against the peer's per-colony time on paper-30 (50 ants)
+    _, world = prepare_world("paper-30")
+    nb = [peer.run(world, Config(), seed=s) for s in range(args.seeds)]
+    per_colony_nb = statistics.median(r.runtime_s for r in nb)
+    batch = {d: _batch(64, d) for d in (1, 2)}
+    for d, b in batch.items():
+        b["per_colony_s"] = b["wall_s"] / 64
+        b["vs_numba"] = per_colony_nb / b["per_colony_s"]
+    text = "\n".join(
+        [
+            "## Throughput against a compiled peer (numba, one thread)",
+            "",
+            f"Command: `python experiments/bench_peer.py --seeds {args.seeds}`. Machine: "
+            f"{env['processor']}, {env['cpu_count']} cores; jax {env['jax']}, numba "
+            f"{peer.numba.__version__}. Both run faithful TGACO (DESIGN §3), 50 iterations, "
+            "steady (after compilation), median over seeds; numba is `experiments/numba_tgaco.py` "
+            "(loops per ant, marks cleared by what a walk entered).",
+            "",
+            "| map | ants | JAX s | JAX useful ant-steps/s | numba s | numba ant-steps/s | JAX / numba (steps/s) | mean f JAX / numba |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|",
+            *rows,
+            "",
+            f"A batch of 64 colonies on paper-30 (50 x 50, one `plan_many` call, 64 seeds): "
+            f"1 device {batch[1]['per_colony_s']:.4f} s a colony, 2 devices "
+            f"{batch[2]['per_colony_s']:.4f} s; numba {per_colony_nb:.4f} s a colony on one core: "
+            f"**{batch[1]['vs_numba']:.2f}x** (1 device) and **{batch[2]['vs_numba']:.2f}x** "
+            "(2 devices) of the peer's per-colony throughput.",
+        ]
+    )
+    print(text)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(
+        json.dumps({"env": env, "seeds": args.seeds, "rows": record, "batch": batch,
+                    "numba_per_colony_s": per_colony_nb, "markdown": text}, indent=1)
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
