@@ -14,7 +14,6 @@ the markdown section of BENCHMARKS.md and writes the JSON with config, seeds and
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import statistics
@@ -25,14 +24,8 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "results" / "peer.json"
-
-
-def _load(name: str):
-    spec = importlib.util.spec_from_file_location(name, HERE / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[name] = mod
-    spec.loader.exec_module(mod)
-    return mod
+sys.path.insert(0, str(HERE))
+from bench_plan import _load  # noqa: E402  (the script loader the benchmarks share)
 
 
 def batch_child(n: int) -> None:
@@ -101,8 +94,16 @@ def main(argv=None) -> int:
         f_nb = statistics.mean(r.objective for r in nb)
         f_jx = statistics.mean(r.objective for r in jx)
         record.append(
-            {"map": name, "ants": ants, "jax_s": t_jx, "numba_s": t_nb, "jax_steps_per_s": r_jx,
-             "numba_steps_per_s": r_nb, "jax_f": f_jx, "numba_f": f_nb}
+            {
+                "map": name,
+                "ants": ants,
+                "jax_s": t_jx,
+                "numba_s": t_nb,
+                "jax_steps_per_s": r_jx,
+                "numba_steps_per_s": r_nb,
+                "jax_f": f_jx,
+                "numba_f": f_nb,
+            }
         )
         rows.append(
             f"| {name} | {ants} | {t_jx:.3f} | {r_jx / 1e6:.2f} M | {t_nb:.4f} | {r_nb / 1e6:.1f} M "
@@ -114,7 +115,7 @@ def main(argv=None) -> int:
     nb = [peer.run(world, Config(), seed=s) for s in range(args.seeds)]
     per_colony_nb = statistics.median(r.runtime_s for r in nb)
     batch = {d: _batch(64, d) for d in (1, 2)}
-    for d, b in batch.items():
+    for b in batch.values():
         b["per_colony_s"] = b["wall_s"] / 64
         b["vs_numba"] = per_colony_nb / b["per_colony_s"]
     text = "\n".join(
@@ -141,8 +142,17 @@ def main(argv=None) -> int:
     print(text)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(
-        json.dumps({"env": env, "seeds": args.seeds, "rows": record, "batch": batch,
-                    "numba_per_colony_s": per_colony_nb, "markdown": text}, indent=1)
+        json.dumps(
+            {
+                "env": env,
+                "seeds": args.seeds,
+                "rows": record,
+                "batch": batch,
+                "numba_per_colony_s": per_colony_nb,
+                "markdown": text,
+            },
+            indent=1,
+        )
     )
     return 0
 

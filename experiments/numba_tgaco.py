@@ -5,8 +5,8 @@ node pheromone, the target guidance of Eqs. 8–9, anti-deadlock backtracking wi
 kept for the walk, Eq. 11's deposit, the turn/pitch/L_max candidate rule, the legal-move mask
 of the map computed once), written the way a performance-minded researcher would write it
 for a CPU: plain loops over iterations, ants, steps and the 26 moves, compiled by numba to
-machine code, the marks of a walk cleared by the cells it entered (work proportional to the
-walk). It is benchmark-only (the optional ``bench`` extra: ``pip install -e .[bench]``), never
+machine code, with the engine's own shortcuts (the heuristic from a table, lazy evaporation:
+only deposited cells are touched; the marks of a walk cleared by the cells it entered). It is benchmark-only (the optional ``bench`` extra: ``pip install -e .[bench]``), never
 imported by the package.
 
     python experiments/numba_tgaco.py --map paper-20 [--seeds 3] [--ants 50 --iters 50]
@@ -50,6 +50,14 @@ class NumbaResult(NamedTuple):
     ant_steps: int  # forward moves and backtracks of every walk
 
 
+def _deposit(tau, last, c, amount, t, keep, tau_min, tau_max):
+    if last[c] <= t:  # first deposit on c this iteration: bring it up to date
+        age = t - last[c]
+        tau[c] = max(tau[c] * keep**age, tau_min) * keep
+        last[c] = t + 1
+    tau[c] = min(tau[c] + amount, tau_max)
+
+
 def _kernel(
     legal,  # uint32[N]
     off,  # int64[26]
@@ -62,6 +70,7 @@ def _kernel(
     turn_deg,  # float64[27, 27]
     moves_xyz,  # int64[26, 3]
     p,  # float64[]: alpha beta rho q tau0 tau_min tau_max mu1 mu2 lambda1 lambda2 l_max
+    log_eta,  # float64[26, 7]: log η of move m when C_G − S_G = k − 3
     n_ants,
     n_iters,
     n_steps,
@@ -70,11 +79,15 @@ def _kernel(
 ):
     np.random.seed(seed)
     alpha, beta, rho, q, tau0, tau_min, tau_max = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
-    mu1, mu2, lam1, lam2, l_max = p[7], p[8], p[9], p[10], p[11]
+    lam1, lam2, l_max = p[9], p[10], p[11]  # mu1, mu2 (p[7], p[8]) are in log_eta
     n = legal.shape[0]
     Y, Z = shape[1], shape[2]
     gx, gy, gz = goal // (Y * Z), (goal // Z) % Y, goal % Z
     tau = np.full(n, tau0)
+    last = np.zeros(n, np.int64)  # the iteration each cell's τ is up to date for
+    keep = 1.0 - rho
+    log_keep = math.log(keep) if keep > 0 else -1e30
+    log_tmin = math.log(max(tau_min, 1e-30))
     mark = np.zeros(n, np.uint8)  # on the path or dead, this walk
     cells = np.zeros((n_ants, n_steps + 1), np.int64)
     mvs = np.zeros((n_ants, n_steps + 1), np.int64)
@@ -122,10 +135,11 @@ def _kernel(
                         octile = hi + sqrt2m1 * mid + sqrt3m2 * lo
                         if dist + lengths[m] + octile > l_max:
                             continue
-                    sg = rx + ry + rz
-                    tg = (math.sin((cg - sg) * math.pi / 6.0) + 1.0) / 2.0
-                    eta = max(mu1 / lengths[m] + mu2 * tg, 1e-12)
-                    w[m] = alpha * math.log(max(tau[nb], 1e-30)) + beta * math.log(eta)
+                    # log η of Eqs. (8)-(9) from a table: C_G − S_G is -3..3
+                    le = log_eta[m, cg - (rx + ry + rz) + 3]
+                    # lazy evaporation: τ decays by its age, floored at τ_min, in log space
+                    lt = math.log(max(tau[nb], 1e-30)) + (t - last[nb]) * log_keep
+                    w[m] = alpha * max(lt, log_tmin) + beta * le
                     if w[m] > wmax:
                         wmax = w[m]
                 if wmax == -np.inf:  # stuck: backtrack (the cell stays marked: dead)
@@ -175,20 +189,18 @@ def _kernel(
                 best_f = fval[a]
                 best_depth = depth[a]
                 best_cells[: best_depth + 1] = cells[a, : best_depth + 1]
-        # Eqs. (10)-(11): evaporate every cell, deposit, clip
-        for i in range(n):
-            tau[i] *= 1.0 - rho
+        # Eqs. (10)-(11), lazily (as the engine does): only the deposited cells are touched;
+        # each is brought up to date (decayed by its age, floored, evaporated once more)
+        # before its first deposit of the iteration, then capped
         if t < n_early:
             if best_depth >= 0:
                 for i in range(best_depth + 1):
-                    tau[best_cells[i]] += q / best_f
+                    _deposit(tau, last, best_cells[i], q / best_f, t, keep, tau_min, tau_max)
         else:
             for a in range(n_ants):
                 if fval[a] < np.inf:
                     for i in range(depth[a] + 1):
-                        tau[cells[a, i]] += q / fval[a]
-        for i in range(n):
-            tau[i] = min(max(tau[i], tau_min), tau_max)
+                        _deposit(tau, last, cells[a, i], q / fval[a], t, keep, tau_min, tau_max)
     return best_f, best_cells, best_depth, total
 
 
@@ -198,6 +210,8 @@ _compiled = None
 def _jit():
     global _compiled
     if _compiled is None:
+        global _deposit
+        _deposit = numba.njit(inline="always")(_deposit)
         _compiled = numba.njit(cache=False, nogil=True)(_kernel)
     return _compiled
 
@@ -238,6 +252,9 @@ def run(world, config: Config | None = None, seed: int = 0, params=None) -> Numb
         + [l_max],
         np.float64,
     )
+    diff = np.arange(-3, 4)
+    tg = (np.sin(diff * np.pi / 6.0) + 1.0) / 2.0
+    log_eta = np.log(np.maximum(p["mu1"] / MOVE_LENGTHS[:, None] + p["mu2"] * tg[None, :], 1e-12))
     n_steps = cfg.steps_for(world.legal.shape)
     n_early = int(round(cfg.early_fraction * cfg.n_iters))
     args = (
@@ -252,6 +269,7 @@ def run(world, config: Config | None = None, seed: int = 0, params=None) -> Numb
         TURN_EXT.astype(np.float64),
         MOVES.astype(np.int64),
         pv,
+        np.ascontiguousarray(log_eta, np.float64),
         cfg.n_ants,
         cfg.n_iters,
         n_steps,

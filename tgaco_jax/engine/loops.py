@@ -20,24 +20,23 @@ import jax.numpy as jnp
 __all__ = ["any_in_batch", "max_in_batch"]
 
 
-@jax.custom_batching.custom_vmap
-def any_in_batch(x):
-    """``jnp.any(x)``; under ``vmap``, whether any element of any run is true (unbatched)."""
-    return jnp.any(x)
+def _batch_reduction(reduce):
+    """``reduce(x)`` alone; under ``vmap`` the same reduction over the batch too, unbatched
+    (the rule calls the function again, so that an outer vmap — runs around ants — reduces
+    over its batch as well)."""
+
+    @jax.custom_batching.custom_vmap
+    def f(x):
+        return reduce(x)
+
+    @f.def_vmap
+    def _rule(axis_size, in_batched, x):
+        return f(x), False
+
+    return f
 
 
-@any_in_batch.def_vmap
-def _any_rule(axis_size, in_batched, x):
-    # itself again, so that an outer vmap (runs around ants) reduces over its batch too
-    return any_in_batch(x), False
-
-
-@jax.custom_batching.custom_vmap
-def max_in_batch(x):
-    """``jnp.max(x)``; under ``vmap``, the largest element over every run (unbatched)."""
-    return jnp.max(x)
-
-
-@max_in_batch.def_vmap
-def _max_rule(axis_size, in_batched, x):
-    return max_in_batch(x), False
+#: ``jnp.any(x)``; under ``vmap``, whether any element of any run is true (unbatched).
+any_in_batch = _batch_reduction(jnp.any)
+#: ``jnp.max(x)``; under ``vmap``, the largest element over every run (unbatched).
+max_in_batch = _batch_reduction(jnp.max)
