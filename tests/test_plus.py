@@ -341,7 +341,7 @@ def test_detour_scaled_pull_is_off_where_obstacles_do_not_bend_the_way():
 
 @pytest.mark.parametrize("rule", ["strict", "sides", "none"])
 def test_geodesic_field_equals_a_dijkstra_to_the_goal(rule):
-    """The worklist field is the exact shortest-path length to the goal from every cell (a
+    """The bucketed-Dijkstra field is the exact shortest-path length to the goal from every cell (a
     heapq Dijkstra over reversed legal moves, float64), unreachable cells the stand-in value."""
     import heapq
 
