@@ -66,3 +66,23 @@ def test_extreme_deposits_never_overflow_the_pheromone():
         config={"n_ants": 8, "n_iters": 5},
     )
     assert res.success and np.all(res.history["success_rate"] == 1.0)
+
+
+def test_results_record_the_source_commit():
+    """environment() (written beside every experiment's numbers) names the git commit of the
+    package's source, with +dirty when the checkout has uncommitted changes."""
+    import shutil
+    import subprocess
+    from pathlib import Path
+
+    import pytest
+
+    from tgaco_jax.provenance import environment
+
+    root = Path(__file__).resolve().parents[1]
+    if shutil.which("git") is None or not (root / ".git").exists():
+        pytest.skip("not a git checkout: there is no commit to record")
+    head = subprocess.run(
+        ["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, check=True
+    ).stdout.strip()
+    assert environment()["commit"].split("+")[0] == head

@@ -30,11 +30,38 @@ def _version(pkg: str) -> str | None:
         return None
 
 
+def source_commit() -> str | None:
+    """The git commit of the package's source when it runs from a checkout (``+dirty`` when
+    the checkout has uncommitted changes), else ``None``: what a results file was made by."""
+    import subprocess
+
+    here = Path(__file__).resolve().parent
+    try:
+        rev = subprocess.run(
+            ["git", "-C", str(here), "rev-parse", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return rev + ("+dirty" if dirty else "") if rev else None
+
+
 def environment() -> dict[str, Any]:
-    """Package versions, Python, the machine and the JAX devices."""
+    """Package versions, the source commit, Python, the machine and the JAX devices."""
     import jax
 
     return {
+        "commit": source_commit(),
         "tgaco_jax": _version("tgaco-jax"),
         "jax": _version("jax"),
         "jaxlib": _version("jaxlib"),
