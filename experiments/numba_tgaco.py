@@ -27,8 +27,14 @@ import numpy as np
 
 try:
     import numba
+
+    _njit = numba.njit
 except ImportError:  # pragma: no cover - the bench extra is optional
     numba = None
+
+    def _njit(*args, **kwargs):  # without numba the functions stay Python (run() refuses)
+        return lambda f: f
+
 
 from tgaco_jax.grid import MOVE_LENGTHS, MOVE_PITCH_DEG, MOVES, TURN_EXT
 from tgaco_jax.metrics import ANGLE_TOL_DEG, LENGTH_TOL
@@ -50,6 +56,7 @@ class NumbaResult(NamedTuple):
     ant_steps: int  # forward moves and backtracks of every walk
 
 
+@_njit(inline="always")
 def _deposit(tau, last, c, amount, t, keep, tau_min, tau_max):
     if last[c] <= t:  # first deposit on c this iteration: bring it up to date
         age = t - last[c]
@@ -58,6 +65,7 @@ def _deposit(tau, last, c, amount, t, keep, tau_min, tau_max):
     tau[c] = min(tau[c] + amount, tau_max)
 
 
+@_njit(nogil=True)
 def _kernel(
     legal,  # uint32[N]
     off,  # int64[26]
@@ -204,18 +212,6 @@ def _kernel(
     return best_f, best_cells, best_depth, total
 
 
-_compiled = None
-
-
-def _jit():
-    global _compiled
-    if _compiled is None:
-        global _deposit
-        _deposit = numba.njit(inline="always")(_deposit)
-        _compiled = numba.njit(cache=False, nogil=True)(_kernel)
-    return _compiled
-
-
 def run(world, config: Config | None = None, seed: int = 0, params=None) -> NumbaResult:
     """Faithful TGACO with numba on a prepared :class:`~tgaco_jax.world.World`."""
     if numba is None:
@@ -276,9 +272,8 @@ def run(world, config: Config | None = None, seed: int = 0, params=None) -> Numb
         n_early,
         int(seed),
     )
-    fn = _jit()
     t0 = time.perf_counter()
-    best_f, best_cells, best_depth, total = fn(*args)
+    best_f, best_cells, best_depth, total = _kernel(*args)
     dt = time.perf_counter() - t0
     if best_depth < 0 or not math.isfinite(best_f):
         path = np.zeros((0, 3), np.int64)

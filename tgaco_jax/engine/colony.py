@@ -31,7 +31,6 @@ from .pheromone import TauState, deposit_paths, init_tau, store_capacity
 from .plugins import plugins_for
 from .postopt import shortcut_colony
 from .walk import (
-    BLOCK,
     EXHAUSTED,
     FAILED,
     REACHED,
@@ -192,14 +191,13 @@ def colony_step(
         tau = deposit_paths(
             s.tau,
             plugins.pheromone.entries,
-            jnp.concatenate([ants.stack, s.best_cells[None]], 0),
-            jnp.concatenate([ants.moves, s.best_moves[None]], 0),
+            (ants.stack, s.best_cells[None]),
+            (ants.moves, s.best_moves[None]),
             jnp.concatenate([ants.depth, s.best_depth[None]], 0),
             jnp.concatenate([amt, jnp.reshape(amt_best, (1,))], 0),
             params.rho,
             params.tau_min,
             params.tau_max,
-            block=BLOCK,
         )
         n_ok = jnp.sum(ok)
         total = _ordered_sum(jnp.where(ok, f, 0.0))

@@ -47,10 +47,10 @@ def geodesic_field(legal, goal, starts=None, radius: float = GEO_RADIUS) -> jax.
     """
     lg = np.ascontiguousarray(np.asarray(legal, np.uint32))
     st = None if starts is None else np.asarray(starts, np.int64).reshape(-1, 3)
-    return jnp.asarray(_frontier_relax(lg, np.asarray(goal, np.int64), st, float(radius)))
+    return jnp.asarray(_bucketed_dijkstra(lg, np.asarray(goal, np.int64), st, float(radius)))
 
 
-def _frontier_relax(
+def _bucketed_dijkstra(
     legal: np.ndarray, goal: np.ndarray, starts=None, radius: float = np.inf
 ) -> np.ndarray:
     """The field by Dial's bucketed Dijkstra, vectorised a bucket at a time.
@@ -81,7 +81,6 @@ def _frontier_relax(
     else:
         sf = None
     limit = np.inf  # the last bucket to expand, known once every start is final
-    k = 0
     while buckets:
         k = min(buckets)
         if k > limit:

@@ -17,7 +17,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-__all__ = ["any_in_batch", "max_in_batch"]
+__all__ = ["any_in_batch", "max_in_batch", "BLOCK", "over_columns"]
 
 
 def _batch_reduction(reduce):
@@ -40,3 +40,25 @@ def _batch_reduction(reduce):
 any_in_batch = _batch_reduction(jnp.any)
 #: ``jnp.max(x)``; under ``vmap``, the largest element over every run (unbatched).
 max_in_batch = _batch_reduction(jnp.max)
+
+
+#: Columns of the stacks handled together by the per-iteration passes over paths (the bitset
+#: reset of :func:`~tgaco_jax.engine.walk.reset_ants`, the deposit of
+#: :func:`~tgaco_jax.engine.pheromone.deposit_paths`): a pass stops after the block that holds
+#: the longest walk, so its cost follows the walks, not the step budget.
+BLOCK = 64
+
+
+def over_columns(top, body, init, block: int = BLOCK):
+    """``carry = body(cols, carry)`` for the column blocks ``cols = int32[block]`` (0, 1, ...)
+    up to the one holding column ``top`` (none when ``top < 0``); under ``vmap`` up to the
+    largest ``top`` of the batch (:func:`max_in_batch`), so ``body`` must leave a run whose own
+    columns are past unchanged (mask by column). Columns may run past the stacks' width:
+    clip them before gathering."""
+    n_blocks = (jnp.maximum(max_in_batch(top), -1) + block) // block
+
+    def step(c):
+        b, carry = c
+        return b + 1, body(b * block + jnp.arange(block, dtype=jnp.int32), carry)
+
+    return jax.lax.while_loop(lambda c: c[0] < n_blocks, step, (jnp.int32(0), init))[1]

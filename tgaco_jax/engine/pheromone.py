@@ -29,7 +29,7 @@ from typing import Any, NamedTuple
 import jax
 import jax.numpy as jnp
 
-from .loops import max_in_batch
+from .loops import BLOCK, over_columns
 
 __all__ = [
     "F_FLOOR",
@@ -280,30 +280,41 @@ def lazy_update(state: TauState, idx, amount, rho, tau_min, tau_max) -> TauState
 
 
 def deposit_paths(
-    state: TauState, entries, cells, moves, depth, amount, rho, tau_min, tau_max, block: int = 64
+    state: TauState,
+    entries,
+    cells,
+    moves,
+    depth,
+    amount,
+    rho,
+    tau_min,
+    tau_max,
+    block: int = BLOCK,
 ) -> TauState:
     """:func:`lazy_update` with the deposits of whole paths, a block of ``block`` stack columns
     at a time up to the deepest paying path: the cost follows the paths, not the step budget.
 
-    ``cells, moves int32[P, S+1]`` are padded stacks, ``depth int32[P]``, ``amount
-    float32[P]`` (0 = no deposit); ``entries`` is the layout's (:attr:`Pheromone.entries`).
-    The same update as one :func:`lazy_update` of all the entries; only the order in which
-    several deposits on one entry are summed differs (column block by column block).
+    ``cells, moves``: padded stacks ``int32[P, S+1]``, or sequences of them (the colony's ants
+    and its best-so-far path: each block gathers from every one, so nothing is joined at the
+    stacks' full width); ``depth int32[P]``, ``amount float32[P]`` (0 = no deposit), in the
+    same order; ``entries`` is the layout's (:attr:`Pheromone.entries`). The same update as
+    one :func:`lazy_update` of all the entries; only the order in which several deposits on
+    one entry are summed differs (column block by column block).
     """
-    width = cells.shape[1]
+    cells = tuple(cells) if isinstance(cells, list | tuple) else (cells,)
+    moves = tuple(moves) if isinstance(moves, list | tuple) else (moves,)
+    width = cells[0].shape[1]
     keep = 1.0 - rho
-    top = max_in_batch(jnp.where(amount != 0, depth, -1))  # blocks past a path: no-ops
-    n_blocks = (top + block) // block
 
-    def body(c):
-        b, st = c
-        cols = b * block + jnp.arange(block, dtype=jnp.int32)
-        cc = cells[:, jnp.minimum(cols, width - 1)]
-        mn = moves[:, jnp.minimum(cols + 1, width - 1)]
+    def add(cols, st):
+        at, nxt = jnp.minimum(cols, width - 1), jnp.minimum(cols + 1, width - 1)
+        cc = jnp.concatenate([c[:, at] for c in cells], 0)
+        mn = jnp.concatenate([m[:, nxt] for m in moves], 0)
         idx, val = entries(cc, mn, cols, depth, amount)
-        return b + 1, _lazy_add(st, idx, val, keep, tau_min, tau_max)
+        return _lazy_add(st, idx, val, keep, tau_min, tau_max)
 
-    state = jax.lax.while_loop(lambda c: c[0] < n_blocks, body, (jnp.int32(0), state))[1]
+    # blocks past a run's own deepest paying path are no-ops (its entries are masked)
+    state = over_columns(jnp.max(jnp.where(amount != 0, depth, -1)), add, state, block)
     return state._replace(t=state.t + 1)
 
 

@@ -34,7 +34,7 @@ from ..grid import (
     octile_xyz,
 )
 from ..problem import LENGTH_TOL, pitch_mask, turn_mask
-from .loops import any_in_batch, max_in_batch
+from .loops import any_in_batch, over_columns
 from .pheromone import TauState, read_log_tau
 from .plugins import Plugins
 
@@ -59,7 +59,6 @@ __all__ = [
     "walk_uniforms",
     "walk_colony",
     "reset_ants",
-    "BLOCK",
     "path_turns",
     "path_angle",
     "turns_angle",
@@ -326,17 +325,6 @@ def walk_step(
     )
 
 
-#: Columns of the stacks handled together by the per-iteration passes over paths (the bitset
-#: reset here, the deposit in :func:`~tgaco_jax.engine.pheromone.deposit_paths`): a pass stops
-#: after the block that holds the longest walk, so its cost follows the walks, not the budget.
-BLOCK = 64
-
-
-def _blocks(top, block: int = BLOCK):
-    """How many blocks of ``block`` columns hold the columns ``0..top`` (0 when ``top < 0``)."""
-    return (jnp.maximum(top, -1) + block) // block
-
-
 def reset_ants(ants: AntState, ant0: AntState) -> AntState:
     """The colony's ants back at the start for the next iteration, with work proportional to
     their walks: only the bitset words of the cells each ant entered are cleared (not the
@@ -346,16 +334,12 @@ def reset_ants(ants: AntState, ant0: AntState) -> AntState:
     width = ants.entered.shape[1]
     n_words = ants.visited.shape[1]
 
-    def body(c):
-        b, visited = c
-        cols = b * BLOCK + jnp.arange(BLOCK)
+    def clear(cols, visited):
         cells = ants.entered[:, jnp.minimum(cols, width - 1)]  # (A, BLOCK)
         words = jnp.where(cols[None, :] < ants.n_entered[:, None], cells >> 5, n_words)
-        visited = jax.vmap(lambda v, w: v.at[w].set(0, mode="drop"))(visited, words)
-        return b + 1, visited
+        return jax.vmap(lambda v, w: v.at[w].set(0, mode="drop"))(visited, words)
 
-    n_blocks = _blocks(max_in_batch(ants.n_entered) - 1)
-    visited = jax.lax.while_loop(lambda c: c[0] < n_blocks, body, (jnp.int32(0), ants.visited))[1]
+    visited = over_columns(jnp.max(ants.n_entered) - 1, clear, ants.visited)
     w0 = ant0.pos >> 5
     visited = visited.at[:, w0].set(ant0.visited[w0])
     fresh = jax.tree.map(lambda x: jnp.broadcast_to(x, (ants.pos.shape[0],) + x.shape), ant0)
