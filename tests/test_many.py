@@ -33,6 +33,28 @@ def test_plan_many_result_i_equals_plan_for_pair_i(algorithm):
         assert tj.check_path(r.path, tj.load_map("paper-20").occupancy, starts[i], goals[i]) is None
 
 
+def test_plan_many_tgaco_plus_queries_sharing_a_goal_equal_plan():
+    """Two queries with one goal and starts near and far: each gets the geodesic field plan()
+    makes for it alone (the near one's stops short of the far start), so each result is
+    plan()'s bit for bit."""
+    from tgaco_jax.engine.geodesic import geodesic_field, unreachable_value
+    from tgaco_jax.world import legal_move_mask
+
+    occ = np.zeros((36, 5, 4), bool)
+    occ[32, :4, :] = True  # a wall with a gap between the near start and the goal: a detour
+    starts, goals = np.array([[30, 1, 1], [2, 1, 1]]), np.array([[34, 1, 1], [34, 1, 1]])
+    near = np.asarray(geodesic_field(legal_move_mask(occ), goals[0], starts[:1])).reshape(occ.shape)
+    assert near[tuple(starts[1])] == np.float32(unreachable_value(occ.shape))
+    kw = dict(algorithm="tgaco-plus", config=SMALL, params={"geodesic": 0.05})  # a weak pull:
+    many = tj.plan_many(occ, starts, goals, seeds=[3, 4], **kw)  # the ants reach the far cells
+    for i, r in enumerate(many):
+        one = tj.plan(occ, starts[i], goals[i], seed=3 + i, **kw)
+        assert r.objective == one.objective
+        np.testing.assert_array_equal(r.path, one.path)
+        for k in ("best_objective", "ant_steps"):
+            np.testing.assert_array_equal(r.history[k], one.history[k], err_msg=k)
+
+
 def test_plan_many_compiles_once_for_all_queries():
     """The colony queries are one batched program: one trace for the first, none after."""
     starts, goals = PAIRS

@@ -5,7 +5,7 @@ colony the queries are the runs of one batched call (:func:`tgaco_jax.batch.runn
 ``lax.map`` one run after the other on a CPU, chunked under the memory budget), so the
 program compiles once for all of them and a query's result is bit for bit what
 :func:`tgaco_jax.plan` gives for it alone. TGACO-plus gets one geodesic field per distinct
-goal. The exact planners run one query after the other on the shared mask.
+query (start and goal). The exact planners run one query after the other on the shared mask.
 """
 
 from __future__ import annotations
@@ -157,25 +157,21 @@ def _colonies(algorithm, worlds, cfg, colony_params, prob, seeds, budget_mb, dev
 
     shape = worlds[0].occupancy.shape
     check_colony_memory(shape, cfg, budget_mb)
-    goals = [tuple(int(v) for v in w.goal) for w in worlds]
-    distinct = list(dict.fromkeys(goals))
+    # TGACO-plus: one field per distinct (start, goal), each what plan() makes for its query
+    # (a field reaches GEO_RADIUS times its start's distance, so one per goal would not do)
+    ends = [tuple(int(v) for v in (*w.start, *w.goal)) for w in worlds]
+    distinct = list(dict.fromkeys(ends))
     t_geo = time.perf_counter()
     geos = [
-        world_geo(
-            worlds[goals.index(k)],
-            cfg,
-            [float(colony_params.geodesic)],
-            starts=[w.start for w, g in zip(worlds, goals, strict=True) if g == k],
-        )
-        for k in distinct
+        world_geo(worlds[ends.index(k)], cfg, [float(colony_params.geodesic)]) for k in distinct
     ]
     t_geo = time.perf_counter() - t_geo
     jnp = jax.numpy
     one = device_world(worlds[0], None)
     dev = one._replace(legal=one.legal[None], start=one.start[None], goal=one.goal[None])
-    if geos[0] is not None:  # one field per distinct goal: float32[G, N]
+    if geos[0] is not None:  # float32[G, N], G = the distinct queries
         dev = dev._replace(geo=jnp.stack([jnp.asarray(x).reshape(-1) for x in geos]))
-    geo_idx = np.array([distinct.index(k) for k in goals], np.int32)
+    geo_idx = np.array([distinct.index(k) for k in ends], np.int32)
     full = {**params_to_dict(colony_params), **prob.to_dict()}
     sets = [full] * len(worlds)
     devices = list(devices or jax.devices())

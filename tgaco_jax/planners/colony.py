@@ -58,7 +58,7 @@ def _digest(legal) -> str:
     return d
 
 
-def _per_map(what: str, world: World, compute, extra=()):
+def _per_map(what: str, world: World, compute):
     """``compute()`` once per map and endpoints (a few kept): the geodesic field, and
     whether the goal is reachable at all (asked for every failed run of a sweep)."""
     key = (
@@ -66,7 +66,6 @@ def _per_map(what: str, world: World, compute, extra=()):
         _digest(world.legal),
         tuple(int(v) for v in world.start),
         tuple(int(v) for v in world.goal),
-        extra,
     )
     if key not in _MAP_CACHE:
         if len(_MAP_CACHE) >= 16:
@@ -109,21 +108,19 @@ def compiled_run(world_dev, problem_dev, params: ColonyParams, config: Config):
     return exe, time.perf_counter() - t0, len(traces)
 
 
-def world_geo(world: World, cfg: Config, geodesic_weights, starts=None):
+def world_geo(world: World, cfg: Config, geodesic_weights):
     """The geodesic field when ``cfg.geo_field`` (else None); a nonzero weight needs it.
 
     The field covers :data:`~tgaco_jax.engine.geodesic.GEO_RADIUS` times the distance of the
-    world's start (or of every cell of ``starts``, for queries sharing the goal)."""
+    world's start from its goal (so it is a function of both, cached by both)."""
     if cfg.geo_field:
         from ..engine.geodesic import geodesic_field
 
-        st = np.asarray([world.start] if starts is None else starts, np.int64).reshape(-1, 3)
         # waited for here, so that it is never part of a run's runtime_s
         return _per_map(
             "geo",
             world,
-            lambda: jax.block_until_ready(geodesic_field(world.legal, world.goal, st)),
-            extra=tuple(map(tuple, st.tolist())),
+            lambda: jax.block_until_ready(geodesic_field(world.legal, world.goal, [world.start])),
         )
     if any(float(w) != 0.0 for w in np.ravel(geodesic_weights)):
         raise InputError(
