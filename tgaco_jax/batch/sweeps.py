@@ -128,11 +128,39 @@ def _span(c: int, chunk: int, n_runs: int) -> range:
     return range(c * chunk, min((c + 1) * chunk, n_runs))
 
 
+def chunk_records(su: _Setup, c: int) -> tuple[list[dict[str, Any]], float, float, int]:
+    """The stored records of chunk ``c`` of a sweep: ``(records, compile_s, run_s, traces)``.
+    The one place a chunk is run, for the local loop and for a Ray task alike."""
+    spec, chunk = su.spec, su.chunk
+    n_runs = spec.n_runs
+    lo, hi = c * chunk, min((c + 1) * chunk, n_runs)
+    run_sets = [spec.param_sets[k] for k in su.set_idx]
+    out, cs, dt, tr = run_chunk(
+        su.dev_world, run_sets, su.run_seeds, lo, chunk, spec.config, su.devices, su.width
+    )
+    problems = problems_of(run_sets[lo:hi])
+    results = chunk_results(
+        spec.algorithm, out, su.world, spec.config, problems, runtime_s=dt / (hi - lo)
+    )
+    fp = spec.fingerprint(su.world)
+    recs = [
+        run_record(r, int(su.set_idx[i]), int(su.run_seeds[i]), fp)
+        for i, r in zip(range(lo, hi), results, strict=True)
+    ]
+    return recs, cs, dt, tr
+
+
 def _run_chunks(
-    su: _Setup, records: list[dict[str, Any] | None], out_path: Path | None, progress: bool
+    su: _Setup,
+    records: list[dict[str, Any] | None],
+    out_path: Path | None,
+    progress: bool,
+    executor: str = "local",
+    address: str | None = None,
 ) -> tuple[float, float, int, int]:
     """Run every chunk with a missing record, filling ``records`` (and the store) as each
-    chunk finishes: ``(compile_s, runtime_s, n_chunks)``."""
+    chunk finishes: ``(compile_s, runtime_s, n_chunks, traces)``; on Ray with ``executor``
+    ``"ray"`` (:mod:`~tgaco_jax.batch.cluster`)."""
     spec, chunk, n_runs = su.spec, su.chunk, len(records)
     n_chunks = -(-n_runs // chunk)
     todo = [c for c in range(n_chunks) if any(records[i] is None for i in _span(c, chunk, n_runs))]
@@ -142,36 +170,31 @@ def _run_chunks(
 
         bar = tqdm(total=n_runs, unit="run", desc=f"sweep {spec.name}", dynamic_ncols=True)
         bar.update(sum(len(_span(c, chunk, n_runs)) for c in range(n_chunks) if c not in todo))
-    run_sets = [spec.param_sets[k] for k in su.set_idx]
-    fp = spec.fingerprint(su.world)
-    compile_s = t_run = 0.0
-    traces = 0
+    totals = [0.0, 0.0, 0]
+
+    def done(c: int, recs, cs: float, dt: float, tr: int) -> None:
+        span = _span(c, chunk, n_runs)
+        records[span.start : span.stop] = recs
+        if out_path is not None:
+            write_chunk(out_path, span.start, span.stop, recs)
+        totals[0] += cs
+        totals[1] += dt
+        totals[2] += tr
+        if bar is not None:
+            bar.update(len(span))
+
     try:
-        for c in todo:
-            lo, hi = c * chunk, min((c + 1) * chunk, n_runs)
-            out, cs, dt, tr = run_chunk(
-                su.dev_world, run_sets, su.run_seeds, lo, chunk, spec.config, su.devices, su.width
-            )
-            compile_s += cs
-            t_run += dt
-            traces += tr
-            problems = problems_of(run_sets[lo:hi])
-            results = chunk_results(
-                spec.algorithm, out, su.world, spec.config, problems, runtime_s=dt / (hi - lo)
-            )
-            recs = [
-                run_record(r, int(su.set_idx[i]), int(su.run_seeds[i]), fp)
-                for i, r in zip(range(lo, hi), results, strict=True)
-            ]
-            records[lo:hi] = recs
-            if out_path is not None:
-                write_chunk(out_path, lo, hi, recs)
-            if bar is not None:
-                bar.update(hi - lo)
+        if executor == "ray":
+            from .cluster import run_chunks_on_ray
+
+            run_chunks_on_ray(su, todo, done, address=address)
+        else:
+            for c in todo:
+                done(c, *chunk_records(su, c))
     finally:
         if bar is not None:
             bar.close()
-    return compile_s, t_run, n_chunks, traces
+    return totals[0], totals[1], n_chunks, int(totals[2])
 
 
 def sweep(
@@ -191,6 +214,8 @@ def sweep(
     progress: bool = True,
     labels: Sequence[str] | None = None,
     rule: str | None = None,
+    executor: str = "local",
+    address: str | None = None,
 ) -> SweepResult:
     """Run every (parameter set × seed) pair as one vmapped, jitted, sharded computation.
 
@@ -211,9 +236,15 @@ def sweep(
         same; the chunking may differ) and run only the chunks with missing runs.
       progress: show a progress bar (runs done, runs/s, ETA).
       labels, rule: a name per set; the corner rule (default the World's, else strict).
+      executor: ``"local"`` (this process) or ``"ray"``: each chunk a Ray task (the optional
+        ``cluster`` extra); the records, the store and resume are those of a local run.
+      address: the Ray cluster to join (``ray.init(address=...)``; default: a running one
+        named by ``RAY_ADDRESS``, else a local one started here).
 
     Each run's result equals ``plan(map, start, goal, params=set, config=config, seed=seed)``.
     """
+    if executor not in ("local", "ray"):
+        raise InputError(f"unknown executor {executor!r}; allowed: local, ray")
     from_spec = isinstance(params_batch, SweepSpec)
     spec = (
         params_batch
@@ -237,7 +268,9 @@ def sweep(
             run_seeds=su.run_seeds,
         )
     records: list[dict[str, Any] | None] = [stored.get(i) for i in range(spec.n_runs)]
-    compile_s, t_run, n_chunks, traces = _run_chunks(su, records, out_path, progress)
+    compile_s, t_run, n_chunks, traces = _run_chunks(
+        su, records, out_path, progress, executor, address
+    )
     return SweepResult(
         spec=spec,
         results=[record_result(r) for r in records],  # type: ignore[arg-type]

@@ -132,6 +132,17 @@ def add_sweep(sub) -> None:
         type=int,
         help="runs a device advances in lockstep (vmap width); 0 = all; default 1 on CPU, 0 on GPU",
     )
+    p.add_argument(
+        "--executor",
+        choices=("local", "ray"),
+        default="local",
+        help="run the chunks here (local) or as Ray tasks (ray; the optional cluster extra)",
+    )
+    p.add_argument(
+        "--address",
+        metavar="HOST:PORT",
+        help="with --executor ray: the Ray cluster to join (default RAY_ADDRESS, else a local one)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_sweep)
 
@@ -187,6 +198,8 @@ def _cmd_sweep(args) -> int:
     spec = load_sweep_config(args.config)
     if args.budget_mb <= 0:
         raise InputError(f"--budget-mb must be positive, got {args.budget_mb:g}")
+    if args.address and args.executor != "ray":
+        raise InputError("--address needs --executor ray")
     res = sweep(
         spec.map,
         params_batch=spec,
@@ -195,6 +208,8 @@ def _cmd_sweep(args) -> int:
         out_dir=args.out,
         resume=args.resume,
         progress=not args.no_progress,
+        executor=args.executor,
+        address=args.address,
     )
     table = summary_markdown(res)
     head = (
