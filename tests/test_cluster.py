@@ -95,3 +95,17 @@ def test_cli_address_without_ray_executor_is_one_line(tmp_path, capsys):
     code = main(["sweep", "--config", str(f), "--out", str(tmp_path / "o"), "--address", "x:1"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "--executor ray" in err[0]
+
+
+def test_plan_many_on_ray_equals_local(ray_cluster):
+    """plan_many's colony chunks as Ray tasks: the same results as in this process (TGACO-plus,
+    so each task also makes its queries' fields)."""
+    starts = np.array([[0, 0, 0], [14, 0, 13], [16, 19, 9]])
+    goals = np.array([[19, 19, 19], [0, 6, 19], [16, 18, 10]])
+    kw = dict(algorithm="tgaco-plus", config={"n_ants": 5, "n_iters": 2}, seeds=[0, 1, 2])
+    local = tj.plan_many("paper-20", starts, goals, **kw)
+    on_ray = tj.plan_many("paper-20", starts, goals, executor="ray", **kw)
+    for a, b in zip(local, on_ray, strict=True):
+        assert a.objective == b.objective
+        np.testing.assert_array_equal(a.path, b.path)
+        np.testing.assert_array_equal(a.history["ant_steps"], b.history["ant_steps"])

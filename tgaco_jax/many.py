@@ -4,14 +4,15 @@ The map is loaded and its legal-move mask computed once; every query shares them
 colony the queries are the runs of one batched call (:func:`tgaco_jax.batch.runner.run_chunk`:
 ``lax.map`` one run after the other on a CPU, chunked under the memory budget), so the
 program compiles once for all of them and a query's result is bit for bit what
-:func:`tgaco_jax.plan` gives for it alone. TGACO-plus gets one geodesic field per distinct
-query (start and goal). The exact planners run one query after the other on the shared mask.
+:func:`tgaco_jax.plan` gives for it alone. TGACO-plus gets each query's own geodesic
+field (what ``plan`` makes for it), a chunk of them at a time. The exact planners run one query after the other on the shared mask.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -58,6 +59,8 @@ def plan_many(
     devices=None,
     width: int | None = None,
     progress: bool = False,
+    executor: str = "local",
+    address: str | None = None,
 ) -> list[PlanResult]:
     """Plan every ``(starts[i], goals[i])`` on one map; result ``i`` equals
     ``plan(map_spec, starts[i], goals[i], seed=seeds[i], ...)``.
@@ -69,8 +72,12 @@ def plan_many(
       memory_budget_mb: the memory of one batched call (default: the memory available).
       devices, width: as for :func:`tgaco_jax.sweep` (the queries are the batch).
       progress: a progress bar over the queries.
+      executor, address: ``"ray"`` runs each chunk of colony queries as a Ray task (the
+        optional ``cluster`` extra; see :mod:`tgaco_jax.batch.cluster`), with the same results.
       algorithm, params, config, problem, rule: as for :func:`tgaco_jax.plan`.
     """
+    if executor not in ("local", "ray"):
+        raise InputError(f"unknown executor {executor!r}; allowed: local, ray")
     planner = get_planner(algorithm)
     colony = planner.kind == "colony"
     cfg, colony_params, prob = resolve(algorithm if colony else "tgaco", params, config, problem)
@@ -98,6 +105,8 @@ def plan_many(
             devices,
             width,
             bar,
+            executor,
+            address,
         )
     else:
         results = []
@@ -144,36 +153,103 @@ def stable_chunk(per_device: int, width: int) -> int:
     return -(-c // width) * width
 
 
-def _colonies(algorithm, worlds, cfg, colony_params, prob, seeds, budget_mb, devices, width, bar):
-    """The colony queries as the runs of batched calls on the shared map."""
+@dataclass
+class _Queries:
+    """Colony queries ready to run a chunk at a time: host data only (a Ray task gets it)."""
+
+    algorithm: str
+    worlds: list  # one World a query (the shared map, its own endpoints)
+    cfg: Config
+    colony_params: ColonyParams
+    prob: Problem
+    seeds: np.ndarray
+    chunk: int  # queries a call (a multiple of the devices)
+    width: int
+
+
+def _base_device_world(q: _Queries):
+    """The shared map's device arrays, with a leading map axis (one map for every query)."""
+    from .engine.colony import device_world
+
+    one = device_world(q.worlds[0], None)
+    return one._replace(legal=one.legal[None], start=one.start[None], goal=one.goal[None])
+
+
+def query_chunk(q: _Queries, lo: int, devices, base) -> list[PlanResult]:
+    """The results of queries ``lo .. lo + chunk`` in one batched call on ``devices``; ``base``
+    is :func:`_base_device_world`. TGACO-plus's fields are those of the chunk's own queries
+    (what ``plan`` makes for each), stacked and padded to the chunk: every call has one shape."""
+    import jax
+    import jax.numpy as jnp
+
+    from .batch.runner import chunk_results, run_chunk
+    from .params import params_to_dict
+    from .planners.colony import world_geo
+
+    n = len(q.worlds)
+    hi = min(lo + q.chunk, n)
+    t_geo = time.perf_counter()
+    geos = [world_geo(w, q.cfg, [float(q.colony_params.geodesic)]) for w in q.worlds[lo:hi]]
+    t_geo = time.perf_counter() - t_geo
+    dev, geo_idx = base, np.zeros(n, np.int32)
+    if geos[0] is not None:
+        geos += [geos[-1]] * (q.chunk - len(geos))
+        dev = base._replace(geo=jnp.stack([jnp.asarray(x).reshape(-1) for x in geos]))
+        geo_idx[lo:hi] = np.arange(hi - lo)
+    full = {**params_to_dict(q.colony_params), **q.prob.to_dict()}
+    out, cs, dt, tr = run_chunk(
+        dev,
+        [full] * n,
+        q.seeds,
+        lo,
+        q.chunk,
+        q.cfg,
+        devices,
+        q.width,
+        map_idx=np.zeros(n, np.int32),
+        starts=np.stack([w.start for w in q.worlds]),
+        goals=np.stack([w.goal for w in q.worlds]),
+        geo_idx=geo_idx,
+    )
+    results = []
+    for j, w in enumerate(q.worlds[lo:hi]):
+        out_j = jax.tree.map(lambda a, j=j: a[j : j + 1], out)
+        r = chunk_results(q.algorithm, out_j, w, q.cfg, [q.prob], runtime_s=dt / (hi - lo))[0]
+        r.compile_s = cs if j == 0 else 0.0
+        r.extras["traces"] = tr if j == 0 else 0
+        r.extras["times"] = {
+            "geodesic_s": t_geo / (hi - lo),
+            "compile_s": r.compile_s,
+            "run_s": r.runtime_s,
+        }
+        results.append(r)
+    return results
+
+
+def _colonies(
+    algorithm,
+    worlds,
+    cfg,
+    colony_params,
+    prob,
+    seeds,
+    budget_mb,
+    devices,
+    width,
+    bar,
+    executor="local",
+    address=None,
+):
+    """The colony queries as the runs of batched calls on the shared map, a chunk at a time
+    here or (``executor="ray"``) each chunk a Ray task."""
     import jax
 
     from .batch.plan import plan_chunks
-    from .batch.runner import chunk_results, run_chunk
-    from .engine.colony import device_world
     from .memory import available_bytes
-    from .params import params_to_dict
-    from .planners.colony import check_colony_memory, world_geo
+    from .planners.colony import check_colony_memory
 
     shape = worlds[0].occupancy.shape
     check_colony_memory(shape, cfg, budget_mb)
-    # TGACO-plus: one field per distinct (start, goal), each what plan() makes for its query
-    # (a field reaches GEO_RADIUS times its start's distance, so one per goal would not do)
-    ends = [tuple(int(v) for v in (*w.start, *w.goal)) for w in worlds]
-    distinct = list(dict.fromkeys(ends))
-    t_geo = time.perf_counter()
-    geos = [
-        world_geo(worlds[ends.index(k)], cfg, [float(colony_params.geodesic)]) for k in distinct
-    ]
-    t_geo = time.perf_counter() - t_geo
-    jnp = jax.numpy
-    one = device_world(worlds[0], None)
-    dev = one._replace(legal=one.legal[None], start=one.start[None], goal=one.goal[None])
-    if geos[0] is not None:  # float32[G, N], G = the distinct queries
-        dev = dev._replace(geo=jnp.stack([jnp.asarray(x).reshape(-1) for x in geos]))
-    geo_idx = np.array([distinct.index(k) for k in ends], np.int32)
-    full = {**params_to_dict(colony_params), **prob.to_dict()}
-    sets = [full] * len(worlds)
     devices = list(devices or jax.devices())
     budget = (available_bytes() / 2**20) if budget_mb is None else budget_mb
     chunk, width = plan_chunks(
@@ -181,36 +257,21 @@ def _colonies(algorithm, worlds, cfg, colony_params, prob, seeds, budget_mb, dev
     )
     if width > 0:  # calls of a few fixed sizes, so another number of queries compiles nothing new
         chunk = len(devices) * stable_chunk(chunk // len(devices), width)
-    starts = np.stack([w.start for w in worlds])
-    ends = np.stack([w.goal for w in worlds])
-    results: list[PlanResult] = []
-    for lo in range(0, len(worlds), chunk):
-        hi = min(lo + chunk, len(worlds))
-        out, cs, dt, tr = run_chunk(
-            dev,
-            sets,
-            seeds,
-            lo,
-            chunk,
-            cfg,
-            devices,
-            width,
-            map_idx=np.zeros(len(worlds), np.int32),
-            starts=starts,
-            goals=ends,
-            geo_idx=geo_idx,
-        )
-        for j, w in enumerate(worlds[lo:hi]):
-            out_j = jax.tree.map(lambda a, j=j: a[j : j + 1], out)
-            r = chunk_results(algorithm, out_j, w, cfg, [prob], runtime_s=dt / (hi - lo))[0]
-            r.compile_s = cs if j == 0 else 0.0
-            r.extras["traces"] = tr if j == 0 else 0
-            r.extras["times"] = {
-                "geodesic_s": t_geo / len(worlds),
-                "compile_s": r.compile_s,
-                "run_s": r.runtime_s,
-            }
-            results.append(r)
+    q = _Queries(algorithm, list(worlds), cfg, colony_params, prob, np.asarray(seeds), chunk, width)
+    los = list(range(0, len(worlds), chunk))
+    found: dict[int, list[PlanResult]] = {}
+
+    def done(lo: int, results: list[PlanResult]) -> None:
+        found[lo] = results
         if bar is not None:
-            bar.update(hi - lo)
-    return results
+            bar.update(len(results))
+
+    if executor == "ray":
+        from .batch.cluster import run_queries_on_ray
+
+        run_queries_on_ray(q, los, done, address=address)
+    else:
+        base = _base_device_world(q)
+        for lo in los:
+            done(lo, query_chunk(q, lo, devices, base))
+    return [r for lo in los for r in found[lo]]

@@ -126,9 +126,12 @@ def run_scenarios(
     problem=None,
     progress: bool = False,
     memory_budget_mb: float | None = None,
+    executor: str = "local",
+    address: str | None = None,
 ) -> ScenReport:
     """Plan the chosen scenarios of ``file`` with ``algorithm`` (colony seed ``seed`` for
-    every scenario) and report them; see the module docstring."""
+    every scenario) and report them; see the module docstring. ``executor="ray"`` runs the
+    colony chunks as Ray tasks (:func:`tgaco_jax.plan_many`)."""
     from .many import plan_many
     from .params import resolve
     from .world import make_world
@@ -155,6 +158,8 @@ def run_scenarios(
         seeds=seed,
         progress=progress,
         memory_budget_mb=memory_budget_mb,
+        executor=executor,
+        address=address,
     )
     prob = resolve("tgaco", params, None, problem)[2]  # the problem plan_many planned under
     rows = [

@@ -24,7 +24,7 @@ from typing import Any
 
 from ..errors import InputError
 
-__all__ = ["ray_available", "run_chunks_on_ray"]
+__all__ = ["ray_available", "run_chunks_on_ray", "run_queries_on_ray"]
 
 #: Device worlds rebuilt in this (worker) process, by sweep fingerprint.
 _WORKER_CACHE: dict[str, Any] = {}
@@ -42,7 +42,6 @@ def ray_available() -> bool:
 def _worker_setup(host):
     """The host setup completed on this worker: its device world (once per process) and
     as many of its devices as divide the chunk."""
-    import jax
 
     from .runner import prepare_device_world
 
@@ -51,10 +50,7 @@ def _worker_setup(host):
         geos = [s["geodesic"] for s in host.spec.param_sets]
         _WORKER_CACHE.clear()  # one sweep at a time a worker
         _WORKER_CACHE[key] = prepare_device_world(host.world, host.spec.config, geos)
-    devices = list(jax.devices())
-    while host.chunk % len(devices):
-        devices = devices[:-1]
-    return dataclasses.replace(host, dev_world=_WORKER_CACHE[key], devices=devices)
+    return dataclasses.replace(host, dev_world=_WORKER_CACHE[key], devices=_devices_for(host.chunk))
 
 
 def _run_task(host, c: int):
@@ -63,24 +59,61 @@ def _run_task(host, c: int):
     return chunk_records(_worker_setup(host), c)
 
 
-def run_chunks_on_ray(
-    su, todo: Sequence[int], done: Callable[..., None], *, address: str | None = None
-) -> None:
-    """Run chunks ``todo`` of the prepared sweep ``su`` as Ray tasks; ``done(c, records,
-    compile_s, run_s, traces)`` is called in the driver as each one finishes."""
+def _ray():
     try:
         import ray
     except ImportError:
         raise InputError(
             'executor "ray" needs Ray: pip install "tgaco-jax[cluster]" (or pip install ray)'
         ) from None
+    return ray
+
+
+def _on_ray(task_fn, payload, items: Sequence[int], done, address: str | None) -> None:
+    """``done(item, *task_fn(payload, item))`` for every item, each a Ray task, in the order
+    they finish; ``payload`` goes to the object store once."""
+    ray = _ray()
     if not ray.is_initialized():
         ray.init(address=address, log_to_driver=False, include_dashboard=False)
-    host = dataclasses.replace(su, dev_world=None, devices=None)
-    ref = ray.put(host)
-    task = ray.remote(_run_task)
-    pending = {task.remote(ref, c): c for c in todo}
+    ref = ray.put(payload)
+    task = ray.remote(task_fn)
+    pending = {task.remote(ref, i): i for i in items}
     while pending:
         ready, _ = ray.wait(list(pending), num_returns=1)
         for r in ready:
             done(pending.pop(r), *ray.get(r))
+
+
+def run_chunks_on_ray(
+    su, todo: Sequence[int], done: Callable[..., None], *, address: str | None = None
+) -> None:
+    """Run chunks ``todo`` of the prepared sweep ``su`` as Ray tasks; ``done(c, records,
+    compile_s, run_s, traces)`` is called in the driver as each one finishes."""
+    _on_ray(_run_task, dataclasses.replace(su, dev_world=None, devices=None), todo, done, address)
+
+
+def _devices_for(chunk: int):
+    """This worker's devices, as many as divide ``chunk``."""
+    import jax
+
+    devices = list(jax.devices())
+    while chunk % len(devices):
+        devices = devices[:-1]
+    return devices
+
+
+def _query_task(q, lo: int):
+    from ..many import _base_device_world, query_chunk
+    from ..planners.colony import _digest
+
+    key = ("queries", _digest(q.worlds[0].legal))  # the map, by content
+    if _WORKER_CACHE.get("key") != key:
+        _WORKER_CACHE.clear()
+        _WORKER_CACHE.update(key=key, base=_base_device_world(q))
+    return (query_chunk(q, lo, _devices_for(q.chunk), _WORKER_CACHE["base"]),)
+
+
+def run_queries_on_ray(q, los: Sequence[int], done, *, address: str | None = None) -> None:
+    """plan_many's chunks of colony queries (starting at ``los``) as Ray tasks;
+    ``done(lo, results)`` in the driver as each finishes."""
+    _on_ray(_query_task, q, los, done, address)

@@ -51,6 +51,7 @@ def add_scen(sub) -> None:
     )
     p.add_argument("--memory-budget", type=float, metavar="MB", help="memory of one batched call")
     p.add_argument("--json", metavar="FILE", help="write every scenario and the summary as JSON")
+    _add_executor(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_scen, rule=None)
 
@@ -69,6 +70,7 @@ def _cmd_scen(args) -> int:
         except ValueError:
             raise InputError(f"--index {args.index!r}: expected integers I,J,...") from None
     params, config, _ = load_settings(args)
+    executor, address = _executor(args)
     rep = run_scenarios(
         args.file,
         algorithm=args.algorithm,
@@ -79,6 +81,8 @@ def _cmd_scen(args) -> int:
         config=config,
         progress=not args.no_progress,
         memory_budget_mb=args.memory_budget,
+        executor=executor,
+        address=address,
     )
     if len(rep.rows) <= 20:
         print(f"{'#':>5} {'optimal':>8} {'distance':>9} {'ratio':>6} {'f':>9} {'turns':>5}  valid")
@@ -99,6 +103,27 @@ def _cmd_scen(args) -> int:
         doc = {**rep.to_dict(), "seed": args.seed, "params": params, "config": config}
         write_json_atomic(args.json, jsonable({**doc, "environment": environment()}))
     return 0 if sm["success_rate"] == 1.0 else 1
+
+
+def _add_executor(p) -> None:
+    """``--executor local|ray`` and ``--address`` (a sweep's chunks, or scen's colony chunks)."""
+    p.add_argument(
+        "--executor",
+        choices=("local", "ray"),
+        default="local",
+        help="run the chunks here (local) or as Ray tasks (ray; the optional cluster extra)",
+    )
+    p.add_argument(
+        "--address",
+        metavar="HOST:PORT",
+        help="with --executor ray: the Ray cluster to join (default RAY_ADDRESS, else a local one)",
+    )
+
+
+def _executor(args) -> tuple[str, str | None]:
+    if args.address and args.executor != "ray":
+        raise InputError("--address needs --executor ray")
+    return args.executor, args.address
 
 
 def add_sweep(sub) -> None:
@@ -132,17 +157,7 @@ def add_sweep(sub) -> None:
         type=int,
         help="runs a device advances in lockstep (vmap width); 0 = all; default 1 on CPU, 0 on GPU",
     )
-    p.add_argument(
-        "--executor",
-        choices=("local", "ray"),
-        default="local",
-        help="run the chunks here (local) or as Ray tasks (ray; the optional cluster extra)",
-    )
-    p.add_argument(
-        "--address",
-        metavar="HOST:PORT",
-        help="with --executor ray: the Ray cluster to join (default RAY_ADDRESS, else a local one)",
-    )
+    _add_executor(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_sweep)
 
@@ -198,8 +213,7 @@ def _cmd_sweep(args) -> int:
     spec = load_sweep_config(args.config)
     if args.budget_mb <= 0:
         raise InputError(f"--budget-mb must be positive, got {args.budget_mb:g}")
-    if args.address and args.executor != "ray":
-        raise InputError("--address needs --executor ray")
+    executor, address = _executor(args)
     res = sweep(
         spec.map,
         params_batch=spec,
@@ -208,8 +222,8 @@ def _cmd_sweep(args) -> int:
         out_dir=args.out,
         resume=args.resume,
         progress=not args.no_progress,
-        executor=args.executor,
-        address=args.address,
+        executor=executor,
+        address=address,
     )
     table = summary_markdown(res)
     head = (
