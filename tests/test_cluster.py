@@ -13,6 +13,9 @@ import tgaco_jax as tj
 from tgaco_jax.batch.cluster import ray_available
 from tgaco_jax.cli import main
 
+# Ray starts its workers by fork + exec from this (JAX-threaded) process: exec follows at once
+pytestmark = pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")
+
 KW = dict(
     params_batch=[{"beta": 3.0}, {"beta": 9.0}],
     seeds=[0, 1, 2],
