@@ -26,8 +26,16 @@ from ..errors import InputError
 
 __all__ = ["ray_available", "run_chunks_on_ray", "run_queries_on_ray"]
 
-#: Device worlds rebuilt in this (worker) process, by sweep fingerprint.
+#: The device arrays a worker process built last, with what they were built for.
 _WORKER_CACHE: dict[str, Any] = {}
+
+
+def _per_worker(key, build):
+    """``build()`` once per worker process and ``key`` (one sweep or map at a time)."""
+    if _WORKER_CACHE.get("key") != key:
+        _WORKER_CACHE.clear()
+        _WORKER_CACHE.update(key=key, value=build())
+    return _WORKER_CACHE["value"]
 
 
 def ray_available() -> bool:
@@ -42,15 +50,14 @@ def ray_available() -> bool:
 def _worker_setup(host):
     """The host setup completed on this worker: its device world (once per process) and
     as many of its devices as divide the chunk."""
-
     from .runner import prepare_device_world
 
-    key = host.spec.fingerprint(host.world)
-    if key not in _WORKER_CACHE:
-        geos = [s["geodesic"] for s in host.spec.param_sets]
-        _WORKER_CACHE.clear()  # one sweep at a time a worker
-        _WORKER_CACHE[key] = prepare_device_world(host.world, host.spec.config, geos)
-    return dataclasses.replace(host, dev_world=_WORKER_CACHE[key], devices=_devices_for(host.chunk))
+    geos = [s["geodesic"] for s in host.spec.param_sets]
+    dev = _per_worker(
+        ("sweep", host.spec.fingerprint(host.world)),
+        lambda: prepare_device_world(host.world, host.spec.config, geos),
+    )
+    return dataclasses.replace(host, dev_world=dev, devices=_devices_for(host.chunk))
 
 
 def _run_task(host, c: int):
@@ -106,11 +113,8 @@ def _query_task(q, lo: int):
     from ..many import _base_device_world, query_chunk
     from ..planners.colony import _digest
 
-    key = ("queries", _digest(q.worlds[0].legal))  # the map, by content
-    if _WORKER_CACHE.get("key") != key:
-        _WORKER_CACHE.clear()
-        _WORKER_CACHE.update(key=key, base=_base_device_world(q))
-    return (query_chunk(q, lo, _devices_for(q.chunk), _WORKER_CACHE["base"]),)
+    base = _per_worker(("queries", _digest(q.worlds[0].legal)), lambda: _base_device_world(q))
+    return (query_chunk(q, lo, _devices_for(q.chunk), base),)
 
 
 def run_queries_on_ray(q, los: Sequence[int], done, *, address: str | None = None) -> None:
