@@ -41,7 +41,7 @@ def test_shipped_tgaco_toml_equals_the_built_in_defaults():
     assert {k: float(v) for k, v in d["params"].items()} == {
         k: v for k, v in COLONY_DEFAULTS.items() if k in d["params"]
     }
-    assert set(COLONY_DEFAULTS) - set(d["params"]) == {"straightness", "geodesic"}
+    assert set(COLONY_DEFAULTS) - set(d["params"]) == {"straightness", "geodesic", "turn_penalty"}
     assert make_problem(d["problem"]) == Problem() and Problem().to_dict() == PROBLEM_DEFAULTS
     assert d["rule"] == "strict"
     cfg = config_from_dict(d["config"])

@@ -85,7 +85,8 @@ def _same_run(a, b) -> None:
 
 
 def test_straightness_zero_is_exactly_faithful_tgaco():
-    """straightness = 0 (on tgaco; on tgaco-plus with geodesic = 0) = plain TGACO, bit for bit."""
+    """straightness = 0 (on tgaco; on tgaco-plus with geodesic = turn_penalty = 0) = plain TGACO,
+    bit for bit."""
     plain = tgaco_jax.plan(OCC, START, GOAL, config=CFG, seed=4)
     zero = tgaco_jax.plan(OCC, START, GOAL, params={"straightness": 0.0}, config=CFG, seed=4)
     _same_run(plain, zero)
@@ -94,7 +95,7 @@ def test_straightness_zero_is_exactly_faithful_tgaco():
         START,
         GOAL,
         algorithm="tgaco-plus",
-        params={"straightness": 0.0, "geodesic": 0.0},
+        params={"straightness": 0.0, "geodesic": 0.0, "turn_penalty": 0.0},
         config=CFG.replace(geo_field=False),
         seed=4,
     )
@@ -105,7 +106,7 @@ def test_straightness_zero_is_exactly_faithful_tgaco():
         START,
         GOAL,
         algorithm="tgaco-plus",
-        params={"straightness": 0.0, "geodesic": 0.0},
+        params={"straightness": 0.0, "geodesic": 0.0, "turn_penalty": 0.0},
         config=CFG.replace(geo_field=True),
         seed=4,
     )
@@ -396,3 +397,30 @@ def test_geodesic_field_stops_at_its_radius_and_is_exact_inside():
         np.asarray(geodesic_field(world.legal, world.goal, [world.start])),
         np.asarray(geodesic_field(world.legal, world.goal)),
     )
+
+
+def test_turn_penalty_lowers_each_logit_by_its_turn_angle_over_90_degrees():
+    """TGACO-plus's graded turn penalty: the log-weight of move m after move prev drops by
+    exactly κ·θ(prev, m)/90° (θ of Eq. 1 in degrees); none at the start (no previous move)."""
+    from tgaco_jax.engine import walk as W
+    from tgaco_jax.engine.pheromone import init_state
+    from tgaco_jax.engine.plugins import plugins_for
+    from tgaco_jax.grid import TURN_DEG
+    from tgaco_jax.params import Config, make_colony_params
+
+    occ = np.zeros((5, 5, 5), bool)
+    legal = jnp.asarray(legal_move_mask(occ))
+    tab = make_tables(legal, (4, 4, 4), make_problem().device())
+    plugins = plugins_for(Config())
+    tau = init_state(jnp.ones((occ.size,), jnp.float32))
+    ant = W.init_ant(jnp.array([2, 2, 2]), occ.shape, 20)
+    mask, tgt = W.candidate_mask(ant, tab)
+
+    def logits(kappa, prev):
+        ch = W.make_choice(make_colony_params(turn_penalty=kappa), plugins)
+        return np.asarray(W.choice_logits(ant, tab, ch, tau, mask, tgt, plugins, prev))
+
+    for prev in (0, 7, 25):
+        drop = logits(0.0, jnp.int32(prev)) - logits(2.5, jnp.int32(prev))
+        np.testing.assert_allclose(drop, 2.5 * TURN_DEG[prev] / 90.0, rtol=1e-5, atol=1e-5)
+    np.testing.assert_array_equal(logits(0.0, jnp.int32(NO_MOVE)), logits(2.5, jnp.int32(NO_MOVE)))

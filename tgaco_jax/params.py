@@ -66,6 +66,7 @@ class ColonyParams(NamedTuple):
     mu2: Any  # μ2, weight of the target guidance T_G (Eq. 8)
     straightness: Any  # TGACO-plus: heuristic bonus for keeping the previous move (0 = off)
     geodesic: Any  # TGACO-plus: weight of the geodesic distance-to-goal term (0 = off)
+    turn_penalty: Any  # TGACO-plus: log-weight lost per 90° of turn into a move (0 = off)
 
 
 #: Valid range of every colony parameter: (low, high, low_inclusive, high_inclusive).
@@ -81,6 +82,7 @@ COLONY_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "mu2": (0.0, math.inf, True, False),
     "straightness": (0.0, math.inf, True, False),
     "geodesic": (0.0, math.inf, True, False),
+    "turn_penalty": (0.0, math.inf, True, False),
 }
 
 #: The paper's colony parameters (§4.1–4.2) and the project's choices where the paper gives
@@ -99,6 +101,7 @@ COLONY_DEFAULTS: dict[str, float] = {
     "mu2": 0.98,
     "straightness": 0.0,
     "geodesic": 0.0,
+    "turn_penalty": 0.0,
 }
 
 #: Every key a user's flat ``params`` dict may hold: the colony's and the problem's.
@@ -215,10 +218,13 @@ ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
     # reward and a geodesic pull scaled by how much the obstacles bend the way
     # (experiments/ablation.py measures every switch; the edge pheromone and path
     # post-optimisation switches exist but did not pay for their time there, so the preset
-    # leaves them off).
+    # leaves them off). Straightness 6 with a graded turn penalty of 1 (was straightness 8
+    # alone): on the MovingAI Simple level f / optimum 1.074 instead of 1.125 over 100
+    # scenarios, and the same or better on the paper and walls maps (experiments/results/
+    # real_maps.md, README "Real maps: where the colony loses").
     "tgaco-plus": (
         {"geo_field": True, "geo_scale": "detour"},
-        {"straightness": 8.0, "geodesic": 12.0},
+        {"straightness": 6.0, "geodesic": 12.0, "turn_penalty": 1.0},
     ),
 }
 

@@ -70,6 +70,7 @@ __all__ = [
 #: or out of its step budget.
 WALKING, REACHED, FAILED, EXHAUSTED = 0, 1, 2, 3
 
+_TURN_90 = (TURN_EXT[:, :26] / 90.0).astype(np.float32)  # (27, 26) θ(prev, m) / 90°, 0 at the start
 _TRIU = np.triu(np.ones((26, 26), np.float32))  # (26, 26) c = w @ _TRIU is cumsum(w)
 _MX, _MY, _MZ = (np.ascontiguousarray(MOVES[:, a]) for a in range(3))  # (26,) each
 
@@ -112,6 +113,7 @@ class Choice(NamedTuple):
     beta: jax.Array  # float32[], β
     straightness: jax.Array  # float32[], TGACO-plus straightness bonus (0 = faithful)
     geodesic: jax.Array  # float32[], TGACO-plus geodesic weight (0 = off)
+    turn_penalty: jax.Array  # float32[], TGACO-plus: log-weight lost per 90° of turn (0 = off)
     tau_min: jax.Array  # float32[], the lower pheromone bound, applied when τ is read
     log_keep: jax.Array  # float32[], log(1 − ρ): the evaporation of one iteration (Eq. 10)
 
@@ -144,6 +146,7 @@ def make_choice(params, plugins: Plugins) -> Choice:
         beta=jnp.asarray(params.beta, jnp.float32),
         straightness=jnp.asarray(params.straightness, jnp.float32),
         geodesic=jnp.asarray(params.geodesic, jnp.float32),
+        turn_penalty=jnp.asarray(params.turn_penalty, jnp.float32),
         tau_min=jnp.asarray(params.tau_min, jnp.float32),
         log_keep=jnp.log(1.0 - jnp.asarray(params.rho, jnp.float32)),
     )
@@ -229,6 +232,8 @@ def choice_logits(
     logits = ch.alpha * log_tau + ch.beta * log_eta
     prev = ant.moves[ant.depth] if prev is None else prev
     logits = logits + ch.straightness * (jnp.arange(26) == prev)
+    # TGACO-plus: a turn costs what it adds to Eq. (1)'s Σθ, graded by its angle (θ/90°)
+    logits = logits - ch.turn_penalty * jnp.asarray(_TURN_90)[prev]
     if tab.geo is not None:
         # TGACO-plus: pull along the geodesic field, exp(-w·(D_j − D_i)) with D the
         # obstacle-aware distance to the goal.

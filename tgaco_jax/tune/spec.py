@@ -47,8 +47,8 @@ __all__ = [
 
 #: The parameters a tune may change. ``mu_balance`` is the pseudo-parameter μ2 with
 #: μ1 = 1 − μ2 (Eq. 8). λ1, λ2 (they define f, Eq. 1) and the limits of Eqs. (2)–(4)
-#: (they define the problem) are not tunable. ``straightness`` and ``geodesic`` are the
-#: TGACO-plus weights; ``geodesic`` needs ``[config] geo_field = true``.
+#: (they define the problem) are not tunable. ``straightness``, ``geodesic`` and
+#: ``turn_penalty`` are the TGACO-plus weights; ``geodesic`` needs ``[config] geo_field = true``.
 TUNABLE: tuple[str, ...] = (
     "alpha",
     "beta",
@@ -60,6 +60,7 @@ TUNABLE: tuple[str, ...] = (
     "mu_balance",
     "straightness",
     "geodesic",
+    "turn_penalty",
 )
 
 #: λ1, λ2 of Eq. (1), fixed at the paper's (Table 2): the objective every tune minimises.
