@@ -12,3 +12,15 @@ def random_map(seed: int, p_block: float, shape=(6, 6, 6)):
     free = np.argwhere(~occ)
     i, j = rng.choice(len(free), 2, replace=False)
     return occ, tuple(int(v) for v in free[i]), tuple(int(v) for v in free[j])
+
+
+#: A two-set, two-seed sweep file on paper-20 with tiny colonies (the CLI sweep tests).
+SMALL_SWEEP_TOML = """
+map = "paper-20"
+seeds = 2
+[config]
+n_ants = 4
+n_iters = 2
+[axes]
+beta = [3, 9]
+"""

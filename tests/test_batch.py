@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _maps import SMALL_SWEEP_TOML
 
 from tgaco_jax.api import plan
 from tgaco_jax.batch import load_sweep_config, run_memory_bytes, sweep
@@ -263,18 +264,7 @@ def test_shipped_table_configs_describe_the_paper_tables():
 
 def test_cli_sweep_writes_summary_and_resumes(tmp_path, capsys):
     """`tgaco sweep` writes manifest, chunks and summary.md; --resume reuses them; bad files exit 2."""
-    f = _write(
-        tmp_path,
-        """
-        map = "paper-20"
-        seeds = 2
-        [config]
-        n_ants = 4
-        n_iters = 2
-        [axes]
-        beta = [3, 9]
-        """,
-    )
+    f = _write(tmp_path, SMALL_SWEEP_TOML)
     out = tmp_path / "out"
     assert main(["sweep", "--config", str(f), "--out", str(out), "--no-progress"]) == 0
     text = (out / "summary.md").read_text()

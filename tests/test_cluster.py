@@ -4,10 +4,10 @@ chunks; records, store and resume are exactly those of a local sweep."""
 from __future__ import annotations
 
 import json
-import textwrap
 
 import numpy as np
 import pytest
+from _maps import SMALL_SWEEP_TOML
 
 import tgaco_jax as tj
 from tgaco_jax.batch.cluster import ray_available
@@ -72,19 +72,7 @@ def test_ray_sweep_equals_the_local_sweep_and_resumes(ray_cluster, tmp_path):
 def test_cli_sweep_on_ray(ray_cluster, tmp_path, capsys):
     """`tgaco sweep --executor ray` runs and writes its summary like a local sweep."""
     f = tmp_path / "s.toml"
-    f.write_text(
-        textwrap.dedent(
-            """
-            map = "paper-20"
-            seeds = 2
-            [config]
-            n_ants = 4
-            n_iters = 2
-            [axes]
-            beta = [3, 9]
-            """
-        )
-    )
+    f.write_text(SMALL_SWEEP_TOML)
     out = tmp_path / "out"
     args = ["sweep", "--config", str(f), "--out", str(out), "--no-progress", "--executor", "ray"]
     assert main(args) == 0
