@@ -49,6 +49,7 @@ __all__ = [
     "Choice",
     "make_tables",
     "make_choice",
+    "turn_logits",
     "init_ant",
     "candidate_mask",
     "choice_logits",
@@ -111,9 +112,9 @@ class Choice(NamedTuple):
     log_eta: jax.Array  # float32[27, 26], the heuristic's table (log η by sign pattern)
     alpha: jax.Array  # float32[], α
     beta: jax.Array  # float32[], β
-    straightness: jax.Array  # float32[], TGACO-plus straightness bonus (0 = faithful)
     geodesic: jax.Array  # float32[], TGACO-plus geodesic weight (0 = off)
-    turn_penalty: jax.Array  # float32[], TGACO-plus: log-weight lost per 90° of turn (0 = off)
+    turn_logits: jax.Array  # float32[27, 26], TGACO-plus: log-weight of move m after move prev
+    # (the straightness bonus on m == prev minus the turn penalty, θ(prev, m)/90°); 0 = faithful
     tau_min: jax.Array  # float32[], the lower pheromone bound, applied when τ is read
     log_keep: jax.Array  # float32[], log(1 − ρ): the evaporation of one iteration (Eq. 10)
 
@@ -144,12 +145,22 @@ def make_choice(params, plugins: Plugins) -> Choice:
         log_eta=plugins.heuristic.table(params),
         alpha=jnp.asarray(params.alpha, jnp.float32),
         beta=jnp.asarray(params.beta, jnp.float32),
-        straightness=jnp.asarray(params.straightness, jnp.float32),
         geodesic=jnp.asarray(params.geodesic, jnp.float32),
-        turn_penalty=jnp.asarray(params.turn_penalty, jnp.float32),
+        turn_logits=turn_logits(params.straightness, params.turn_penalty),
         tau_min=jnp.asarray(params.tau_min, jnp.float32),
         log_keep=jnp.log(1.0 - jnp.asarray(params.rho, jnp.float32)),
     )
+
+
+def turn_logits(straightness, turn_penalty):
+    """TGACO-plus's log-weight of move ``m`` after move ``prev``, ``float32[27, 26]``, once per
+    run: ``straightness`` for continuing the previous move, minus ``turn_penalty·θ(prev, m)/90°``
+    (a turn costs in proportion to what it adds to Eq. (1)'s Σθ); row NO_MOVE (the start) is 0."""
+    straight = np.zeros((27, 26), np.float32)
+    straight[np.arange(26), np.arange(26)] = 1.0
+    s = jnp.asarray(straightness, jnp.float32)
+    k = jnp.asarray(turn_penalty, jnp.float32)
+    return s * jnp.asarray(straight) - k * jnp.asarray(_TURN_90)
 
 
 def init_ant(start, shape, n_steps: int) -> AntState:
@@ -231,9 +242,7 @@ def choice_logits(
     log_eta = plugins.heuristic.log_eta(ch.log_eta, ant.xyz, tab.goal_xyz)
     logits = ch.alpha * log_tau + ch.beta * log_eta
     prev = ant.moves[ant.depth] if prev is None else prev
-    logits = logits + ch.straightness * (jnp.arange(26) == prev)
-    # TGACO-plus: a turn costs what it adds to Eq. (1)'s Σθ, graded by its angle (θ/90°)
-    logits = logits - ch.turn_penalty * jnp.asarray(_TURN_90)[prev]
+    logits = logits + ch.turn_logits[prev]  # TGACO-plus: straightness and turn penalty
     if tab.geo is not None:
         # TGACO-plus: pull along the geodesic field, exp(-w·(D_j − D_i)) with D the
         # obstacle-aware distance to the goal.

@@ -1,0 +1,104 @@
+"""Which results files are older than the code they measure.
+
+    python experiments/check_results.py        # lists them; exit 1 when one is stale
+
+A results file under ``experiments/results/`` is *stale* when a file it depends on — the
+script that writes it, the shared report helpers, the configs it reads and the package
+``tgaco_jax/`` itself — was changed by a later commit than the last one that wrote the
+results file, or has uncommitted changes now. Each line names the results file, the commit
+that wrote it, and the newest change to what it depends on (commit and file). Rerun the
+named command to bring it up to date.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: Results files (globs under experiments/results) -> what they depend on (paths or globs in
+#: the repository) and the command that writes them.
+PRODUCERS: dict[str, tuple[tuple[str, ...], str]] = {
+    "ablation.*": (
+        ("experiments/ablation.py", "configs/ablation.toml"),
+        "python experiments/ablation.py",
+    ),
+    "figures/ablation_*": (("experiments/ablation.py",), "python experiments/ablation.py"),
+    "compare.*": (("experiments/compare.py",), "python experiments/compare.py"),
+    "figures/compare_*": (("experiments/compare.py",), "python experiments/compare.py"),
+    "table[12].*": (
+        ("experiments/paper_tables.py", "configs/table1.toml", "configs/table2.toml"),
+        "python experiments/paper_tables.py",
+    ),
+    "tune.*": (("configs/tune.toml",), "tgaco tune --config configs/tune.toml --out DIR"),
+    "scale.json": (("experiments/bench_scale.py",), "python experiments/bench_scale.py"),
+    "peer.json": (
+        ("experiments/bench_peer.py", "experiments/numba_tgaco.py"),
+        "python experiments/bench_peer.py",
+    ),
+    "real_maps.*": (("experiments/real_maps.py",), "python experiments/real_maps.py"),
+}
+#: What every results file depends on besides its own producer.
+COMMON = ("tgaco_jax", "experiments/_report.py")
+
+
+def _git(*args: str, root: Path = ROOT) -> str:
+    return subprocess.run(
+        ["git", "-C", str(root), *args], capture_output=True, text=True, check=True
+    ).stdout.strip()
+
+
+def last_change(paths, root: Path = ROOT) -> tuple[int, str, str]:
+    """``(commit time, short commit, file)`` of the newest commit touching ``paths`` (0 when
+    none); uncommitted changes count as newer than any commit."""
+    paths = [p for p in paths if (root / p).exists()]
+    if not paths:
+        return 0, "", ""
+    dirty = _git("status", "--porcelain", "--untracked-files=no", "--", *paths, root=root)
+    if dirty:
+        return sys.maxsize, "uncommitted", dirty.splitlines()[0][3:]
+    out = _git("log", "-1", "--format=%ct %h", "--name-only", "--", *paths, root=root)
+    if not out:
+        return 0, "", ""
+    head, *files = out.splitlines()
+    t, h = head.split()
+    touched = [
+        f for f in files if f and any(f == p or f.startswith(p.rstrip("/") + "/") for p in paths)
+    ]
+    return int(t), h, touched[0] if touched else ""
+
+
+def stale_results(root: Path = ROOT, producers=PRODUCERS, common=COMMON) -> list[str]:
+    """One line a stale results file (see the module docstring); empty when all are current."""
+    results = root / "experiments" / "results"
+    lines = []
+    for f in sorted(p for p in results.rglob("*") if p.is_file()):
+        rel = f.relative_to(results).as_posix()
+        match = next((v for k, v in producers.items() if fnmatch.fnmatch(rel, k)), None)
+        if match is None:
+            lines.append(f"{rel}: no producer known (add it to PRODUCERS)")
+            continue
+        deps, command = match
+        t_res, h_res, _ = last_change([f.relative_to(root).as_posix()], root)
+        t_dep, h_dep, what = last_change([*deps, *common], root)
+        if t_res == sys.maxsize:
+            continue  # rewritten in the working tree just now: newer than anything committed
+        if t_dep > t_res:
+            lines.append(
+                f"{rel}: written at {h_res or 'no commit'}, but {what} changed since "
+                f"({h_dep}); rerun: {command}"
+            )
+    return lines
+
+
+def main(argv=None) -> int:
+    lines = stale_results()
+    print("\n".join(lines) if lines else "every results file is current")
+    return 1 if lines else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
