@@ -33,7 +33,9 @@ PRODUCERS: dict[str, tuple[tuple[str, ...], str]] = {
         ("experiments/paper_tables.py", "configs/table1.toml", "configs/table2.toml"),
         "python experiments/paper_tables.py",
     ),
+    "figures/table1_*": (("experiments/paper_tables.py",), "python experiments/paper_tables.py"),
     "tune.*": (("configs/tune.toml",), "tgaco tune --config configs/tune.toml --out DIR"),
+    "figures/tune_*": (("configs/tune.toml",), "tgaco tune --config configs/tune.toml --out DIR"),
     "scale.json": (("experiments/bench_scale.py",), "python experiments/bench_scale.py"),
     "peer.json": (
         ("experiments/bench_peer.py", "experiments/numba_tgaco.py"),
@@ -52,14 +54,14 @@ def _git(*args: str, root: Path = ROOT) -> str:
 
 
 def last_change(paths, root: Path = ROOT) -> tuple[int, str, str]:
-    """``(commit time, short commit, file)`` of the newest commit touching ``paths`` (0 when
-    none); uncommitted changes count as newer than any commit."""
+    """``(commit time, short commit, file)`` of the newest commit touching ``paths`` (0 and ""
+    when none); uncommitted changes count as newer than any commit (``sys.maxsize``)."""
     paths = [p for p in paths if (root / p).exists()]
     if not paths:
         return 0, "", ""
     dirty = _git("status", "--porcelain", "--untracked-files=no", "--", *paths, root=root)
     if dirty:
-        return sys.maxsize, "uncommitted", dirty.splitlines()[0][3:]
+        return sys.maxsize, "uncommitted", dirty.splitlines()[0].split(maxsplit=1)[-1]
     out = _git("log", "-1", "--format=%ct %h", "--name-only", "--", *paths, root=root)
     if not out:
         return 0, "", ""
@@ -69,6 +71,13 @@ def last_change(paths, root: Path = ROOT) -> tuple[int, str, str]:
         f for f in files if f and any(f == p or f.startswith(p.rstrip("/") + "/") for p in paths)
     ]
     return int(t), h, touched[0] if touched else ""
+
+
+def _newer(a: str, b: str, root: Path) -> bool:
+    """Whether commit ``a`` comes after commit ``b`` in the history (``b`` empty: always)."""
+    if not b:
+        return True
+    return a != b and int(_git("rev-list", "--count", f"{b}..{a}", root=root)) > 0
 
 
 def stale_results(root: Path = ROOT, producers=PRODUCERS, common=COMMON) -> list[str]:
@@ -83,10 +92,10 @@ def stale_results(root: Path = ROOT, producers=PRODUCERS, common=COMMON) -> list
             continue
         deps, command = match
         t_res, h_res, _ = last_change([f.relative_to(root).as_posix()], root)
-        t_dep, h_dep, what = last_change([*deps, *common], root)
+        t_dep, h_dep, what = last_change([*deps, *common], root)  # by commit order, not time
         if t_res == sys.maxsize:
             continue  # rewritten in the working tree just now: newer than anything committed
-        if t_dep > t_res:
+        if t_dep == sys.maxsize or (h_dep and _newer(h_dep, h_res, root)):
             lines.append(
                 f"{rel}: written at {h_res or 'no commit'}, but {what} changed since "
                 f"({h_dep}); rerun: {command}"
