@@ -355,6 +355,9 @@ def test_geodesic_field_equals_a_dijkstra_to_the_goal(rule):
     occ[goal] = False
     legal = legal_move_mask(occ, rule)
     got = np.asarray(geodesic_field(legal, goal)).reshape(occ.shape)
+    # the rule-aware search (one word a cell where moves are reversible) gives the same field
+    fast = np.asarray(geodesic_field(legal, goal, rule=rule)).reshape(occ.shape)
+    np.testing.assert_array_equal(fast, got)
     want = np.full(occ.shape, np.inf)
     want[goal] = 0.0
     heap = [(0.0, goal)]

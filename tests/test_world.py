@@ -219,6 +219,23 @@ def test_legal_mask_matches_a_naive_per_cell_reference(occ, rule):
             assert bool(bits >> k & 1) == naive_legal(occ, cell, d, rule), (cell, tuple(d))
 
 
+@settings(max_examples=25)
+@given(occ=hnp.arrays(np.bool_, (4, 3, 3)), rule=st.sampled_from(CORNER_RULES))
+def test_symmetric_rules_are_exactly_the_reversible_ones(occ, rule):
+    """Under SYMMETRIC_RULES every legal move can be undone (the geodesic search relies on it);
+    under the others some map has a move that cannot (the 2x2x2 case above for ``sides``)."""
+    from tgaco_jax.grid import SYMMETRIC_RULES
+
+    mask = legal_move_mask(occ, rule)
+    for cell in itertools.product(*map(range, occ.shape)):
+        for k, d in enumerate(MOVES):
+            if int(mask[cell]) >> k & 1:
+                back = tuple(int(c + e) for c, e in zip(cell, d, strict=True))
+                reversible = bool(int(mask[back]) >> (25 - k) & 1)
+                assert reversible or rule not in SYMMETRIC_RULES, (cell, tuple(d))
+    assert set(SYMMETRIC_RULES) == {"strict", "none"}
+
+
 def test_flat_index_is_row_major():
     """flat_index agrees with np.ravel_multi_index."""
     shape = (3, 4, 5)

@@ -34,6 +34,7 @@ __all__ = [
     "TURN_CLASS",
     "TURN_CLASS_DEG",
     "CORNER_RULES",
+    "SYMMETRIC_RULES",
     "check_rule",
     "corner_offsets",
     "octile",
@@ -93,6 +94,10 @@ MOVE_LOOKUP: np.ndarray = -np.ones((3, 3, 3), dtype=np.int32)  # (3, 3, 3)
 MOVE_LOOKUP[tuple((MOVES + 1).T)] = np.arange(N_MOVES, dtype=np.int32)
 
 CORNER_RULES: tuple[str, ...] = ("strict", "sides", "none")
+#: The rules under which every legal move can be undone: ``legal(c, m) == legal(c + m, -m)``
+#: (``strict``: both ways span the same box; ``none``: both ends free). ``sides`` is not one:
+#: a body diagonal checks the axis neighbours of its own start.
+SYMMETRIC_RULES: tuple[str, ...] = ("strict", "none")
 
 
 def check_rule(rule: str) -> str:

@@ -14,7 +14,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..grid import MOVE_LENGTHS, flat_offsets, octile
+from ..grid import MOVE_LENGTHS, MOVES, SYMMETRIC_RULES, check_rule, flat_offsets, octile
 
 __all__ = ["GEO_RADIUS", "geodesic_field", "unreachable_value", "detour_excess"]
 
@@ -29,7 +29,9 @@ def unreachable_value(shape) -> float:
 GEO_RADIUS = 2.0
 
 
-def geodesic_field(legal, goal, starts=None, radius: float = GEO_RADIUS) -> jax.Array:
+def geodesic_field(
+    legal, goal, starts=None, radius: float = GEO_RADIUS, rule: str | None = None
+) -> jax.Array:
     """``float32[N]``: the shortest-path length from every cell to ``goal`` (flattened).
 
     ``legal`` is the map's legal-move mask (``uint32[X, Y, Z]``, see
@@ -44,14 +46,26 @@ def geodesic_field(legal, goal, starts=None, radius: float = GEO_RADIUS) -> jax.
     query of a big map this is the work of the query's neighbourhood, not of the map; where
     the ball holds the whole map (the paper's maps) the field is the same as without.
     ``starts=None`` or ``radius=inf``: the whole map.
+
+    ``rule``: the corner rule ``legal`` was made under, when known. Under a rule whose
+    moves are reversible (:data:`~tgaco_jax.grid.SYMMETRIC_RULES`) the search reads each
+    cell's word once instead of once a move (about 1.5× faster on 62 M cells); ``None``
+    assumes nothing. The field is the same either way.
     """
     lg = np.ascontiguousarray(np.asarray(legal, np.uint32))
     st = None if starts is None else np.asarray(starts, np.int64).reshape(-1, 3)
-    return jnp.asarray(_bucketed_dijkstra(lg, np.asarray(goal, np.int64), st, float(radius)))
+    sym = rule is not None and check_rule(rule) in SYMMETRIC_RULES
+    return jnp.asarray(
+        _bucketed_dijkstra(lg, np.asarray(goal, np.int64), st, float(radius), symmetric=sym)
+    )
 
 
 def _bucketed_dijkstra(
-    legal: np.ndarray, goal: np.ndarray, starts=None, radius: float = np.inf
+    legal: np.ndarray,
+    goal: np.ndarray,
+    starts=None,
+    radius: float = np.inf,
+    symmetric: bool = False,
 ) -> np.ndarray:
     """The field by Dial's bucketed Dijkstra, vectorised a bucket at a time.
 
@@ -63,19 +77,28 @@ def _bucketed_dijkstra(
     ``D[c] = min_m legal(c, m)·(l_m + D[c + m])`` in float32 — the same field, bit for bit,
     as relaxing the whole map until nothing changes (the fixed point of positive steps is
     unique) — with one expansion a cell instead of one each time it is lowered (62 M cells:
-    see BENCHMARKS.md)."""
+    see BENCHMARKS.md).
+
+    ``symmetric``: the rule makes ``legal(u, m)`` equal ``legal(u + m, -m)`` (``strict`` and
+    ``none``; not ``sides``), so a front cell's own word says which predecessors may move
+    onto it — one gather a cell instead of a bounds check and a gather a cell and move. An
+    entry of bucket ``k`` that is not yet final always has ``floor(D) = k`` (a cell lowered
+    below its bucket is expanded, and final, before that bucket comes up), so ``done`` alone
+    tells a stale entry."""
     shape = legal.shape
     n = legal.size
+    idx_t = np.int32 if n < 2**31 - 1 else np.int64
     lg = legal.reshape(-1)
-    off = flat_offsets(shape)
+    off = flat_offsets(shape).astype(idx_t)
     lengths = MOVE_LENGTHS.astype(np.float32)
     bits = [np.uint32(1 << m) for m in range(26)]
+    opposite = [int(np.flatnonzero((MOVES == -MOVES[m]).all(1))[0]) for m in range(26)]
     d = np.full(n, np.inf, np.float32)
     done = np.zeros(n, bool)
     stamp = np.zeros(n, np.int32)
     g = int((goal[0] * shape[1] + goal[1]) * shape[2] + goal[2])
     d[g] = 0.0
-    buckets: dict[int, list[np.ndarray]] = {0: [np.array([g], np.int64)]}
+    buckets: dict[int, list[np.ndarray]] = {0: [np.array([g], idx_t)]}
     if starts is not None and np.isfinite(radius):
         sf = (starts[:, 0] * shape[1] + starts[:, 1]) * shape[2] + starts[:, 2]
     else:
@@ -87,8 +110,7 @@ def _bucketed_dijkstra(
             break
         parts = buckets.pop(k)
         front = parts[0] if len(parts) == 1 else np.concatenate(parts)
-        # drop stale entries: cells lowered into an earlier bucket since, or already final
-        front = front[~done[front] & (np.floor(d[front]) == k)]
+        front = front[~done[front]]  # drop stale entries: cells already final
         if not len(front):
             continue
         if len(parts) > 1:  # one entry a cell, without a sort: the last write of each cell wins
@@ -99,15 +121,20 @@ def _bucketed_dijkstra(
         if sf is not None and not np.isfinite(limit) and done[sf].all():
             limit = radius * float(d[sf].max())
         df = d[front]
+        words = lg[front] if symmetric else None
         for m in range(26):
-            u = front - off[m]  # the predecessors of the front along move m
-            inside = (u >= 0) & (u < n)
-            if not inside.all():
-                u, v_d = u[inside], df[inside]
+            if words is not None:  # the predecessors along m: the front's own move -m
+                ok = (words & bits[opposite[m]]) != 0
+                u, cand = front[ok] - off[m], df[ok] + lengths[m]
             else:
-                v_d = df
-            ok = (lg[u] & bits[m]) != 0
-            u, cand = u[ok], v_d[ok] + lengths[m]
+                u = front - off[m]
+                inside = (u >= 0) & (u < n)
+                if not inside.all():
+                    u, v_d = u[inside], df[inside]
+                else:
+                    v_d = df
+                ok = (lg[u] & bits[m]) != 0
+                u, cand = u[ok], v_d[ok] + lengths[m]
             better = cand < d[u]
             if not better.any():
                 continue

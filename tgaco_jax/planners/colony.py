@@ -120,7 +120,9 @@ def world_geo(world: World, cfg: Config, geodesic_weights):
         return _per_map(
             "geo",
             world,
-            lambda: jax.block_until_ready(geodesic_field(world.legal, world.goal, [world.start])),
+            lambda: jax.block_until_ready(
+                geodesic_field(world.legal, world.goal, [world.start], rule=world.rule)
+            ),
         )
     if any(float(w) != 0.0 for w in np.ravel(geodesic_weights)):
         raise InputError(
