@@ -19,8 +19,6 @@ The public API, by name::
 
 from typing import Any
 
-from .api import ALGORITHMS, plan
-from .many import plan_many
 from .maps import MapData, list_maps, load_map, save_map
 from .metrics import check_path, is_valid_path, path_metrics
 from .params import ColonyParams, Config, make_colony_params
@@ -32,9 +30,12 @@ from .result import PlanResult, load_result
 from .smooth import SmoothResult, smooth  # noqa: E402
 from .world import CORNER_RULES, MOVES, World, legal_move_mask, make_world
 
-#: names imported on first use: they pull in the batch machinery or matplotlib (viz), which
-#: ``import tgaco_jax`` need not pay for
+#: names imported on first use: they pull in JAX (the planners), the batch machinery or
+#: matplotlib (viz), which ``import tgaco_jax`` need not pay for (``tgaco --help`` stays fast)
 _LAZY = {
+    "ALGORITHMS": "api",
+    "plan": "api",
+    "plan_many": "many",
     "SweepResult": "batch",
     "SweepSpec": "batch",
     "load_sweep_config": "batch",

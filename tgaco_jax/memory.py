@@ -17,6 +17,9 @@ import numpy as np
 
 from .errors import InputError
 
+#: Default memory budget of one batched chunk of a sweep or tune, MiB (all devices together).
+DEFAULT_BUDGET_MB = 2048
+
 __all__ = [
     "available_bytes",
     "run_bytes",

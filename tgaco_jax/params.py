@@ -109,11 +109,93 @@ PARAM_RANGES: dict[str, tuple[float, float, bool, bool]] = {**COLONY_RANGES, **P
 #: The defaults of every key of :data:`PARAM_RANGES`.
 PAPER_DEFAULTS: dict[str, float] = {**COLONY_DEFAULTS, **PROBLEM_DEFAULTS}
 
+#: What each key of :data:`PARAM_RANGES` means (``tgaco params`` prints these).
+PARAM_HELP: dict[str, str] = {
+    "alpha": "pheromone exponent α (Eq. 6)",
+    "beta": "heuristic exponent β (Eq. 6)",
+    "rho": "evaporation rate ρ (Eqs. 7, 10)",
+    "q": "deposit constant Q (Eqs. 7, 11)",
+    "tau0": "initial pheromone τ0",
+    "tau_min": "lower pheromone bound (0 = none)",
+    "tau_max": "upper pheromone bound (inf = none)",
+    "mu1": "weight μ1 of the distance heuristic 1/d_ij (Eq. 8)",
+    "mu2": "weight μ2 of the target guidance T_G (Eq. 8)",
+    "straightness": "TGACO-plus: heuristic bonus for keeping the previous move (0 = off)",
+    "geodesic": "TGACO-plus: weight of the geodesic distance-to-goal pull (0 = off)",
+    "turn_penalty": "TGACO-plus: log-weight lost per 90° of turn into a move (0 = off)",
+    "lambda1": "weight λ1 of the path length in f (Eq. 1)",
+    "lambda2": "weight λ2 of the summed turn angle (degrees) in f (Eq. 1)",
+    "max_turn_deg": "largest turn between two moves, degrees (Eq. 2)",
+    "max_pitch_deg": "largest climb or dive angle of a move, degrees (Eq. 3)",
+    "l_max": "longest allowed path (Eq. 4; inf = none)",
+}
+
+#: What each static :class:`Config` key means (``tgaco params`` prints these); changing one
+#: compiles a new program.
+CONFIG_HELP: dict[str, str] = {
+    "n_ants": "ants per iteration (m in Eqs. 7 and 11)",
+    "n_iters": "iterations of the colony",
+    "max_steps": "step budget of one walk (0 = 4·(X+Y+Z) of the map)",
+    "early_fraction": "share of the iterations in which only the best-so-far path deposits (Eq. 11)",
+    "pheromone": "node (one τ per cell, Eq. 10) or edge (one τ per cell and move, Eq. 7)",
+    "heuristic": "target (Eqs. 8-9), goal (1/d(j, goal)) or step (1/d_ij, Eq. 5)",
+    "deadlock": "backtrack (anti-deadlock, §3.3) or fail (a stuck ant fails)",
+    "deposit": "tgaco (Eq. 11) or ant_system (Eq. 7: Q/L_k by every successful ant)",
+    "chunk": "steps per inner lax.scan (speed only; never changes a result)",
+    "postopt": "TGACO-plus: shortcut loops and detours of every returned path",
+    "geo_field": "TGACO-plus: compute the geodesic distance-to-goal field (needed by geodesic)",
+    "geo_scale": "fixed or detour: how the geodesic weight is scaled",
+}
+
 PHEROMONES = ("node", "edge")
 HEURISTICS = ("target", "goal", "step")
 DEADLOCKS = ("backtrack", "fail")
 DEPOSITS = ("tgaco", "ant_system")
 GEO_SCALES = ("fixed", "detour")
+
+
+#: The planners that come with the package (``tgaco_jax.api.ALGORITHMS`` is the registry,
+#: which starts with these); here so that the command line can list them without JAX.
+BUILTIN_ALGORITHMS: tuple[str, ...] = ("tgaco", "aco", "tgaco-plus", "astar", "optimal")
+
+
+def key_table() -> list[tuple[str, str, str, str, str]]:
+    """Every ``--set`` key: (key, kind, default, allowed, meaning), as ``tgaco params`` prints.
+
+    kind: ``colony`` (dynamic, never recompiles), ``problem`` (what a good path is, Eqs.
+    1-4; dynamic) or ``config`` (static: a new value compiles once more)."""
+    rows = []
+    for k in PARAM_RANGES:
+        kind = "colony" if k in COLONY_RANGES else "problem"
+        rows.append((k, kind, _num_text(PAPER_DEFAULTS[k]), _range_text(k), PARAM_HELP[k]))
+    choices = {
+        "pheromone": PHEROMONES,
+        "heuristic": HEURISTICS,
+        "deadlock": DEADLOCKS,
+        "deposit": DEPOSITS,
+        "geo_scale": GEO_SCALES,
+    }
+    for f in dataclasses.fields(Config):
+        default = f.default
+        if f.name in choices:
+            allowed = " | ".join(choices[f.name])
+        elif isinstance(default, bool):
+            allowed = "true | false"
+        elif f.name == "early_fraction":
+            allowed = "[0, 1]"
+        elif f.name == "max_steps":
+            allowed = "integer >= 0"
+        else:
+            allowed = "integer >= 1"
+        shown = str(default).lower() if isinstance(default, bool) else _num_text(default)
+        rows.append((f.name, "config", shown, allowed, CONFIG_HELP[f.name]))
+    return rows
+
+
+def _num_text(v: Any) -> str:
+    if isinstance(v, float):
+        return "inf" if math.isinf(v) else f"{v:g}"
+    return str(v)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -13,12 +13,10 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..errors import InputError, InputTypeError
+from ..memory import DEFAULT_BUDGET_MB
 from ..params import Config
 
 __all__ = ["DEFAULT_BUDGET_MB", "ChunkPlan", "run_memory_bytes", "default_width", "plan_chunks"]
-
-#: Default memory budget of one chunk, MiB (all devices together).
-DEFAULT_BUDGET_MB = 2048
 
 
 def run_memory_bytes(shape, config: Config) -> int:

@@ -12,7 +12,7 @@ import argparse
 import sys
 
 from ..errors import InputError
-from .commands import add_maps, add_scen, add_sweep, add_tune
+from .commands import add_config, add_maps, add_params, add_scen, add_sweep, add_tune
 from .common import EXIT_CODES, CLIError, Parser, join_negative_values
 from .plan import add_plan
 
@@ -39,6 +39,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_sweep(sub)
     add_scen(sub)
     add_tune(sub)
+    add_config(sub)
+    add_params(sub)
     return parser
 
 
@@ -64,6 +66,10 @@ def _main(argv: list[str] | None) -> int:
         if args.command is None:
             parser.print_help()
             return 2
+        if getattr(args, "config", None):  # a file, or the name of a shipped configuration
+            from ..configs import resolve
+
+            args.config = str(resolve(args.config))
         return int(args.func(args) or 0)
     except (InputError, OSError) as e:  # the user's input or file system; anything else is a bug
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__

@@ -8,7 +8,65 @@ from pathlib import Path
 from ..errors import InputError
 from .common import EXIT_CODES, fmt, load_settings
 
-__all__ = ["add_maps", "add_sweep", "add_scen", "add_tune"]
+__all__ = ["add_maps", "add_sweep", "add_scen", "add_tune", "add_config", "add_params"]
+
+
+def add_config(sub) -> None:
+    p = sub.add_parser(
+        "config",
+        help="list, show or copy the configuration files that ship with the package",
+        description="The shipped TOML configurations (every --config also takes their names).",
+    )
+    act = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    act.add_parser("list", help="the shipped configurations, one line each")
+    show = act.add_parser("show", help="print one")
+    show.add_argument("name", help="a name from `tgaco config list`")
+    init = act.add_parser("init", help="copy one to a file to edit")
+    init.add_argument("name", help="a name from `tgaco config list`")
+    init.add_argument("file", help="where to write it (an existing file is not overwritten)")
+    init.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
+    p.set_defaults(func=_cmd_config)
+
+
+def _cmd_config(args) -> int:
+    from .. import configs
+
+    if args.action == "list":
+        names = configs.names()
+        width = max(map(len, names))
+        for name in names:
+            print(f"{name:<{width}}  {configs.summary(name)}")
+        return 0
+    text = configs.text(args.name)
+    if args.action == "show":
+        print(text, end="")
+        return 0
+    out = Path(args.file)
+    if out.exists() and not args.force:
+        raise InputError(f"{out}: exists; choose another file or pass --force")
+    out.write_text(text, encoding="utf-8")
+    print(f"wrote {args.name} to {out}")
+    return 0
+
+
+def add_params(sub) -> None:
+    p = sub.add_parser(
+        "params",
+        help="list every --set key with its default, range and meaning",
+        description="Every key --set (and a TOML [params]/[problem]/[config] table) accepts. "
+        "colony and problem keys are dynamic (never recompile); config keys are static.",
+    )
+    p.set_defaults(func=_cmd_params)
+
+
+def _cmd_params(args) -> int:
+    from ..params import key_table
+
+    rows = [("key", "kind", "default", "allowed", "meaning"), *key_table()]
+    widths = [max(len(r[i]) for r in rows) for i in range(4)]
+    for r in rows:
+        print("  ".join(f"{c:<{w}}" for c, w in zip(r[:4], widths, strict=True)) + "  " + r[4])
+    return 0
 
 
 def add_maps(sub) -> None:
@@ -27,7 +85,7 @@ def add_maps(sub) -> None:
 
 
 def add_scen(sub) -> None:
-    from ..api import ALGORITHMS
+    from ..params import BUILTIN_ALGORITHMS as ALGORITHMS
 
     p = sub.add_parser(
         "scen",
@@ -127,14 +185,18 @@ def _executor(args) -> tuple[str, str | None]:
 
 
 def add_sweep(sub) -> None:
-    from ..batch import DEFAULT_BUDGET_MB
+    from ..memory import DEFAULT_BUDGET_MB
 
     p = sub.add_parser(
         "sweep",
         help="run a batched parameter sweep from a TOML file",
         description="Run every (parameter set x seed) of a sweep file in one compiled, sharded call.",
     )
-    p.add_argument("--config", required=True, help="sweep TOML file (e.g. configs/table1.toml)")
+    p.add_argument(
+        "--config",
+        required=True,
+        help="sweep TOML file or shipped name (e.g. table1; see tgaco config list)",
+    )
     p.add_argument(
         "--out",
         required=True,
@@ -163,7 +225,7 @@ def add_sweep(sub) -> None:
 
 
 def add_tune(sub) -> None:
-    from ..batch import DEFAULT_BUDGET_MB
+    from ..memory import DEFAULT_BUDGET_MB
 
     p = sub.add_parser(
         "tune",
@@ -173,7 +235,11 @@ def add_tune(sub) -> None:
             "and report tuned vs paper defaults vs the Table 1 grid's best on kept-apart maps."
         ),
     )
-    p.add_argument("--config", required=True, help="tune TOML file (e.g. configs/tune.toml)")
+    p.add_argument(
+        "--config",
+        required=True,
+        help="tune TOML file or shipped name (e.g. tune; see tgaco config list)",
+    )
     p.add_argument(
         "--out",
         metavar="DIR",

@@ -13,8 +13,9 @@ __all__ = ["add_plan"]
 
 
 def add_plan(sub) -> None:
-    from ..api import ALGORITHMS
     from ..maps import DEFAULT_MAP
+    from ..params import BUILTIN_ALGORITHMS as ALGORITHMS
+    from ..params import key_table
     from ..world import CORNER_RULES
 
     p = sub.add_parser(
@@ -45,7 +46,9 @@ def add_plan(sub) -> None:
         "--set",
         action="append",
         metavar="KEY=VALUE",
-        help="override a parameter or config key (repeatable)",
+        help="override a parameter or config key (repeatable); keys: "
+        + ", ".join(k for k, *_ in key_table())
+        + " (defaults, ranges and meanings: tgaco params)",
     )
     p.add_argument(
         "--free-is-one",

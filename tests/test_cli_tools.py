@@ -1,0 +1,93 @@
+"""`tgaco config`, `tgaco params` and --config by name: the shipped configurations and keys."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tomllib
+
+import pytest
+
+from tgaco_jax import configs
+from tgaco_jax.cli import main
+from tgaco_jax.params import COLONY_DEFAULTS, PARAM_RANGES, Config, key_table
+
+
+def run_cli(args, capsys):
+    rc = main(args)
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def test_config_list_names_every_shipped_file_with_its_first_comment(capsys):
+    rc, out, _ = run_cli(["config", "list"], capsys)
+    assert rc == 0
+    lines = out.splitlines()
+    assert [line.split()[0] for line in lines] == configs.names()
+    assert {"table1", "table2", "tune", "tgaco", "aco"} <= set(configs.names())
+    table1 = next(line for line in lines if line.startswith("table1 "))
+    assert "Table 1 of the paper" in table1
+
+
+def test_config_show_prints_the_file_and_init_copies_it(tmp_path, capsys):
+    rc, out, _ = run_cli(["config", "show", "table1"], capsys)
+    assert rc == 0 and tomllib.loads(out)["name"] == "table1"
+    f = tmp_path / "mine.toml"
+    rc, _, _ = run_cli(["config", "init", "table1", str(f)], capsys)
+    assert rc == 0 and f.read_text() == out
+    f.write_text("edited")
+    rc, _, err = run_cli(["config", "init", "table1", str(f)], capsys)
+    assert rc == 2 and "exists" in err and "--force" in err and f.read_text() == "edited"
+    rc, _, _ = run_cli(["config", "init", "table1", str(f), "--force"], capsys)
+    assert rc == 0 and f.read_text() == out
+
+
+def test_an_unknown_config_name_is_one_line_listing_the_shipped_ones(capsys):
+    rc, _, err = run_cli(["config", "show", "tabel1"], capsys)
+    assert rc == 2 and len(err.strip().splitlines()) == 1
+    assert "'tabel1'" in err and "table1" in err
+
+
+def test_config_option_takes_a_shipped_name_from_anywhere(tmp_path, monkeypatch, capsys):
+    """--config tgaco works outside a clone (the file comes from the package data)."""
+    monkeypatch.chdir(tmp_path)
+    rc, out, err = run_cli(
+        ["plan", "--config", "tgaco", "--set", "n_ants=4", "--set", "n_iters=2"], capsys
+    )
+    assert rc in (0, 1), err
+    rc, _, err = run_cli(["plan", "--config", "nothing-here"], capsys)
+    assert rc == 2 and "no such file, and not a shipped configuration" in err
+
+
+def test_params_lists_every_set_key_with_its_default_and_range(capsys):
+    rc, out, _ = run_cli(["params"], capsys)
+    assert rc == 0
+    keys = [line.split()[0] for line in out.splitlines()[1:]]
+    fields = [f.name for f in Config.__dataclass_fields__.values()]
+    assert keys == [*PARAM_RANGES, *fields]
+    row = {r[0]: r for r in key_table()}
+    assert row["beta"][1:4] == ("colony", f"{COLONY_DEFAULTS['beta']:g}", "[0, 50]")
+    assert row["rho"][3] == "[0, 1]" and row["q"][3] == "(0, inf)"
+    assert row["l_max"][1:3] == ("problem", "inf")
+    assert row["pheromone"][1:4] == ("config", "node", "node | edge")
+    assert row["postopt"][2:4] == ("false", "true | false")
+    assert all(r[4] for r in key_table())  # every key has a meaning
+
+
+def test_plan_help_names_the_set_keys(capsys):
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    out = capsys.readouterr().out
+    assert "tgaco params" in out and "turn_penalty" in out and "n_ants" in out
+
+
+def test_the_parser_and_help_do_not_import_jax():
+    """Building the parser (`tgaco --help`) imports neither JAX nor matplotlib."""
+    code = (
+        "import sys\n"
+        "from tgaco_jax.cli import build_parser\n"
+        "build_parser()\n"
+        "print(sorted(m for m in ('jax', 'matplotlib') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
