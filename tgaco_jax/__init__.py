@@ -9,6 +9,7 @@ The public API, by name::
     (tgaco_jax.tune.tune, TuneResult: evolution-strategies tuning with optax, kept in its module)
     load_map, list_maps, save_map, MapData     maps: built-ins, .npy/.npz/.3dmap files
     make_world, legal_move_mask, World, MOVES, CORNER_RULES      the world model (§2.1)
+    inflate                                    obstacles grown by a vehicle's radius
     check_path, is_valid_path, path_metrics    metrics and the validity check (Eqs. 1–4)
     Config, ColonyParams, make_colony_params   static config and colony parameters
     Problem, make_problem                      the problem: Eq. (1) weights and Eqs. (2)-(4) limits
@@ -28,7 +29,7 @@ from .result import PlanResult, load_result
 # imported now (JAX with it): the package `tgaco_jax.smooth` and its function `smooth` share a
 # name, and a lazy import would leave the module where the function belongs
 from .smooth import SmoothResult, smooth  # noqa: E402
-from .world import CORNER_RULES, MOVES, World, legal_move_mask, make_world
+from .world import CORNER_RULES, MOVES, World, inflate, legal_move_mask, make_world
 
 #: names imported on first use: they pull in JAX (the planners), the batch machinery or
 #: matplotlib (viz), which ``import tgaco_jax`` need not pay for (``tgaco --help`` stays fast)
@@ -71,6 +72,7 @@ __all__ = [
     "SweepSpec",
     "World",
     "check_path",
+    "inflate",
     "is_valid_path",
     "legal_move_mask",
     "load_sweep_config",

@@ -23,8 +23,23 @@ __all__ = ["ALGORITHMS", "plan", "prepare_world", "resolve_map"]
 ALGORITHMS: tuple[str, ...] = tuple(PLANNERS)
 
 
-def resolve_map(map_spec) -> MapData:
-    """A :class:`MapData` from a built-in name, a file path, a ``MapData``, a ``World`` or an array."""
+def resolve_map(map_spec, *, free_is_one: bool = False, threshold: float | None = None) -> MapData:
+    """A :class:`MapData` from a built-in name, a file path, a ``MapData``, a ``World`` or an array.
+
+    ``free_is_one`` and ``threshold`` (see :func:`~tgaco_jax.world.as_occupancy`) read an
+    array or a ``.npy``/``.npz`` file; a ``MapData``, a ``World`` and a built-in map are
+    already ``True = blocked`` and refuse them."""
+    if free_is_one or threshold is not None:
+        if isinstance(map_spec, str | Path):
+            return load_map(map_spec, free_is_one=free_is_one, threshold=threshold)
+        if isinstance(map_spec, MapData | World):
+            what = "free_is_one" if free_is_one else "threshold"
+            raise InputError(
+                f"{what} applies to arrays and .npy/.npz files; a {type(map_spec).__name__} is "
+                "already an occupancy (True = blocked)"
+            )
+        occ = as_occupancy(map_spec, free_is_one=free_is_one, threshold=threshold)
+        return MapData(name="array", occupancy=occ, start=None, goal=None)
     if isinstance(map_spec, MapData):
         return map_spec
     if isinstance(map_spec, World):
@@ -40,15 +55,21 @@ def resolve_map(map_spec) -> MapData:
 
 
 def prepare_world(
-    map_spec, start=None, goal=None, rule: str | None = None
+    map_spec,
+    start=None,
+    goal=None,
+    rule: str | None = None,
+    *,
+    free_is_one: bool = False,
+    threshold: float | None = None,
 ) -> tuple[MapData, World]:
     """Load and validate a map and its endpoints; the map's own or the opposite corners by default.
 
     ``rule``: the corner rule; default the rule of a given :class:`World`, else ``strict``. A
     ``World`` with no other rule or endpoints asked for is used as it is (its legal-move mask
-    is not computed again).
+    is not computed again). ``free_is_one``, ``threshold``: see :func:`resolve_map`.
     """
-    md = resolve_map(map_spec)
+    md = resolve_map(map_spec, free_is_one=free_is_one, threshold=threshold)
     if isinstance(map_spec, World):
         if rule is not None and rule != map_spec.rule:
             raise InputError(
@@ -87,6 +108,8 @@ def plan(
     rule: str | None = None,
     memory_budget_mb: float | None = None,
     key=None,
+    free_is_one: bool = False,
+    threshold: float | None = None,
 ) -> PlanResult:
     """Plan a path from ``start`` to ``goal`` on a map.
 
@@ -115,6 +138,10 @@ def plan(
       memory_budget_mb: refuse, before anything is compiled or allocated, a plan whose memory
         estimate (:mod:`tgaco_jax.memory`) exceeds this many MiB (default: the memory
         available), with one ``ValueError`` that says which setting would fit.
+      free_is_one: the array or ``.npy``/``.npz`` file uses the paper's convention
+        (0 = obstacle, 1 = free).
+      threshold: the array or file holds other numbers (occupancy probabilities, 0–255):
+        values ``>= threshold`` count as 1 (blocked; free with ``free_is_one``).
 
     Returns:
       a :class:`PlanResult`; ``success=False`` with a reason when no path was found.
@@ -134,7 +161,7 @@ def plan(
     colony = planner.kind == "colony"
     cfg, colony_params, prob = resolve(algorithm if colony else "tgaco", params, config, problem)
     t0 = time.perf_counter()
-    md = resolve_map(map_spec)
+    md = resolve_map(map_spec, free_is_one=free_is_one, threshold=threshold)
     t1 = time.perf_counter()
     md, world = prepare_world(map_spec if isinstance(map_spec, World) else md, start, goal, rule)
     t2 = time.perf_counter()

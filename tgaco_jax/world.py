@@ -19,6 +19,7 @@ computed once per map as a 26-bit mask per cell (:func:`legal_move_mask`).
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -54,6 +55,7 @@ __all__ = [
     # the world model
     "World",
     "as_occupancy",
+    "inflate",
     "parse_cell",
     "check_cell",
     "legal_move_mask",
@@ -74,30 +76,56 @@ class World(NamedTuple):
     rule: str = "strict"  # the corner rule the legal mask was computed under
 
 
-def as_occupancy(array, *, name: str = "map", free_is_one: bool = False) -> np.ndarray:
+def as_occupancy(
+    array, *, name: str = "map", free_is_one: bool = False, threshold: float | None = None
+) -> np.ndarray:
     """Validate a 3D occupancy array and return it as ``bool[X, Y, Z]`` (True = blocked).
 
     Args:
-      array: a boolean array, or a numeric array holding only 0 and 1.
+      array: a boolean array, or a numeric array holding only 0 and 1 (any numbers with
+        ``threshold``).
       name: how the array is named in error messages (a file name, for example).
       free_is_one: the paper's convention (§2.1): 0 = obstacle, 1 = free. Off by default,
         where 1/True = blocked.
+      threshold: for numeric maps of other values (occupancy probabilities, 0–255 scans): a
+        cell's value ``>= threshold`` counts as 1 (blocked; free with ``free_is_one``). A
+        finite number; NaN cells are refused either way.
     """
     a = np.asarray(array)
     if a.ndim != 3:
         raise InputError(f"{name}: occupancy must be a 3D array, got shape {a.shape}")
     if min(a.shape) < 1:
         raise InputError(f"{name}: occupancy must have at least one cell per axis, got {a.shape}")
+    numeric = np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)
+    if threshold is not None:
+        if isinstance(threshold, bool) or not isinstance(
+            threshold, int | float | np.integer | np.floating
+        ):
+            raise InputTypeError(f"threshold must be a number, got {threshold!r}")
+        if not math.isfinite(float(threshold)):
+            raise InputError(f"threshold must be a finite number, got {threshold!r}")
+        if not numeric:
+            raise InputTypeError(
+                f"{name}: threshold applies to numeric maps, got dtype {a.dtype}"
+            )
     if a.dtype == np.bool_:
         occ = a
-    elif np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating):
-        bad = ~((a == 0) | (a == 1))
-        if bad.any():
-            idx = tuple(int(i) for i in np.argwhere(bad)[0])
-            raise InputError(
-                f"{name}: occupancy must be boolean-like (only 0 and 1), found {show(a[idx])} at {idx}"
-            )
-        occ = a.astype(bool)
+    elif numeric:
+        if np.issubdtype(a.dtype, np.floating) and np.isnan(a).any():
+            idx = tuple(int(i) for i in np.argwhere(np.isnan(a))[0])
+            raise InputError(f"{name}: occupancy holds NaN at {idx}")
+        if threshold is not None:
+            occ = a >= threshold
+        else:
+            bad = ~((a == 0) | (a == 1))
+            if bad.any():
+                idx = tuple(int(i) for i in np.argwhere(bad)[0])
+                raise InputError(
+                    f"{name}: occupancy must be boolean-like (only 0 and 1), found "
+                    f"{show(a[idx])} at {idx}; for other values give a threshold "
+                    "(threshold=T / --threshold T: values >= T are blocked)"
+                )
+            occ = a.astype(bool)
     else:
         raise InputTypeError(
             f"{name}: occupancy must be a boolean or 0/1 numeric array, got dtype {a.dtype}"
@@ -105,6 +133,46 @@ def as_occupancy(array, *, name: str = "map", free_is_one: bool = False) -> np.n
     if free_is_one:
         occ = ~occ
     return np.ascontiguousarray(occ)
+
+
+def inflate(occupancy, radius: float, *, edges: bool = False) -> np.ndarray:
+    """Obstacles grown by a vehicle's radius: ``bool[X, Y, Z]``, True = blocked.
+
+    A cell is blocked in the result when its centre lies within ``radius`` cells (Euclidean,
+    inclusive) of the centre of a blocked cell: the dilation by the ball
+    ``{d ∈ Z³ : |d| ≤ radius}``, exact. Plan on the result to keep a vehicle of that radius
+    (in cells, measured centre to centre) clear of every obstacle; ``radius = 0`` returns the
+    map as it is.
+
+    Args:
+      occupancy: ``bool[X, Y, Z]`` (True = blocked), or anything :func:`as_occupancy` takes.
+      radius: the ball's radius in cells, a finite number ``>= 0``.
+      edges: also grow the map's boundary (everything outside the map counts as blocked),
+        so that the vehicle keeps ``radius`` from the edges too.
+    """
+    occ = as_occupancy(occupancy)
+    if isinstance(radius, bool) or not isinstance(radius, int | float | np.integer | np.floating):
+        raise InputTypeError(f"inflate radius must be a number of cells, got {radius!r}")
+    r = float(radius)
+    if not (math.isfinite(r) and r >= 0.0):
+        raise InputError(f"inflate radius must be a finite number >= 0 cells, got {radius!r}")
+    k = int(math.floor(r))
+    if k == 0:
+        return occ.copy()
+    X, Y, Z = occ.shape
+    pad = np.pad(occ, k, constant_values=bool(edges))
+    out = np.zeros_like(occ)
+    rng = range(-k, k + 1)
+    for dx in rng:
+        for dy in rng:
+            if dx * dx + dy * dy > r * r:
+                continue
+            # the z-extent of the ball in this (dx, dy) column, as one OR over a window
+            h = int(math.floor(math.sqrt(max(r * r - dx * dx - dy * dy, 0.0)) + 1e-9))
+            col = pad[k + dx : k + dx + X, k + dy : k + dy + Y]
+            for dz in range(-h, h + 1):
+                out |= col[:, :, k + dz : k + dz + Z]
+    return out
 
 
 def parse_cell(value, *, what: str = "cell") -> np.ndarray:

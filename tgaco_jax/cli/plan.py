@@ -56,6 +56,19 @@ def add_plan(sub) -> None:
         help="the map file uses the paper's convention 0 = obstacle, 1 = free",
     )
     p.add_argument(
+        "--threshold",
+        type=float,
+        metavar="T",
+        help="the map file holds other numbers (occupancy probabilities, 0-255): values >= T "
+        "are blocked (free with --free-is-one)",
+    )
+    p.add_argument(
+        "--inflate",
+        type=float,
+        metavar="R",
+        help="grow every obstacle by a ball of R cells (a vehicle's radius) before planning",
+    )
+    p.add_argument(
         "--memory-budget",
         type=float,
         metavar="MB",
@@ -161,9 +174,21 @@ def _cmd_plan(args) -> int:
     from ..maps import load_map
 
     t0 = time.perf_counter()
-    md = load_map(args.map, free_is_one=True) if args.free_is_one else resolve_map(args.map)
+    if args.free_is_one or args.threshold is not None:
+        md = load_map(args.map, free_is_one=args.free_is_one, threshold=args.threshold)
+    else:
+        md = resolve_map(args.map)
     t1 = time.perf_counter()
-    md, world = prepare_world(md, args.start, args.goal, rule)
+    if args.inflate:
+        from ..world import inflate
+
+        md = md._replace(occupancy=inflate(md.occupancy, args.inflate))
+    try:
+        md, world = prepare_world(md, args.start, args.goal, rule)
+    except InputError as e:
+        if not args.inflate:
+            raise
+        raise InputError(f"{e} (on the map grown by --inflate {args.inflate:g})") from None
     t2 = time.perf_counter()
     # prepared once: plan() reuses its legal-move mask
     res = plan(
@@ -175,6 +200,11 @@ def _cmd_plan(args) -> int:
         memory_budget_mb=args.memory_budget,
     )
     res.extras["map"] = md.name
+    res.extras["map_options"] = {
+        "free_is_one": bool(args.free_is_one),
+        "threshold": args.threshold,
+        "inflate": args.inflate or 0.0,
+    }
     res.extras["times"].update(load_s=t1 - t0, prepare_s=t2 - t1)
     smooth_res = None
     if args.smooth:

@@ -75,12 +75,15 @@ class Scenario(NamedTuple):
 # --------------------------------------------------------------------------- NumPy files
 
 
-def load_npy(path: PathLike, *, free_is_one: bool = False) -> np.ndarray:
+def load_npy(
+    path: PathLike, *, free_is_one: bool = False, threshold: float | None = None
+) -> np.ndarray:
     """Read a ``.npy`` occupancy array, ``bool[X, Y, Z]`` (True = blocked).
 
     Args:
       path: the file.
       free_is_one: the paper's convention (0 = obstacle, 1 = free) instead of ours.
+      threshold: values ``>= threshold`` count as 1 (see :func:`~tgaco_jax.world.as_occupancy`).
     """
     p = Path(path)
     try:
@@ -91,7 +94,7 @@ def load_npy(path: PathLike, *, free_is_one: bool = False) -> np.ndarray:
         raise InputError(f"{p}: not a readable .npy array without pickles ({e})") from None
     if not isinstance(a, np.ndarray):
         raise InputError(f"{p}: expected a single .npy array, got {type(a).__name__}")
-    return as_occupancy(a, name=str(p), free_is_one=free_is_one)
+    return as_occupancy(a, name=str(p), free_is_one=free_is_one, threshold=threshold)
 
 
 def _unpack_bits(npz, where: str) -> np.ndarray:
@@ -120,7 +123,9 @@ def _optional_cell(npz, key: str, occ: np.ndarray, where: str) -> np.ndarray | N
     return check_cell(occ, cell, what=what)
 
 
-def load_npz(path: PathLike, *, free_is_one: bool = False) -> MapData:
+def load_npz(
+    path: PathLike, *, free_is_one: bool = False, threshold: float | None = None
+) -> MapData:
     """Read a ``.npz`` map.
 
     The occupancy is the array ``occupancy``, or the packed pair ``occupancy_bits`` +
@@ -131,6 +136,7 @@ def load_npz(path: PathLike, *, free_is_one: bool = False) -> MapData:
     Args:
       path: the file.
       free_is_one: the paper's convention (0 = obstacle, 1 = free) instead of ours.
+      threshold: values ``>= threshold`` count as 1 (see :func:`~tgaco_jax.world.as_occupancy`).
     """
     p = Path(path)
     where = str(p)
@@ -160,7 +166,7 @@ def load_npz(path: PathLike, *, free_is_one: bool = False) -> MapData:
             if str(e).startswith(where):
                 raise
             raise InputError(f"{p}: cannot read the occupancy array ({e})") from None
-        occ = as_occupancy(raw, name=where, free_is_one=free_is_one)
+        occ = as_occupancy(raw, name=where, free_is_one=free_is_one, threshold=threshold)
         start = _optional_cell(npz, "start", occ, where)
         goal = _optional_cell(npz, "goal", occ, where)
         name = str(np.asarray(npz["name"])) if "name" in keys else p.name

@@ -16,7 +16,9 @@ from .io import MAP_SUFFIXES, MapData, PathLike, file_suffix, load_3dmap, load_n
 __all__ = ["load_map"]
 
 
-def load_map(spec: PathLike, *, free_is_one: bool = False) -> MapData:
+def load_map(
+    spec: PathLike, *, free_is_one: bool = False, threshold: float | None = None
+) -> MapData:
     """Load a built-in map by name, or a map file by path (``.npy``, ``.npz``, ``.3dmap``).
 
     A built-in name wins over a file of the same name. Files without start and goal give
@@ -26,11 +28,15 @@ def load_map(spec: PathLike, *, free_is_one: bool = False) -> MapData:
       spec: a built-in name (see :func:`tgaco_jax.maps.list_maps`) or a file path.
       free_is_one: for ``.npy``/``.npz`` files stored in the paper's convention
         (0 = obstacle, 1 = free). Not allowed for ``.3dmap`` and built-in maps.
+      threshold: for ``.npy``/``.npz`` files of other numbers (occupancy probabilities,
+        0–255 scans): values ``>= threshold`` count as 1. Not allowed for ``.3dmap`` and
+        built-in maps.
     """
+    what = "free_is_one" if free_is_one else "threshold" if threshold is not None else None
     if isinstance(spec, str) and spec in builtin_names():
-        if free_is_one:
+        if what:
             raise InputError(
-                f"{spec}: free_is_one applies to .npy/.npz files only; built-in maps are True = blocked"
+                f"{spec}: {what} applies to .npy/.npz files only; built-in maps are True = blocked"
             )
         return builtin_map(spec)
     p = Path(spec)
@@ -42,13 +48,15 @@ def load_map(spec: PathLike, *, free_is_one: bool = False) -> MapData:
             f"{kind} {str(spec)!r}: neither an existing file nor a built-in map; built-in maps: {known}"
         )
     if suffix == ".npy":
-        return MapData(p.name, load_npy(p, free_is_one=free_is_one), None, None)
+        return MapData(
+            p.name, load_npy(p, free_is_one=free_is_one, threshold=threshold), None, None
+        )
     if suffix == ".npz":
-        return load_npz(p, free_is_one=free_is_one)
+        return load_npz(p, free_is_one=free_is_one, threshold=threshold)
     if suffix == ".3dmap":
-        if free_is_one:
+        if what:
             raise InputError(
-                f"{p}: free_is_one applies to .npy/.npz files only; a .3dmap lists blocked voxels"
+                f"{p}: {what} applies to .npy/.npz files only; a .3dmap lists blocked voxels"
             )
         return MapData(p.name, load_3dmap(p), None, None)
     if suffix == ".3dscen":
