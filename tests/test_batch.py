@@ -130,6 +130,22 @@ def test_chunks_are_written_atomically_and_resume_skips_them(tmp_path):
     chunks = sorted(out.glob("runs_*.json"))
     assert len(chunks) == first.n_chunks and (out / "manifest.json").exists()
     assert not list(out.glob(".*.tmp"))
+    # runs.csv: one row a run, the parameters, the seed and the figures of each run
+    import csv
+
+    with (out / "runs.csv").open() as fh:
+        table = list(csv.DictReader(fh))
+    assert len(table) == len(first.results) == len(SETS) * len(SEEDS)
+    for row, r, k, seed in zip(table, first.results, first.set_index, first.seeds, strict=True):
+        assert int(row["seed"]) == int(seed) and int(row["set"]) == int(k)
+        for name, v in first.spec.param_sets[int(k)].items():
+            assert float(row[name]) == pytest.approx(float(v))
+        assert row["success"] == str(r.success)
+        if r.success:
+            assert float(row["objective"]) == pytest.approx(r.objective, rel=1e-12)
+            assert int(row["turns"]) == r.turns
+        else:
+            assert row["objective"] == "" and row["distance"] == ""
     # simulate an interruption: drop the last chunk, then resume
     chunks[-1].unlink()
     again = sweep(

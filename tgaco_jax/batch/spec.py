@@ -115,6 +115,49 @@ class SweepResult:
         """``float[B]`` of a result field (``objective``, ``distance``, ``turns``, ...)."""
         return np.array([float(getattr(r, name)) for r in self.results])
 
+    def rows(self) -> list[dict[str, Any]]:
+        """One dict per run, in order: ``run``, ``set``, ``label``, every parameter of its set,
+        ``seed``, ``success``, ``distance``, ``total_angle_deg``, ``turns``, ``objective``,
+        ``runtime_s``, ``compile_s``, ``message`` (the columns of :meth:`write_csv`)."""
+        out = []
+        for i, (r, k, seed) in enumerate(
+            zip(self.results, self.set_index, self.seeds, strict=True)
+        ):
+            row: dict[str, Any] = {"run": i, "set": int(k), "label": self.spec.labels[int(k)]}
+            row.update({name: float(v) for name, v in self.spec.param_sets[int(k)].items()})
+            row.update(
+                seed=int(seed),
+                success=bool(r.success),
+                distance=float(r.distance),
+                total_angle_deg=float(r.total_angle_deg),
+                turns=int(r.turns),
+                objective=float(r.objective),
+                runtime_s=float(r.runtime_s),
+                compile_s=float(r.compile_s),
+                message=r.message,
+            )
+            out.append(row)
+        return out
+
+    def write_csv(self, file: str | Path) -> Path:
+        """Write :meth:`rows` as CSV (a header line, one line per run). A failed run's figures
+        (distance, angle, turns, objective) are empty cells, not ``inf`` or -1, so a spreadsheet
+        or ``pandas.read_csv`` reads them as missing; an infinite parameter is ``inf``."""
+        import csv
+
+        rows = self.rows()
+        p = Path(file)
+        names = list(rows[0]) if rows else ["run"]
+        with p.open("w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=names)
+            w.writeheader()
+            figures = ("distance", "total_angle_deg", "turns", "objective")
+            for row in rows:
+                w.writerow(
+                    {k: ("" if k in figures and not row["success"] else v) for k, v in row.items()}
+                )
+        return p
+
     def summary(self) -> list[dict[str, Any]]:
         """Per parameter set: mean ± std over seeds of the metrics of successful runs."""
         out = []

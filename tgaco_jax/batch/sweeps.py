@@ -231,7 +231,8 @@ def sweep(
       devices: the devices to shard over (default ``jax.devices()``).
       width: runs one device advances in lockstep (a ``vmap``); 0 = the whole chunk;
         default :func:`default_width` (1 on CPUs, 0 on accelerators).
-      out_dir: write ``manifest.json`` and one ``runs_LO_HI.json`` per chunk there.
+      out_dir: write ``manifest.json`` and one ``runs_LO_HI.json`` per chunk there, and at
+        the end ``runs.csv`` (one row per run: :meth:`SweepResult.write_csv`).
       resume: reuse the runs already in ``out_dir`` (the sweep and the map must be the
         same; the chunking may differ) and run only the chunks with missing runs.
       progress: show a progress bar (runs done, runs/s, ETA).
@@ -271,7 +272,7 @@ def sweep(
     compile_s, t_run, n_chunks, traces = _run_chunks(
         su, records, out_path, progress, executor, address
     )
-    return SweepResult(
+    res = SweepResult(
         spec=spec,
         results=[record_result(r) for r in records],  # type: ignore[arg-type]
         set_index=su.set_idx,
@@ -283,6 +284,9 @@ def sweep(
         n_devices=len(su.devices),
         traces=traces,
     )
+    if out_path is not None:
+        res.write_csv(out_path / "runs.csv")
+    return res
 
 
 def summary_markdown(res: SweepResult) -> str:
