@@ -110,6 +110,7 @@ def plan(
     key=None,
     free_is_one: bool = False,
     threshold: float | None = None,
+    time_limit: float | None = None,
 ) -> PlanResult:
     """Plan a path from ``start`` to ``goal`` on a map.
 
@@ -142,6 +143,10 @@ def plan(
         (0 = obstacle, 1 = free).
       threshold: the array or file holds other numbers (occupancy probabilities, 0–255):
         values ``>= threshold`` count as 1 (blocked; free with ``free_is_one``).
+      time_limit: an anytime plan for the colonies: seconds of run time after which the
+        best path so far is returned (iterations run in blocks of a tenth of ``n_iters``;
+        ``extras["iterations_run"]`` says how many ran). The exact planners always finish
+        and refuse it.
 
     Returns:
       a :class:`PlanResult`; ``success=False`` with a reason when no path was found.
@@ -159,13 +164,19 @@ def plan(
                     "use tgaco_jax.sweep for several"
                 )
     colony = planner.kind == "colony"
+    if time_limit is not None and not colony:
+        raise InputError(
+            f"time_limit applies to the colony planners; {algorithm} is exact and runs to the end"
+        )
     cfg, colony_params, prob = resolve(algorithm if colony else "tgaco", params, config, problem)
     t0 = time.perf_counter()
     md = resolve_map(map_spec, free_is_one=free_is_one, threshold=threshold)
     t1 = time.perf_counter()
     md, world = prepare_world(map_spec if isinstance(map_spec, World) else md, start, goal, rule)
     t2 = time.perf_counter()
-    extra = {} if key is None else {"key": key}
+    extra: dict[str, Any] = {} if key is None else {"key": key}
+    if time_limit is not None:
+        extra["time_limit"] = time_limit
     res = planner.plan(
         world,
         prob,

@@ -56,6 +56,13 @@ def add_plan(sub) -> None:
         help="the map file uses the paper's convention 0 = obstacle, 1 = free",
     )
     p.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="SECONDS",
+        help="anytime colony: stop after this much run time (checked every tenth of the "
+        "iterations) and return the best path so far",
+    )
+    p.add_argument(
         "--threshold",
         type=float,
         metavar="T",
@@ -117,6 +124,13 @@ def _plan_rows(res, md, world, cfg, prob, args, smooth_res) -> list[tuple[str, o
     if cfg is not None:
         rows.insert(4, ("seed", args.seed))
         rows.append(("ants x iterations", f"{cfg.n_ants} x {cfg.n_iters}"))
+        if "iterations_run" in res.extras:
+            rows.append(
+                (
+                    "iterations run",
+                    f"{res.extras['iterations_run']} (time limit {res.extras['time_limit_s']:g} s)",
+                )
+            )
     rows.append(("message", res.message))
     if smooth_res is not None:
         b, a = smooth_res.before, smooth_res.after
@@ -198,6 +212,7 @@ def _cmd_plan(args) -> int:
         config=cfg,
         seed=args.seed,
         memory_budget_mb=args.memory_budget,
+        time_limit=args.time_limit,
     )
     res.extras["map"] = md.name
     res.extras["map_options"] = {

@@ -19,7 +19,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..engine.colony import ColonyOutput, device_world, run
+from ..engine.colony import ColonyOutput, IterStats, colony_step, device_world, init, run
 from ..errors import InputError, InputTypeError
 from ..params import ColonyParams, Config, resolve
 from ..problem import Problem
@@ -108,6 +108,106 @@ def compiled_run(world_dev, problem_dev, params: ColonyParams, config: Config):
     return exe, time.perf_counter() - t0, len(traces)
 
 
+#: The clock of a time-limited run (a test may stand in another).
+_clock = time.perf_counter
+
+
+def anytime_blocks(config: Config) -> int:
+    """Iterations per block of a time-limited run: a tenth of ``n_iters`` (at least 1), so
+    that the limit is checked ten times and overshoots by at most one block."""
+    return max(1, -(-config.n_iters // 10))
+
+
+def compiled_anytime(world_dev, problem_dev, params: ColonyParams, config: Config):
+    """The two programs of a time-limited run: ``(init_exe, block_exe, compile_s, traces)``.
+
+    ``block_exe(state, world, problem, params) -> (state, IterStats[block])`` runs the next
+    :func:`anytime_blocks` iterations of :func:`~tgaco_jax.engine.colony.run`'s scan (the
+    same steps, so its states after ``k`` iterations are those of a full run); an iteration
+    past ``n_iters`` leaves the state as it is (its stats are NaN and dropped)."""
+    block = anytime_blocks(config)
+    key = (
+        "anytime",
+        block,
+        config,
+        tuple(world_dev.legal.shape),
+        None if world_dev.geo is None else tuple(world_dev.geo.shape),
+        jax.tree.structure((problem_dev, params)),
+        tuple(np.shape(x) for x in (*problem_dev, *params)),
+    )
+    hit = _COMPILED.get(key)
+    if hit is not None:
+        return (*hit, 0.0, 0)
+    traces = []
+
+    def start(key, world, problem, params, config):
+        traces.append(1)
+        return init(key, world, problem, params, config)
+
+    def blocks(state, world, problem, params, config):
+        traces.append(1)
+        step = colony_step(world, problem, params, config)
+        idle = IterStats(*([jnp.float32(jnp.nan)] * len(IterStats._fields)))
+
+        def body(s, _):
+            return jax.lax.cond(s.t < config.n_iters, step, lambda s: (s, idle), s)
+
+        return jax.lax.scan(body, state, None, length=block)
+
+    t0 = time.perf_counter()
+    args = (world_dev, problem_dev, params, config)
+    init_exe = jax.jit(start, static_argnums=4).lower(jax.random.key(0), *args).compile()
+    state = jax.eval_shape(lambda k: init(k, *args), jax.random.key(0))
+    block_exe = jax.jit(blocks, static_argnums=4).lower(state, *args).compile()
+    if len(_COMPILED) >= _MAX_COMPILED:
+        _COMPILED.pop(next(iter(_COMPILED)))
+    _COMPILED[key] = (init_exe, block_exe)
+    return init_exe, block_exe, time.perf_counter() - t0, len(traces)
+
+
+def _run_anytime(dev, prob_dev, p, cfg: Config, key, time_limit: float):
+    """Blocks of iterations until ``n_iters`` or ``time_limit`` seconds (checked after each
+    block): ``(ColonyOutput of the iterations run, iterations run, compile_s, traces, run_s)``."""
+    init_exe, block_exe, compile_s, traces = compiled_anytime(dev, prob_dev, p, cfg)
+    t0 = _clock()
+    state = init_exe(key, dev, prob_dev, p)
+    parts = []
+    done = 0
+    while done < cfg.n_iters:
+        state, stats = block_exe(state, dev, prob_dev, p)
+        jax.block_until_ready(state.best_f)
+        parts.append(stats)
+        done = min(cfg.n_iters, done + anytime_blocks(cfg))
+        if _clock() - t0 >= time_limit:
+            break
+    run_s = _clock() - t0
+    hist = {
+        k: np.concatenate([np.asarray(getattr(st, k)) for st in parts])[:done]
+        for k in IterStats._fields
+    }
+    out = ColonyOutput(
+        best_cells=state.best_cells,
+        best_depth=state.best_depth,
+        best_objective=state.best_f,
+        history=hist,
+        useful_steps=jnp.float32(hist["ant_steps"].sum()),
+    )
+    return out, done, compile_s, traces, run_s
+
+
+def check_time_limit(time_limit) -> float | None:
+    """``None`` (no limit) or a number of seconds > 0 (``inf``: no limit, in blocks)."""
+    if time_limit is None:
+        return None
+    if isinstance(time_limit, bool) or not isinstance(
+        time_limit, int | float | np.integer | np.floating
+    ):
+        raise InputTypeError(f"time_limit must be a number of seconds, got {time_limit!r}")
+    if not float(time_limit) > 0:
+        raise InputError(f"time_limit must be a number of seconds > 0, got {time_limit!r}")
+    return float(time_limit)
+
+
 def world_geo(world: World, cfg: Config, geodesic_weights):
     """The geodesic field when ``cfg.geo_field`` (else None); a nonzero weight needs it.
 
@@ -152,6 +252,7 @@ def plan_colony(
     geo=None,
     memory_budget_mb: float | None = None,
     key=None,
+    time_limit: float | None = None,
 ) -> PlanResult:
     """Plan with a colony algorithm on a prepared :class:`~tgaco_jax.world.World`.
 
@@ -163,20 +264,45 @@ def plan_colony(
     ``InputError`` saying what fits) a run whose memory estimate exceeds it, before anything
     is compiled; default the memory available. ``key``: a ``jax.random.key`` to use instead
     of ``seed`` (a raw ``uint32[2]`` key is wrapped).
+
+    ``time_limit``: seconds of run time (after compilation) for an anytime plan: the
+    iterations run in blocks of :func:`anytime_blocks`, the clock is read after each block,
+    and the best path of the iterations that ran is returned once the limit has passed (or
+    after ``n_iters``); ``extras["iterations_run"]`` says how many ran. The iterations are
+    those of a full run, so a run stopped after ``k`` iterations returns what a run of ``k``
+    iterations found (with the early/late split of Eq. 11 placed as for ``n_iters``).
     """
+    time_limit = check_time_limit(time_limit)
     cfg, p, prob = resolve(algorithm, params, config, problem)
     check_colony_memory(world.occupancy.shape, cfg, memory_budget_mb)
     t_geo = time.perf_counter()
     geo = world_geo(world, cfg, [float(p.geodesic)]) if geo is None else geo
     t_geo = time.perf_counter() - t_geo
     dev = device_world(world, geo)
-    exe, compile_s, traces = compiled_run(dev, prob.device(), p, cfg)
     key = jax.random.key(int(seed)) if key is None else run_key(key)
-    t0 = time.perf_counter()
-    out = jax.block_until_ready(exe(key, dev, prob.device(), p))
-    runtime_s = time.perf_counter() - t0
-    res = colony_result(algorithm, out, world, prob, cfg, runtime_s=runtime_s, compile_s=compile_s)
+    done = cfg.n_iters
+    if time_limit is None:
+        exe, compile_s, traces = compiled_run(dev, prob.device(), p, cfg)
+        t0 = time.perf_counter()
+        out = jax.block_until_ready(exe(key, dev, prob.device(), p))
+        runtime_s = time.perf_counter() - t0
+    else:
+        out, done, compile_s, traces, runtime_s = _run_anytime(
+            dev, prob.device(), p, cfg, key, time_limit
+        )
+    res = colony_result(
+        algorithm, out, world, prob, cfg, runtime_s=runtime_s, compile_s=compile_s, iters=done
+    )
     res.extras["traces"] = traces
+    if time_limit is not None:
+        res.extras.update(
+            time_limit_s=time_limit, iterations_run=done, block_iterations=anytime_blocks(cfg)
+        )
+        if done < cfg.n_iters:
+            res.message += (
+                f"; stopped by the time limit of {time_limit:g} s after {done} of "
+                f"{cfg.n_iters} iterations"
+            )
     res.extras["times"] = {"geodesic_s": t_geo, "compile_s": compile_s, "run_s": runtime_s}
     return res
 
@@ -274,8 +400,12 @@ def colony_result(
     *,
     runtime_s=0.0,
     compile_s=0.0,
+    iters: int | None = None,
 ) -> PlanResult:
-    """Turn one engine output into a :class:`PlanResult` scored with ``problem`` (float64)."""
+    """Turn one engine output into a :class:`PlanResult` scored with ``problem`` (float64).
+
+    ``iters``: the iterations that ran (a time-limited run), default ``cfg.n_iters``."""
+    iters = cfg.n_iters if iters is None else iters
     hist = {k: np.asarray(v, dtype=np.float64) for k, v in out.history.items()}
     steps = float(out.useful_steps)
     max_steps = cfg.steps_for(world.occupancy.shape)
@@ -288,13 +418,13 @@ def colony_result(
     }
     path = output_path(out, world.occupancy.shape)
     if len(path) == 0:
-        why = _failure_reason(world, cfg, max_steps, hist, problem)
+        why = _failure_reason(world, cfg.replace(n_iters=iters), max_steps, hist, problem)
         return failed_result(
             algorithm, why, runtime_s=runtime_s, compile_s=compile_s, history=hist, extras=extras
         )
     rate = hist["success_rate"]
     msg = (
-        f"best of {cfg.n_iters} iterations x {cfg.n_ants} ants; "
+        f"best of {iters} iterations x {cfg.n_ants} ants; "
         f"success rate {100 * rate.mean():.0f}% overall, {100 * rate[-1]:.0f}% in the last iteration"
     )
     return result_from_path(
