@@ -166,10 +166,11 @@ def _run_chunks(
     todo = [c for c in range(n_chunks) if any(records[i] is None for i in _span(c, chunk, n_runs))]
     bar = None
     if progress:
-        from tqdm.auto import tqdm
+        from ..feedback import Bar
 
-        bar = tqdm(total=n_runs, unit="run", desc=f"sweep {spec.name}", dynamic_ncols=True)
-        bar.update(sum(len(_span(c, chunk, n_runs)) for c in range(n_chunks) if c not in todo))
+        finished = sum(len(_span(c, chunk, n_runs)) for c in range(n_chunks) if c not in todo)
+        name = "sweep" if spec.name in ("", "sweep") else f"sweep {spec.name}"
+        bar = Bar(n_runs, unit="run", desc=name, initial=finished)
     totals = [0.0, 0.0, 0]
 
     def done(c: int, recs, cs: float, dt: float, tr: int) -> None:
@@ -180,8 +181,8 @@ def _run_chunks(
         totals[0] += cs
         totals[1] += dt
         totals[2] += tr
-        if bar is not None:
-            bar.update(len(span))
+        if bar is not None:  # chunks of a Ray cluster compile side by side: no time to leave out
+            bar.update(len(span), compile_s=cs if executor == "local" else 0.0)
 
     try:
         if executor == "ray":

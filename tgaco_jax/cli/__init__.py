@@ -53,9 +53,15 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``tgaco`` console script."""
     import warnings
 
-    with warnings.catch_warnings():
-        warnings.showwarning = _show_warning
-        return _main(argv)
+    from ..feedback import set_reporter
+
+    old = set_reporter(lambda line: print(f"tgaco: {line}", file=sys.stderr, flush=True))
+    try:
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return _main(argv)
+    finally:
+        set_reporter(old)
 
 
 def _main(argv: list[str] | None) -> int:

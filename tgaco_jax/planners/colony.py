@@ -21,6 +21,7 @@ import numpy as np
 
 from ..engine.colony import ColonyOutput, IterStats, colony_step, device_world, init, run
 from ..errors import InputError, InputTypeError
+from ..feedback import compiling
 from ..params import ColonyParams, Config, resolve
 from ..problem import Problem
 from ..result import PlanResult, failed_result, result_from_path
@@ -74,6 +75,11 @@ def _per_map(what: str, world: World, compute):
     return _MAP_CACHE[key]
 
 
+def _what(world_dev, config: Config) -> str:
+    shape = "x".join(map(str, world_dev.legal.shape))
+    return f"the colony ({config.n_ants} ants x {config.n_iters} iterations, {shape} map)"
+
+
 def compiled_run(world_dev, problem_dev, params: ColonyParams, config: Config):
     """The compiled engine for this map shape and config: ``(executable, compile_s, traces)``.
 
@@ -97,11 +103,12 @@ def compiled_run(world_dev, problem_dev, params: ColonyParams, config: Config):
         return run(*args)
 
     t0 = time.perf_counter()
-    exe = (
-        jax.jit(traced, static_argnums=4)
-        .lower(jax.random.key(0), world_dev, problem_dev, params, config)
-        .compile()
-    )
+    with compiling(_what(world_dev, config)):
+        exe = (
+            jax.jit(traced, static_argnums=4)
+            .lower(jax.random.key(0), world_dev, problem_dev, params, config)
+            .compile()
+        )
     if len(_COMPILED) >= _MAX_COMPILED:  # keep a few programs, not every one ever made
         _COMPILED.pop(next(iter(_COMPILED)))
     _COMPILED[key] = exe
@@ -156,9 +163,10 @@ def compiled_anytime(world_dev, problem_dev, params: ColonyParams, config: Confi
 
     t0 = time.perf_counter()
     args = (world_dev, problem_dev, params, config)
-    init_exe = jax.jit(start, static_argnums=4).lower(jax.random.key(0), *args).compile()
-    state = jax.eval_shape(lambda k: init(k, *args), jax.random.key(0))
-    block_exe = jax.jit(blocks, static_argnums=4).lower(state, *args).compile()
+    with compiling(_what(world_dev, config) + " in blocks"):
+        init_exe = jax.jit(start, static_argnums=4).lower(jax.random.key(0), *args).compile()
+        state = jax.eval_shape(lambda k: init(k, *args), jax.random.key(0))
+        block_exe = jax.jit(blocks, static_argnums=4).lower(state, *args).compile()
     if len(_COMPILED) >= _MAX_COMPILED:
         _COMPILED.pop(next(iter(_COMPILED)))
     _COMPILED[key] = (init_exe, block_exe)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import io
 import json
+import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -303,7 +304,12 @@ def tune(
     out = Path(out_dir) if out_dir is not None else None
     es = strategy(spec)
     start, state, history = _start(spec, out, resume, es.init(spec.space.coords(spec.init)))
+    note = _notes(progress)
+    n_maps = len(spec.train_maps) + len(spec.test_maps)
+    note(f"tune {spec.name}: generating {n_maps} {spec.generator} maps and their references …")
+    t0 = time.perf_counter()
     family = prepare_family(spec)
+    note(f"tune {spec.name}: maps ready in {time.perf_counter() - t0:.1f} s")
     ev = Evaluator(spec, family, budget_mb=budget_mb, devices=devices, width=width)
     end = spec.steps if stop_after is None else min(spec.steps, start + int(stop_after))
     state = _steps(spec, family, ev, es, state, history, start, end, out=out, progress=progress)
@@ -311,11 +317,28 @@ def tune(
     if out is not None:
         result.paths["state"] = out / "state.npz"
     if result.completed and evaluate_report:
+        note(
+            f"tune {spec.name}: final evaluation (the Table 1 grid on the training maps, tuned vs "
+            f"defaults vs grid best on {len(spec.test_maps)} test maps) …"
+        )
+        t0 = time.perf_counter()
         _report(spec, family, ev, result)
+        note(f"tune {spec.name}: evaluated in {time.perf_counter() - t0:.1f} s")
     result.compile_s, result.run_s, result.traces = ev.compile_s, ev.run_s, ev.traces
     if out is not None and result.completed:
         _write_outputs(result, out, plot)
     return result
+
+
+def _notes(progress: bool):
+    """A line to stderr for each phase without a bar (when ``progress``), else nothing."""
+    import sys
+
+    def note(line: str) -> None:
+        if progress:
+            print(line, file=sys.stderr, flush=True)
+
+    return note
 
 
 def _steps(
@@ -334,19 +357,14 @@ def _steps(
     """ES steps ``start .. end`` (appended to ``history``, the state saved after each)."""
     bar = None
     if progress and end > start:
-        from tqdm.auto import tqdm
+        from ..feedback import Bar
 
-        bar = tqdm(
-            total=spec.steps,
-            initial=start,
-            unit="step",
-            desc=f"tune {spec.name}",
-            dynamic_ncols=True,
-        )
+        bar = Bar(spec.steps, unit="step", desc=f"tune {spec.name}", initial=start)
     fp = spec.fingerprint()
     try:
         for t in range(start, end):
             key = jax.random.fold_in(jax.random.key(spec.seed), t)
+            compiled_before = ev.compile_s
             state, rec = _es_step(spec, family, ev, es, state, t, key)
             history.append(rec)
             if out is not None:
@@ -355,7 +373,7 @@ def _steps(
                 )
             if bar is not None:
                 bar.set_postfix(fitness=f"{rec['fitness']:.4f}", grad=f"{rec['grad_norm']:.2f}")
-                bar.update(1)
+                bar.update(1, compile_s=ev.compile_s - compiled_before)
     finally:
         if bar is not None:
             bar.close()
