@@ -42,7 +42,10 @@ def test_shipped_tgaco_toml_equals_the_built_in_defaults():
         k: v for k, v in COLONY_DEFAULTS.items() if k in d["params"]
     }
     assert set(COLONY_DEFAULTS) - set(d["params"]) == {"straightness", "geodesic", "turn_penalty"}
-    assert make_problem(d["problem"]) == Problem() and Problem().to_dict() == PROBLEM_DEFAULTS
+    assert make_problem(d["problem"]) == Problem() and Problem().to_dict() == {
+        **PROBLEM_DEFAULTS,
+        "angle_unit": "deg",
+    }
     assert d["rule"] == "strict"
     cfg = config_from_dict(d["config"])
     assert cfg == Config()

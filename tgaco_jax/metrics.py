@@ -120,9 +120,10 @@ def pitch_angles_deg(path) -> np.ndarray:
 def objective(
     path, lambda1: float = 0.8, lambda2: float = 0.2, *, problem: Problem | None = None
 ) -> float:
-    """Eq. (1): ``f = λ1·Σ l_i + λ2·Σ θ_j`` (θ in degrees); ``problem`` gives λ1, λ2."""
+    """Eq. (1): ``f = λ1·Σ l_i + λ2·Σ θ_j``; ``problem`` gives λ1, λ2 and the unit of θ
+    (without it θ is in degrees)."""
     if problem is not None:
-        lambda1, lambda2 = problem.lambda1, problem.lambda2
+        return problem.objective(distance(path), total_angle_deg(path))
     return float(lambda1 * distance(path) + lambda2 * total_angle_deg(path))
 
 
@@ -142,9 +143,10 @@ class PathMetrics:
 def path_metrics(
     path, lambda1: float = 0.8, lambda2: float = 0.2, *, problem: Problem | None = None
 ) -> PathMetrics:
-    """Compute all metrics of ``path`` at once; ``problem`` gives λ1, λ2 of Eq. (1)."""
+    """Compute all metrics of ``path`` at once; ``problem`` gives λ1, λ2 of Eq. (1) and the
+    unit of θ in it (without it θ is in degrees; ``total_angle_deg`` is degrees either way)."""
     if problem is not None:
-        lambda1, lambda2 = problem.lambda1, problem.lambda2
+        lambda1, lambda2 = problem.lambda1, problem.lambda2_per_deg
     m = move_indices(path)
     dist = float(MOVE_LENGTHS[m].sum())
     theta = TURN_DEG[m[:-1], m[1:]] if len(m) > 1 else np.zeros(0)

@@ -28,7 +28,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .errors import InputError, InputTypeError, show
-from .problem import PROBLEM_DEFAULTS, PROBLEM_RANGES, Problem, make_problem
+from .problem import ANGLE_UNITS, PROBLEM_DEFAULTS, PROBLEM_RANGES, Problem, make_problem
 
 __all__ = [
     "Config",
@@ -128,6 +128,7 @@ PARAM_HELP: dict[str, str] = {
     "max_turn_deg": "largest turn between two moves, degrees (Eq. 2)",
     "max_pitch_deg": "largest climb or dive angle of a move, degrees (Eq. 3)",
     "l_max": "longest allowed path (Eq. 4; inf = none)",
+    "angle_unit": "unit of θ in f (Eq. 1): deg or rad (the paper does not say)",
 }
 
 #: What each static :class:`Config` key means (``tgaco params`` prints these); changing one
@@ -168,6 +169,7 @@ def key_table() -> list[tuple[str, str, str, str, str]]:
     for k in PARAM_RANGES:
         kind = "colony" if k in COLONY_RANGES else "problem"
         rows.append((k, kind, _num_text(PAPER_DEFAULTS[k]), _range_text(k), PARAM_HELP[k]))
+    rows.append(("angle_unit", "problem", "deg", " | ".join(ANGLE_UNITS), PARAM_HELP["angle_unit"]))
     choices = {
         "pheromone": PHEROMONES,
         "heuristic": HEURISTICS,
@@ -372,9 +374,17 @@ def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
             f"{where}: parameters must be a table of name = value, got {show(values)}"
         )
     for k, v in values.items():
+        if k == "angle_unit":  # the one word among the numbers: the unit of θ in Eq. (1)
+            if v not in ANGLE_UNITS:
+                raise InputError(
+                    f"{where}: angle_unit = {show(v)} is not allowed; allowed: "
+                    f"{', '.join(ANGLE_UNITS)}"
+                )
+            continue
         if k not in PARAM_RANGES:
             raise InputError(
-                f"{where}: unknown parameter {k!r}; allowed: {', '.join(PARAM_RANGES)}"
+                f"{where}: unknown parameter {k!r}; allowed: "
+                f"{', '.join([*PARAM_RANGES, 'angle_unit'])}"
             )
         a = _numbers(v, where, k)
         if np.isnan(a).any():
@@ -397,10 +407,16 @@ def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
             )
 
 
+def param_value(key: str, value: Any) -> Any:
+    """A checked flat-params value as stored: ``angle_unit`` a word, every other key a float."""
+    return str(value) if key == "angle_unit" else float(value)
+
+
 def split_params(values: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
     """A user's flat params dict as ``(colony, problem)`` dicts (keys are not validated)."""
-    colony = {k: v for k, v in values.items() if k not in PROBLEM_RANGES}
-    problem = {k: v for k, v in values.items() if k in PROBLEM_RANGES}
+    problem_keys = {*PROBLEM_RANGES, "angle_unit"}
+    colony = {k: v for k, v in values.items() if k not in problem_keys}
+    problem = {k: v for k, v in values.items() if k in problem_keys}
     return colony, problem
 
 
@@ -513,7 +529,10 @@ def parse_overrides(
         if "=" not in item:
             raise InputError(f"{where} {item!r}: expected key=value")
         k, v = (s.strip() for s in item.split("=", 1))
-        if k in PARAM_RANGES:
+        if k == "angle_unit":
+            params[k] = v  # type: ignore[assignment]
+            check_params({k: v}, where=f"{where} {item!r}")
+        elif k in PARAM_RANGES:
             try:
                 params[k] = float(v)
             except ValueError:
@@ -522,7 +541,7 @@ def parse_overrides(
         elif k in cfg_fields:
             config[k] = _parse_config_value(item, k, v, where)
         else:
-            allowed = sorted(PARAM_RANGES) + sorted(cfg_fields)
+            allowed = sorted(PARAM_RANGES) + ["angle_unit"] + sorted(cfg_fields)
             raise InputError(f"{where}: unknown key {k!r}; allowed: {', '.join(allowed)}")
     check_params(params, where=where)
     return params, config

@@ -24,6 +24,7 @@ import numpy as np
 from .errors import InputError, InputTypeError
 
 __all__ = [
+    "ANGLE_UNITS",
     "Problem",
     "ProblemArrays",
     "PROBLEM_DEFAULTS",
@@ -51,7 +52,11 @@ PROBLEM_DEFAULTS: dict[str, float] = {
     "l_max": math.inf,
 }
 
-#: Valid range of every field: (low, high, low_inclusive, high_inclusive).
+#: The units θ may be weighted in by λ2 in Eq. (1) (the paper does not say which; DESIGN §2).
+#: The angles themselves (results, limits) are always reported in degrees.
+ANGLE_UNITS: tuple[str, ...] = ("deg", "rad")
+
+#: Valid range of every numeric field: (low, high, low_inclusive, high_inclusive).
 PROBLEM_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "lambda1": (0.0, math.inf, True, False),
     "lambda2": (0.0, math.inf, True, False),
@@ -88,7 +93,7 @@ class ProblemArrays(NamedTuple):
     """The problem as the compiled colony reads it: float32 scalars (vectors in a sweep)."""
 
     lambda1: Any  # float32[], λ1 of Eq. (1)
-    lambda2: Any  # float32[], λ2 of Eq. (1), per degree of turn
+    lambda2: Any  # float32[], λ2 of Eq. (1) per degree of turn (λ2·π/180 when θ is in radians)
     max_turn_deg: Any  # float32[], α of Eq. (2)
     max_pitch_deg: Any  # float32[], ξ of Eq. (3)
     l_max: Any  # float32[], L_max of Eq. (4) (inf = none)
@@ -100,7 +105,10 @@ class Problem:
 
     Attributes:
       lambda1: λ1, the weight of the length ``Σ l_i`` in Eq. (1).
-      lambda2: λ2, the weight of the total turn ``Σ θ_j`` (degrees) in Eq. (1).
+      lambda2: λ2, the weight of the total turn ``Σ θ_j`` in Eq. (1), per ``angle_unit``.
+      angle_unit: the unit of θ in Eq. (1): ``"deg"`` (the project's reading, DESIGN §2) or
+        ``"rad"``. It decides how much a turn weighs against a cell of length: 0.2 per
+        degree is 11.5 per radian. Angles are reported in degrees either way.
       max_turn_deg: every ``θ_j`` at most this (Eq. 2), degrees in [0, 180].
       max_pitch_deg: every move's pitch at most this (Eq. 3), degrees in [0, 90].
       l_max: ``Σ l_i`` at most this (Eq. 4); ``inf`` = no limit.
@@ -111,9 +119,17 @@ class Problem:
     max_turn_deg: float = 90.0
     max_pitch_deg: float = 90.0
     l_max: float = math.inf
+    angle_unit: str = "deg"
 
     def __post_init__(self) -> None:
+        if self.angle_unit not in ANGLE_UNITS:
+            raise InputError(
+                f"problem.angle_unit = {self.angle_unit!r} is not allowed; allowed: "
+                f"{', '.join(ANGLE_UNITS)}"
+            )
         for f in dataclasses.fields(self):
+            if f.name == "angle_unit":
+                continue
             v = getattr(self, f.name)
             if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
                 raise InputTypeError(f"problem.{f.name} must be a number, got {v!r}")
@@ -131,35 +147,43 @@ class Problem:
                 )
             object.__setattr__(self, f.name, v)
 
-    def replace(self, **changes: float) -> Problem:
+    def replace(self, **changes: Any) -> Problem:
         """A copy with some fields changed (validated)."""
         return dataclasses.replace(self, **changes)
 
-    def to_dict(self) -> dict[str, float]:
-        """The fields as plain floats."""
+    def to_dict(self) -> dict[str, Any]:
+        """The fields: plain floats, and ``angle_unit``."""
         return dataclasses.asdict(self)
+
+    @property
+    def lambda2_per_deg(self) -> float:
+        """λ2 per degree of turn: λ2 for ``deg``, λ2·π/180 for ``rad`` (what every planner
+        weighs the degrees it counts with)."""
+        return self.lambda2 if self.angle_unit == "deg" else self.lambda2 * math.pi / 180.0
 
     def device(self) -> ProblemArrays:
         """The float32 pytree the compiled colony reads."""
         return stack_problems([self], squeeze=True)
 
     def objective(self, distance: float, total_angle_deg: float) -> float:
-        """Eq. (1): ``f = λ1·Σ l_i + λ2·Σ θ_j`` (θ in degrees), in float64."""
-        return float(self.lambda1 * distance + self.lambda2 * total_angle_deg)
+        """Eq. (1): ``f = λ1·Σ l_i + λ2·Σ θ_j`` with θ in ``angle_unit`` (given in degrees), in
+        float64."""
+        return float(self.lambda1 * distance + self.lambda2_per_deg * total_angle_deg)
 
 
 def make_problem(
     base: Mapping[str, Any] | Problem | None = None, /, *, where: str = "problem", **changes
 ) -> Problem:
     """A :class:`Problem` from the defaults, ``base`` and ``changes``; errors name ``where``."""
-    values = dict(PROBLEM_DEFAULTS)
+    values: dict[str, Any] = dict(PROBLEM_DEFAULTS)
     if isinstance(base, Problem):
         base = base.to_dict()
     for source in (base or {}, changes):
         for k, v in source.items():
-            if k not in PROBLEM_RANGES:
+            if k not in PROBLEM_RANGES and k != "angle_unit":
                 raise InputError(
-                    f"{where}: unknown problem key {k!r}; allowed: {', '.join(PROBLEM_RANGES)}"
+                    f"{where}: unknown problem key {k!r}; allowed: "
+                    f"{', '.join([*PROBLEM_RANGES, 'angle_unit'])}"
                 )
             values[k] = v
     try:
@@ -174,7 +198,8 @@ def stack_problems(problems, *, squeeze: bool = False) -> ProblemArrays:
     """Float32 vectors (one entry per problem) for a batch; ``squeeze``: scalars for one."""
     import jax.numpy as jnp
 
-    cols = {
-        k: np.array([getattr(p, k) for p in problems], np.float32) for k in ProblemArrays._fields
-    }
+    def value(p: Problem, k: str) -> float:
+        return p.lambda2_per_deg if k == "lambda2" else getattr(p, k)
+
+    cols = {k: np.array([value(p, k) for p in problems], np.float32) for k in ProblemArrays._fields}
     return ProblemArrays(**{k: jnp.asarray(v[0] if squeeze else v) for k, v in cols.items()})

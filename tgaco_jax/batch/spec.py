@@ -23,6 +23,7 @@ from ..params import (
     check_seed,
     config_from_dict,
     load_toml,
+    param_value,
     preset,
 )
 from ..planners.colony import COLONY_ALGORITHMS
@@ -124,7 +125,7 @@ class SweepResult:
             zip(self.results, self.set_index, self.seeds, strict=True)
         ):
             row: dict[str, Any] = {"run": i, "set": int(k), "label": self.spec.labels[int(k)]}
-            row.update({name: float(v) for name, v in self.spec.param_sets[int(k)].items()})
+            row.update({n: param_value(n, v) for n, v in self.spec.param_sets[int(k)].items()})
             row.update(
                 seed=int(seed),
                 success=bool(r.success),
@@ -271,7 +272,7 @@ def _cases(cases, base: Mapping[str, float], where: str):
         c = dict(c)
         label = str(c.pop("name", f"case {i}"))
         check_params(c, where=f"{where} [[cases]] {label!r}")
-        sets.append({**base, **{k: float(v) for k, v in c.items()}})
+        sets.append({**base, **{k: param_value(k, v) for k, v in c.items()}})
         labels.append(label)
         meta.append({"case": label})
     return sets, labels, meta
@@ -311,7 +312,7 @@ def load_sweep_config(path: str | Path) -> SweepSpec:
     base = {**PAPER_DEFAULTS, **par0}
     b = table(d, "base", where)
     check_params(b, where=f"{where} [base]")
-    base.update({k: float(v) for k, v in b.items()})
+    base.update({k: param_value(k, v) for k, v in b.items()})
     mode = d.get("mode", "cases" if "cases" in d else "one-at-a-time")
     if mode != "cases" and "cases" in d or mode == "cases" and "axes" in d:
         raise InputError(f"{where}: give [axes] (modes one-at-a-time, grid) or [[cases]], not both")

@@ -19,6 +19,7 @@ from ..params import (
     check_params,
     check_seed,
     config_from_dict,
+    param_value,
     preset,
 )
 from ..planners.colony import COLONY_ALGORITHMS
@@ -59,7 +60,7 @@ def _spec_from_arguments(
         if isinstance(s, ColonyParams):
             s = {k: float(v) for k, v in s._asdict().items()}
         check_params(s, where=f"params_batch[{i}]")
-        sets.append({**PAPER_DEFAULTS, **par0, **{k: float(v) for k, v in s.items()}})
+        sets.append({**PAPER_DEFAULTS, **par0, **{k: param_value(k, v) for k, v in s.items()}})
     if isinstance(seeds, int) and not isinstance(seeds, bool):  # a count, as in a sweep file
         if not 1 <= seeds <= MAX_RUNS:
             raise InputError(f"seeds must be a count from 1 to {MAX_RUNS:g} or a list, got {seeds}")

@@ -115,7 +115,10 @@ def _plan_rows(res, md, world, cfg, prob, args, smooth_res) -> list[tuple[str, o
             ("distance", fmt(m.distance)),
             ("total angle (deg)", fmt(m.total_angle_deg, 1)),
             ("attitude changes", m.turns),
-            (f"objective (l1={prob.lambda1:g}, l2={prob.lambda2:g})", fmt(m.objective)),
+            (
+                f"objective (l1={prob.lambda1:g}, l2={prob.lambda2:g} per {prob.angle_unit})",
+                fmt(m.objective),
+            ),
         ]
     rows += [("runtime (s)", fmt(res.runtime_s, 4)), ("compile (s)", fmt(res.compile_s, 2))]
     times = res.extras.get("times")

@@ -217,8 +217,9 @@ def optimal(
     max_turn_deg: float = 90.0,
     max_pitch_deg: float = 90.0,
     legal: np.ndarray | None = None,
+    angle_unit: str = "deg",
 ) -> PlanResult:
-    """The path of least ``f = λ1·Σ l_i + λ2·Σ θ_j`` (Eq. 1, θ in degrees), exactly.
+    """The path of least ``f = λ1·Σ l_i + λ2·Σ θ_j`` (Eq. 1, θ in ``angle_unit``), exactly.
 
     Subject to every ``θ_j ≤ max_turn_deg`` (Eq. 2) and every move's pitch
     ``atan2(|dz|, hypot(dx, dy)) ≤ max_pitch_deg`` (Eq. 3, DESIGN §2), with the 26 moves
@@ -235,10 +236,11 @@ def optimal(
       goal: the goal cell, likewise; different from ``start``.
       rule: corner rule, ``"strict"`` | ``"sides"`` | ``"none"``.
       lambda1: λ1 of Eq. (1), weight of the length, ``≥ 0``.
-      lambda2: λ2 of Eq. (1), weight of the total turn angle in degrees, ``≥ 0``.
+      lambda2: λ2 of Eq. (1), weight of the total turn angle per ``angle_unit``, ``≥ 0``.
       max_turn_deg: the turn limit of Eq. (2), degrees in ``[0, 180]``.
       max_pitch_deg: the pitch limit of Eq. (3), degrees in ``[0, 90]``.
       legal: the precomputed legal-move mask of this map under ``rule`` (reused if given).
+      angle_unit: ``"deg"`` or ``"rad"``, the unit of θ in Eq. (1).
 
     Returns:
       A :class:`~tgaco_jax.result.PlanResult` with ``algorithm = "optimal"``, the figures
@@ -255,6 +257,7 @@ def optimal(
         lambda2=lambda2,
         max_turn_deg=max_turn_deg,
         max_pitch_deg=max_pitch_deg,
+        angle_unit=angle_unit,
         where="optimal",
     )
     occ, s, g, lg = prepare_query(occupancy, start, goal, rule, legal)
@@ -264,7 +267,7 @@ def optimal(
     if search_cells(lg, s, g, allowed[_NO_DIR])[0] is None:
         why = f"max_pitch_deg {prob.max_pitch_deg:g}"
         return _unreachable(s, g, rule, why, time.perf_counter() - t0, 0)
-    found, parent, expanded = _state_search(lg, s, g, prob.lambda1, prob.lambda2, allowed)
+    found, parent, expanded = _state_search(lg, s, g, prob.lambda1, prob.lambda2_per_deg, allowed)
     runtime = time.perf_counter() - t0
     if found < 0:
         why = f"max_turn_deg {prob.max_turn_deg:g} and max_pitch_deg {prob.max_pitch_deg:g}"
@@ -279,7 +282,8 @@ def optimal(
         problem=prob,
         runtime_s=runtime,
         message=(
-            f"exact optimum of Eq. (1), λ1 = {prob.lambda1:g}, λ2 = {prob.lambda2:g}, "
+            f"exact optimum of Eq. (1), λ1 = {prob.lambda1:g}, λ2 = {prob.lambda2:g} per "
+            f"{prob.angle_unit}, "
             f"rule {rule!r}, max_turn_deg {prob.max_turn_deg:g}, "
             f"max_pitch_deg {prob.max_pitch_deg:g}"
         ),
@@ -317,6 +321,7 @@ def plan_optimal(world, problem, *, params=None, config=None, seed: int = 0) -> 
         max_turn_deg=problem.max_turn_deg,
         max_pitch_deg=problem.max_pitch_deg,
         legal=world.legal,
+        angle_unit=problem.angle_unit,
     )
     loop = first_revisit(res.path) if res.success else None
     if loop is None:

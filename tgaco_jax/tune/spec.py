@@ -29,6 +29,7 @@ from ..params import (
     config_from_dict,
     load_toml,
     make_colony_params,
+    param_value,
     split_params,
 )
 from ..problem import PROBLEM_DEFAULTS, Problem, make_problem
@@ -258,7 +259,7 @@ def _base(d: Mapping[str, Any], cfg: Config, where: str) -> dict[str, float]:
         raise InputError(
             f"{where} [base]: geodesic is nonzero but [config] geo_field is false; set geo_field = true"
         )
-    base.update({k: float(v) for k, v in b.items()})
+    base.update({k: param_value(k, v) for k, v in b.items()})
     base.update(OBJECTIVE_WEIGHTS)
     colony, problem = split_params(base)
     make_colony_params(colony, where=f"{where} [base]")
@@ -396,7 +397,7 @@ def _grid(d: Mapping[str, Any], where: str) -> dict[str, Any]:
             if k not in ("alpha", "beta", "rho"):
                 raise InputError(f"{wg}: base has unknown key {k!r}; allowed: alpha, beta, rho")
         check_params(dict(gb), where=f"{wg} base")
-        g_base = {**g_base, **{k: float(v) for k, v in gb.items()}}
+        g_base = {**g_base, **{k: param_value(k, v) for k, v in gb.items()}}
         for k in ("alpha", "beta", "rho"):
             if k in g:
                 v = g[k]
