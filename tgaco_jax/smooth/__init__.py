@@ -18,14 +18,20 @@ The package:
 * :mod:`.optimise`: the objective and its optax minimisation (JAX);
 * :mod:`.verify`: the collision checks against the voxel map, the polyline metrics
   (length, curvature, turning) and the choice of the checkpoint to return (NumPy);
-* :mod:`.result`: :class:`SmoothResult` and :func:`write_trajectory_csv`.
+* :mod:`.timing`: :func:`time_parametrise`, a polyline timed from rest to rest within a
+  speed limit and an acceleration limit (tangential and lateral), as a
+  :class:`TimedTrajectory`, and :func:`check_timed_trajectory`, its independent check by
+  finite differences (NumPy); ``smooth(..., v_max=, a_max=)`` uses both;
+* :mod:`.result`: :class:`SmoothResult`, :func:`write_trajectory_csv` (``x,y,z``) and
+  :func:`write_timed_csv` (``t,x,y,z,vx,vy,vz,speed``).
 """
 
 from __future__ import annotations
 
 from .optimise import METHODS
 from .pipeline import smooth
-from .result import SmoothResult, write_trajectory_csv
+from .result import SmoothResult, write_timed_csv, write_trajectory_csv
+from .timing import TimedTrajectory, TimingCheck, check_timed_trajectory, time_parametrise
 from .verify import check_trajectory, trajectory_metrics
 
 __all__ = [
@@ -34,5 +40,10 @@ __all__ = [
     "check_trajectory",
     "trajectory_metrics",
     "write_trajectory_csv",
+    "write_timed_csv",
+    "TimedTrajectory",
+    "TimingCheck",
+    "time_parametrise",
+    "check_timed_trajectory",
     "METHODS",
 ]

@@ -2,19 +2,25 @@
 
 A straight collision-free grid path is returned as it is; otherwise the optimiser runs and
 the latest checkpoint that is verified collision-free and turns no more than the grid path
-is returned, else the grid path itself (``smoothed=False``).
+is returned, else the grid path itself (``smoothed=False``). Given ``v_max`` and ``a_max``,
+the returned trajectory is then timed (:mod:`.timing`) and the timed samples are checked
+against the limits, its geometry and the map.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..errors import InputError
 from ..world import as_occupancy, check_rule
 from .optimise import OptimiserSettings, check_settings, run_optimiser
 from .result import SmoothResult
+from .timing import check_timed_trajectory, check_timing_options, time_parametrise
 from .verify import check_trajectory, pick_checkpoint, trajectory_metrics, validate_grid_path
 
 __all__ = ["smooth"]
@@ -37,6 +43,11 @@ def smooth(
     adam_eps: float = 1e-3,
     simplify_tol: float = 1e-4,
     check_spacing: float = 0.02,
+    v_max: float | None = None,
+    a_max: float | None = None,
+    corner_deg: float = 30.0,
+    combined_accel: bool = False,
+    timing_spacing: float = 0.1,
 ) -> SmoothResult:
     """Smooth a grid path into a verified collision-free polyline.
 
@@ -62,11 +73,22 @@ def smooth(
         straight stretches (L-BFGS: unused).
       simplify_tol: Ramer–Douglas–Peucker tolerance (cells) applied to the result.
       check_spacing: dense-sampling spacing of the verification (cells, ≤ 0.5).
+      v_max: with ``a_max``, time the returned trajectory: the speed limit, cells/s
+        (finite, > 0). Both ``None`` (the default): no timing.
+      a_max: with ``v_max``: the acceleration limit, cells/s² (finite, > 0), on the
+        tangential ``|dv/dt|`` and the lateral ``v² κ`` acceleration separately.
+      corner_deg: timing: vertices turning more than this (degrees, in ``[0, 90]``) are
+        stop-and-turn corners; every turn of a grid path is one at the default 30.
+      combined_accel: timing: bound the norm ``√(a_t² + a_n²) ≤ a_max`` instead.
+      timing_spacing: timing: the largest arc length between samples (cells, in ``(0, 1]``).
 
     Returns:
       A :class:`SmoothResult`. Its trajectory is always the optimised polyline or the grid
       path; the optimised one is returned only if it is collision-free and its total
-      turning is not larger than the grid path's.
+      turning is not larger than the grid path's. With ``v_max`` and ``a_max``, ``timed``
+      holds its :class:`~tgaco_jax.smooth.timing.TimedTrajectory` (from rest to rest, on
+      exactly that polyline), ``timed_check`` the check of it (limits, geometry, map),
+      ``after["duration_s"]`` its duration and ``message`` says both.
 
     Raises:
       ValueError: a bad path (one line naming the problem) or a bad argument.
@@ -85,7 +107,68 @@ def smooth(
         adam_eps=adam_eps,
     )
     check_settings(settings)
-    return _smooth_grid_path(grid, occ, settings, simplify_tol, check_spacing, t_start)
+    timing = _timing_options(v_max, a_max, corner_deg, combined_accel, timing_spacing)
+    result = _smooth_grid_path(grid, occ, settings, simplify_tol, check_spacing, t_start)
+    if timing is None:
+        return result
+    return _with_timing(result, occ, timing, t_start)
+
+
+def _timing_options(
+    v_max: float | None,
+    a_max: float | None,
+    corner_deg: float,
+    combined_accel: bool,
+    timing_spacing: float,
+) -> dict[str, Any] | None:
+    """The keyword arguments of :func:`time_parametrise`; ``None``: no timing. Or an InputError."""
+    if v_max is None and a_max is None:
+        return None
+    if v_max is None or a_max is None:
+        given, missing = ("v_max", "a_max") if a_max is None else ("a_max", "v_max")
+        raise InputError(
+            f"{given} needs {missing} too: give both to time the trajectory, or neither"
+        )
+    return check_timing_options(
+        v_max,
+        a_max,
+        timing_spacing,
+        corner_deg,
+        combined_accel,
+        names=("timing_spacing", "corner_deg", "combined_accel"),
+    )
+
+
+def _with_timing(
+    result: SmoothResult,
+    occ: np.ndarray,  # bool[X, Y, Z]
+    timing: dict[str, Any],  # from _timing_options
+    t_start: float,  # time.perf_counter() at the start of smooth()
+) -> SmoothResult:
+    """``result`` with its trajectory timed, the timing checked, and both said."""
+    timed = time_parametrise(result.trajectory, **timing)
+    check = check_timed_trajectory(
+        timed,
+        timing["v_max"],
+        timing["a_max"],
+        polyline=result.trajectory,
+        occupancy=occ,
+        combined=timing["combined"],
+    )
+    limits = f"v_max {timing['v_max']:g} cells/s, a_max {timing['a_max']:g} cells/s²"
+    if check.ok:
+        note = f"; timed: {timed.duration:.4g} s within {limits}, verified"
+    else:
+        note = f"; timed: {timed.duration:.4g} s, FAILED its check ({limits}): {check.problems[0]}"
+    total = time.perf_counter() - t_start
+    return dataclasses.replace(
+        result,
+        message=result.message + note,
+        after={**result.after, "duration_s": timed.duration},
+        runtime_s=max(0.0, total - result.compile_s),
+        timed=timed,
+        timed_check=check,
+    )
 
 
 def _smooth_grid_path(

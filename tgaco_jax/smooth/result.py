@@ -1,4 +1,4 @@
-"""What :func:`~tgaco_jax.smooth.smooth` returns (:class:`SmoothResult`), and a CSV writer."""
+"""What :func:`~tgaco_jax.smooth.smooth` returns (:class:`SmoothResult`), and the CSV writers."""
 
 from __future__ import annotations
 
@@ -9,9 +9,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
+from .timing import TimedTrajectory, TimingCheck
 
-__all__ = ["SmoothResult", "write_trajectory_csv"]
+__all__ = ["SmoothResult", "write_trajectory_csv", "write_timed_csv"]
 
 
 @dataclass
@@ -27,12 +28,18 @@ class SmoothResult:
       message: what happened, in one line (why smoothing fell back, whether the grid path
         itself collides under the continuous model).
       before: metrics of the grid path (``length``, ``max_curvature``, ``total_turning_deg``).
-      after: the same metrics of ``trajectory``.
+      after: the same metrics of ``trajectory``; with a timed trajectory also
+        ``duration_s``, its duration in seconds.
       runtime_s: wall time of the call without compilation, seconds.
       compile_s: tracing + XLA compilation time, seconds (0 when the program was cached).
       iterations: the optimiser iterations behind ``trajectory`` (0 for the grid path).
       extras: ``n_points`` (optimised points), ``bucket`` (padded size), ``final_loss``,
         ``rejected_checkpoints`` (why later checkpoints were not used).
+      timed: the :class:`~tgaco_jax.smooth.timing.TimedTrajectory` of ``trajectory`` when
+        :func:`smooth` was given ``v_max`` and ``a_max``, else ``None``.
+      timed_check: what :func:`~tgaco_jax.smooth.timing.check_timed_trajectory` measured on
+        ``timed`` (the limits, the geometry being ``trajectory``'s, collision-free), else
+        ``None``. ``timed_check.ok`` is the timed trajectory's verification.
     """
 
     trajectory: np.ndarray  # float64[M, 3]
@@ -46,9 +53,16 @@ class SmoothResult:
     compile_s: float = 0.0
     iterations: int = 0
     extras: dict[str, Any] = field(default_factory=dict)
+    timed: TimedTrajectory | None = None
+    timed_check: TimingCheck | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict (trajectory as a list of ``[x, y, z]`` floats)."""
+        """A JSON-ready dict (trajectory as a list of ``[x, y, z]`` floats).
+
+        ``"timed"`` is :meth:`TimedTrajectory.to_dict` (``t``, ``position``, ``velocity``,
+        ``speed``, ``v_max``, ``a_max``, ``duration_s``, ...) or ``None``; ``"timed_check"``
+        is :meth:`TimingCheck.to_dict` or ``None``.
+        """
         return {
             "trajectory": [[float(v) for v in row] for row in np.asarray(self.trajectory)],
             "grid_path": [[int(v) for v in row] for row in np.asarray(self.grid_path)],
@@ -64,6 +78,8 @@ class SmoothResult:
                 k: (v if isinstance(v, str | int | list) else float(v))
                 for k, v in self.extras.items()
             },
+            "timed": None if self.timed is None else self.timed.to_dict(),
+            "timed_check": None if self.timed_check is None else self.timed_check.to_dict(),
         }
 
 
@@ -80,3 +96,20 @@ def write_trajectory_csv(path: str | os.PathLike, trajectory: ArrayLike) -> None
 
     rows = "".join(f"{x!r},{y!r},{z!r}\n" for x, y, z in t.tolist())
     write_text_atomic(path, "x,y,z\n" + rows)
+
+
+def write_timed_csv(path: str | os.PathLike, timed: TimedTrajectory) -> None:
+    """Write a timed trajectory as CSV: a header ``t,x,y,z,vx,vy,vz,speed``, then one sample a line.
+
+    Seconds, cells, cells/s; written with ``repr`` precision, so reading them back gives the
+    very floats that were checked.
+    """
+    if not isinstance(timed, TimedTrajectory):
+        raise InputTypeError(f"timed must be a TimedTrajectory, got {type(timed).__name__}")
+    from ..provenance import write_text_atomic
+
+    cols = np.column_stack(
+        [np.asarray(timed.t), timed.position, timed.velocity, np.asarray(timed.speed)]
+    ).astype(np.float64)
+    rows = "".join(",".join(repr(v) for v in row) + "\n" for row in cols.tolist())
+    write_text_atomic(path, "t,x,y,z,vx,vy,vz,speed\n" + rows)
