@@ -105,9 +105,7 @@ def as_occupancy(
         if not math.isfinite(float(threshold)):
             raise InputError(f"threshold must be a finite number, got {threshold!r}")
         if not numeric:
-            raise InputTypeError(
-                f"{name}: threshold applies to numeric maps, got dtype {a.dtype}"
-            )
+            raise InputTypeError(f"{name}: threshold applies to numeric maps, got dtype {a.dtype}")
     if a.dtype == np.bool_:
         occ = a
     elif numeric:

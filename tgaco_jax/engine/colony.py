@@ -154,9 +154,18 @@ def _update_best(s: ColonyState, ants: AntState, f):
 
 
 def colony_step(
-    world: ColonyWorld, problem: ProblemArrays, params: ColonyParams, config: Config
-) -> Callable[[ColonyState], tuple[ColonyState, IterStats]]:
-    """``step(state) -> (state, IterStats)``: one iteration of the colony (jittable)."""
+    world: ColonyWorld,
+    problem: ProblemArrays,
+    params: ColonyParams,
+    config: Config,
+    *,
+    with_ants: bool = False,
+) -> Callable[[ColonyState], tuple[ColonyState, Any]]:
+    """``step(state) -> (state, IterStats)``: one iteration of the colony (jittable).
+
+    ``with_ants``: ``step(state) -> (state, (IterStats, ants))``, also the iteration's walked
+    ants (before they are sent back to the start): the paths that paid, for a test that
+    checks the update against an independent one."""
     plugins = plugins_for(config)
     shape = world.legal.shape
     n_steps = config.steps_for(shape)
@@ -211,7 +220,8 @@ def colony_step(
             exhausted_rate=jnp.mean((ants.status == EXHAUSTED).astype(jnp.float32)),
             ant_steps=jnp.sum(ants.steps).astype(jnp.float32),
         )
-        return s._replace(t=s.t + 1, tau=tau, ants=reset_ants(ants, ant0)), stats
+        s = s._replace(t=s.t + 1, tau=tau, ants=reset_ants(ants, ant0))
+        return s, ((stats, ants) if with_ants else stats)
 
     return step
 
