@@ -64,7 +64,7 @@ def test_params_lists_every_set_key_with_its_default_and_range(capsys):
     assert rc == 0
     keys = [line.split()[0] for line in out.splitlines()[1:]]
     fields = [f.name for f in Config.__dataclass_fields__.values()]
-    assert keys == [*PARAM_RANGES, *fields]
+    assert keys == [*PARAM_RANGES, "angle_unit", *fields]
     row = {r[0]: r for r in key_table()}
     assert row["beta"][1:4] == ("colony", f"{COLONY_DEFAULTS['beta']:g}", "[0, 50]")
     assert row["rho"][3] == "[0, 1]" and row["q"][3] == "(0, inf)"

@@ -28,9 +28,9 @@ The package:
 
 from __future__ import annotations
 
-from .optimise import METHODS
 from .pipeline import smooth
 from .result import SmoothResult, write_timed_csv, write_trajectory_csv
+from .settings import METHODS
 from .timing import TimedTrajectory, TimingCheck, check_timed_trajectory, time_parametrise
 from .verify import check_trajectory, trajectory_metrics
 

@@ -28,7 +28,6 @@ return. L-BFGS (``optax.lbfgs`` with its zoom line search) is the default, Adam
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Any, NamedTuple
 
@@ -37,7 +36,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from ..errors import InputError
+from .settings import METHODS, OptimiserSettings, check_settings
 from .verify import OFFSETS8
 
 __all__ = [
@@ -126,9 +125,6 @@ def _loss(
         _clearance_penalty(samples, occ_pad, margin) * jnp.concatenate([vert_mask, seg_mask])
     )
     return w_len * length + w_curv * bend + w_space * spacing + w_clear * clear
-
-
-METHODS: tuple[str, ...] = ("lbfgs", "adam")
 
 
 def _optimise(
@@ -223,18 +219,6 @@ def _resample(path: np.ndarray, n: int) -> np.ndarray:
 # ----------------------------------------------------------------------------------------
 
 
-class OptimiserSettings(NamedTuple):
-    """The optimiser's options, as :func:`~tgaco_jax.smooth.smooth` takes them (see there)."""
-
-    method: str  # "lbfgs" or "adam"
-    iterations: int  # static: a new value compiles once more
-    samples_per_step: int  # static: points per grid step of the initial polyline
-    learning_rate: float  # Adam's peak step size (cells)
-    weights: tuple[float, float, float, float]  # w_length, w_curvature, w_spacing, w_clearance
-    margin: float  # cells, in [0, 0.5]
-    adam_eps: float  # Adam's ε
-
-
 class OptimiserRun(NamedTuple):
     """What :func:`run_optimiser` returns."""
 
@@ -244,30 +228,6 @@ class OptimiserRun(NamedTuple):
     n_points: int  # N, the optimised points
     bucket: int  # B, the padded point count
     compile_s: float  # tracing + XLA compilation seconds (0 when the program was cached)
-
-
-def check_settings(s: OptimiserSettings) -> None:
-    """Raise a one-line ``ValueError`` for the first bad option of ``s``."""
-    if s.method not in METHODS:
-        raise InputError(f"unknown method {s.method!r}; allowed: {', '.join(METHODS)}")
-    it = s.iterations
-    if isinstance(it, bool) or not isinstance(it, int | np.integer) or not 1 <= it <= 100_000:
-        raise InputError(f"iterations must be an integer from 1 to 100000, got {it!r}")
-    if int(s.samples_per_step) < 1:
-        raise InputError(f"samples_per_step must be >= 1, got {s.samples_per_step}")
-    if not 0.0 <= s.margin <= 0.5:
-        raise InputError(f"margin must be in [0, 0.5], got {s.margin}")
-    w_length, w_curvature, w_spacing, w_clearance = s.weights
-    for name, v in (
-        ("w_length", w_length),
-        ("w_spacing", w_spacing),
-        ("w_curvature", w_curvature),
-        ("w_clearance", w_clearance),
-    ):
-        if not (math.isfinite(v) and v >= 0):
-            raise InputError(f"{name} must be a finite number >= 0, got {v}")
-    if not (math.isfinite(s.learning_rate) and s.learning_rate > 0):
-        raise InputError(f"learning_rate must be > 0, got {s.learning_rate}")
 
 
 def run_optimiser(

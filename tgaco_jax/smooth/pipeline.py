@@ -18,8 +18,8 @@ from numpy.typing import ArrayLike
 
 from ..errors import InputError
 from ..world import as_occupancy, check_rule
-from .optimise import OptimiserSettings, check_settings, run_optimiser
 from .result import SmoothResult
+from .settings import OptimiserSettings, check_settings
 from .timing import check_timed_trajectory, check_timing_options, time_parametrise
 from .verify import check_trajectory, pick_checkpoint, trajectory_metrics, validate_grid_path
 
@@ -197,6 +197,8 @@ def _smooth_grid_path(
             after=dict(before),
             runtime_s=time.perf_counter() - t_start,
         )
+
+    from .optimise import run_optimiser  # JAX: only when a path is optimised
 
     run = run_optimiser(grid, occ, before["length"], settings)
     chosen, reasons = pick_checkpoint(
