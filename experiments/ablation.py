@@ -732,69 +732,140 @@ def markdown(doc: dict[str, Any]) -> str:
 def plot_ratios(summary: dict[str, dict[str, Any]], spec: dict[str, Any], file: Path) -> Path:
     """Bars of f / optimum, distance / A* and time / faithful TGACO per variant per map.
 
-    A local helper (matplotlib imported here, Agg canvas, no pyplot) until ``tgaco_jax.viz``
-    has a bar chart. A variant that failed in some runs carries its success rate; one that
-    never succeeded gets an ✕ and no bar.
+    One panel per (ratio, map): a horizontal bar per variant (named on the left, the issue's
+    target variant hatched), its mean with a ± std whisker and its value written beside it.
+    A bar taller than the panel's range is cut at the edge, marked with an arrow and its
+    value written inside; a variant that failed in some runs carries its success rate; one
+    that never succeeded gets an ✕ and no bar. A local helper (matplotlib imported here, Agg
+    canvas, no pyplot), laid out by matplotlib's constrained layout so no label is clipped.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
+    def num_or_nan(v: Any) -> float:
+        return math.nan if v is None else float(v)
+
     maps = list(summary)
     variants = [v["name"] for v in spec["variants"]]
     t = spec["targets"]
-    # (key, std key, label, target line, top of the axis: taller bars are cut and labelled)
+    target = t["variant"]
+    # (key, std key, label, target line, axis start, largest axis end: longer bars are cut)
     panels = (
-        ("f_ratio", "f_ratio_std", "best f / exact optimum", t["f_ratio_max"], 2.4),
-        ("distance_ratio", "distance_ratio_std", "distance / A*", t["distance_ratio_max"], 1.6),
-        ("time_ratio", "time_ratio_std", "steady time / faithful TGACO", t["time_ratio_max"], 8.0),
+        ("f_ratio", "f_ratio_std", "best f / exact optimum", t["f_ratio_max"], 0.9, 2.4),
+        (
+            "distance_ratio",
+            "distance_ratio_std",
+            "distance / A*",
+            t["distance_ratio_max"],
+            0.9,
+            1.6,
+        ),
+        (
+            "time_ratio",
+            "time_ratio_std",
+            f"steady time / {t.get('time_baseline', 'tgaco')}",
+            t["time_ratio_max"],
+            0.0,
+            8.0,
+        ),
     )
-    fig = Figure(figsize=(13, 12), dpi=110)
+    n_v = len(variants)
+    fig = Figure(
+        figsize=(4.0 + 3.3 * len(maps), 1.2 + 0.27 * n_v * len(panels)),
+        dpi=110,
+        layout="constrained",
+    )
     FigureCanvasAgg(fig)
-    width = 0.8 / len(variants)
-    x = np.arange(len(maps))
-    for pi, (key, skey, ylabel, limit, top) in enumerate(panels):
-        ax = fig.add_subplot(len(panels), 1, pi + 1)
-        for vi, v in enumerate(variants):
-            xs = x - 0.4 + width * (vi + 0.5)
-            vals = np.array([summary[m][v][key] for m in maps], np.float64)
-            errs = np.array([summary[m][v][skey] for m in maps], np.float64)
-            rates = [summary[m][v]["success_rate"] for m in maps]
-            ok = np.isfinite(vals)
-            ax.bar(
-                xs[ok],
-                vals[ok],
-                width * 0.92,
-                yerr=np.nan_to_num(errs[ok]),
-                capsize=2,
-                color=COLORS[vi % len(COLORS)],
-                label=v if pi == 0 else None,
-                hatch="//" if v == spec["targets"]["variant"] else None,
-                edgecolor="black" if v == spec["targets"]["variant"] else None,
-                linewidth=0.6,
-            )
-            for xi, val, err, rate in zip(xs, vals, errs, rates, strict=True):
+    grid = fig.subplots(len(panels), len(maps), sharey=True, squeeze=False)
+    y = np.arange(n_v)[::-1]  # the first variant on top
+    for pi, (key, skey, xlabel, limit, lo, cap) in enumerate(panels):
+        ends = [
+            num_or_nan(summary[m][v][key]) + float(np.nan_to_num(num_or_nan(summary[m][v][skey])))
+            for m in maps
+            for v in variants
+        ]
+        top = max([e for e in ends if np.isfinite(e)], default=limit)
+        hi = min(cap, 1.12 * max(top, limit))  # the same range in every map's panel
+        span = hi - lo
+        for mi, m in enumerate(maps):
+            ax = grid[pi][mi]
+            for vi, v in enumerate(variants):
+                s = summary[m][v]
+                val, err = num_or_nan(s[key]), num_or_nan(s[skey])
+                rate = num_or_nan(s["success_rate"])
+                yi = y[vi]
                 if not np.isfinite(val):
-                    ax.plot([xi], [1.0], marker="x", color="#d62728", ms=7, mew=2)
+                    ax.plot([lo + 0.04 * span], [yi], marker="x", color="#d62728", ms=7, mew=2)
+                    ax.text(
+                        lo + 0.09 * span,
+                        yi,
+                        "every run failed",
+                        va="center",
+                        fontsize=7,
+                        color="#d62728",
+                    )
                     continue
+                err = float(np.nan_to_num(err))
+                cut = val > hi
+                ax.barh(
+                    yi,
+                    min(val, hi) - lo,
+                    left=lo,
+                    height=0.78,
+                    xerr=None if cut else err,
+                    capsize=2,
+                    error_kw=dict(lw=0.8),
+                    color=COLORS[vi % len(COLORS)],
+                    hatch="//" if v == target else None,
+                    edgecolor="black" if v == target else "none",
+                    linewidth=0.6,
+                )
                 show_rate = rate < 1.0 and key != "time_ratio"
-                text = f"{val:.2f}" + (f" ({100 * rate:.0f}%)" if show_rate else "")
-                y = min(val + np.nan_to_num(err) + 0.01 * top, 0.9 * top)
-                ax.text(xi, y, text, ha="center", va="bottom", fontsize=6, rotation=90)
-        ax.axhline(1.0, color="black", lw=0.8)
-        ax.axhline(limit, color="#d62728", lw=0.8, ls="--")
-        ax.set_xticks(x, maps)
-        ax.set_ylabel(ylabel)
-        ax.set_ylim(0.9 if key != "time_ratio" else 0.0, top)
-        ax.grid(axis="y", alpha=0.3)
-    handles, labels = fig.axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="upper center", ncol=6, fontsize=8, bbox_to_anchor=(0.5, 0.965))
+                text = f"{val:.2f}" + (f" ({100 * rate:.0f}% ok)" if show_rate else "")
+                if cut:
+                    ax.text(
+                        hi - 0.01 * span,
+                        yi,
+                        f"{text} ▶",
+                        ha="right",
+                        va="center",
+                        fontsize=7,
+                        color="white",
+                        fontweight="bold",
+                    )
+                else:
+                    # beside the whisker; inside the bar, from its left end, if no room
+                    right = min(val + err, hi) + 0.015 * span
+                    inside = right + 0.012 * len(text) * span > hi
+                    ax.text(
+                        lo + 0.015 * span if inside else right,
+                        yi,
+                        text,
+                        ha="left",
+                        va="center",
+                        fontsize=7,
+                        color="white" if inside else "black",
+                        fontweight="bold" if inside else "normal",
+                    )
+            ax.axvline(1.0, color="black", lw=0.8)
+            ax.axvline(limit, color="#d62728", lw=0.9, ls="--")
+            ax.set_xlim(lo, hi)
+            ax.set_ylim(-0.6, n_v - 0.4)
+            ax.grid(axis="x", alpha=0.3)
+            ax.tick_params(axis="x", labelsize=8)
+            ax.set_xlabel(xlabel, fontsize=9)
+            if pi == 0:
+                ax.set_title(m, fontsize=11)
+            if mi == 0:
+                ax.set_yticks(y, variants, fontsize=8.5)
+            else:
+                ax.tick_params(axis="y", left=False)
     fig.suptitle(
         f"TGACO-plus ablation: {spec['n_ants']} ants × {spec['n_iters']} iterations, "
-        f"{spec['seeds']} seeds (bars: mean, whiskers: ± std; ✕ = every run failed; "
-        "red dashes = issue 8 targets; taller bars are cut at the top)",
+        f"{spec['seeds']} seeds\nbars: mean, whiskers: ± std; ✕: every run failed; "
+        f"red dashes: the issue's targets; ▶: the bar goes on beyond the panel; hatched: {target}",
         fontsize=10,
     )
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
     file.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(file)
     return file

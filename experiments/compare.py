@@ -299,32 +299,37 @@ def make_figures(exp: dict, result: dict, fig_dir: Path) -> list[Path]:
             curves[f"{label} [{obj}]"] = {"best objective / its optimum": best_f / own}
             success[label] = {"success_rate": np.array([h["success_rate"] for h in hist])}
     where = f"{exp['map']} ({exp.get('title', '')})"
-    out = [
-        plot_paths(
-            md.occupancy,
-            paths,
-            fig_dir / f"compare_paths_{n}.png",
-            start=md.start,
-            goal=md.goal,
-            title=f"Best path of each planner on {where}; f = {lam1:g}·Σl + {lam2:g}·Σθ",
-        )
-    ]
+    out = [fig_dir / f"compare_paths_{n}.png"]
+    plot_paths(
+        md.occupancy,
+        paths,
+        out[-1],
+        start=md.start,
+        goal=md.goal,
+        title=f"Best path of each planner on {where}; f = {lam1:g}·Σl + {lam2:g}·Σθ",
+        layout="panels",
+    )
     if curves:
-        out.append(
-            plot_convergence(
-                curves,
-                fig_dir / f"compare_convergence_{n}.png",
-                key="best objective / its optimum",
-                title=f"Convergence on {exp['map']}: best-so-far objective / exact optimum (1 = optimal)",
-            )
+        out.append(fig_dir / f"compare_convergence_{n}.png")
+        plot_convergence(
+            curves,
+            out[-1],
+            key="best objective / its optimum",
+            best_so_far=True,
+            clip=(1.0, None),
+            title=f"Convergence on {exp['map']}: best-so-far objective / exact optimum (1 = optimal)",
+            caption="best so far per seed; mean ± std over the seeds with a path, "
+            "once all of them have one",
         )
-        out.append(
-            plot_convergence(
-                success,
-                fig_dir / f"compare_success_{n}.png",
-                key="success_rate",
-                title=f"Share of ants reaching the goal on {exp['map']}",
-            )
+        out.append(fig_dir / f"compare_success_{n}.png")
+        plot_convergence(
+            success,
+            out[-1],
+            key="success_rate",
+            clip=(0.0, 1.0),
+            ylabel="share of ants reaching the goal",
+            title=f"Share of ants reaching the goal on {exp['map']}",
+            caption="mean ± std over the seeds, the band clipped to [0, 1]",
         )
     return out
 
