@@ -91,3 +91,36 @@ def test_the_parser_and_help_do_not_import_jax():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_plan_smooth_timed_writes_a_trajectory_within_its_limits(tmp_path, capsys):
+    import csv
+    import json
+
+    csv_file, js = tmp_path / "t.csv", tmp_path / "t.json"
+    args = ["plan", "--algorithm", "astar", "--smooth", "--v-max", "2", "--a-max", "1"]
+    rc, out, err = run_cli([*args, "--csv", str(csv_file), "--json", str(js)], capsys)
+    assert rc == 0, err
+    assert "flight time (s)" in out and "verified: True" in out
+    with csv_file.open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0]) == ["t", "x", "y", "z", "vx", "vy", "vz", "speed"]
+    speeds = [float(r["speed"]) for r in rows]
+    assert speeds[0] == 0.0 and speeds[-1] == 0.0 and max(speeds) <= 2.0 * (1 + 1e-9)
+    timed = json.loads(js.read_text())["smoothing"]["timed"]
+    assert timed["v_max"] == 2.0 and timed["a_max"] == 1.0
+    assert timed["duration_s"] == pytest.approx(float(rows[-1]["t"]))
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--v-max", "2", "--a-max", "1"], "--v-max needs --smooth"),
+        (["--smooth", "--v-max", "2"], "--v-max needs --a-max too"),
+        (["--smooth", "--a-max", "1"], "--a-max needs --v-max too"),
+        (["--smooth", "--v-max", "-2", "--a-max", "1"], "v_max must be a finite number > 0"),
+    ],
+)
+def test_plan_timed_flags_are_checked(extra, message, capsys):
+    rc, _, err = run_cli(["plan", "--algorithm", "astar", *extra], capsys)
+    assert rc == 2 and message in err and len(err.strip().splitlines()) == 1

@@ -90,7 +90,23 @@ def add_plan(sub) -> None:
     p.add_argument(
         "--smooth", action="store_true", help="also smooth the path into a flyable trajectory"
     )
-    p.add_argument("--csv", metavar="FILE.csv", help="with --smooth: write the trajectory as CSV")
+    p.add_argument(
+        "--v-max",
+        type=float,
+        metavar="V",
+        help="with --smooth: time the trajectory for a top speed of V cells/s (needs --a-max)",
+    )
+    p.add_argument(
+        "--a-max",
+        type=float,
+        metavar="A",
+        help="with --smooth: ... and an acceleration (along and across the path) of A cells/s²",
+    )
+    p.add_argument(
+        "--csv",
+        metavar="FILE.csv",
+        help="with --smooth: write the trajectory as CSV (x,y,z; timed: t,x,y,z,vx,vy,vz,speed)",
+    )
     p.set_defaults(func=_cmd_plan)
 
 
@@ -150,6 +166,17 @@ def _plan_rows(res, md, world, cfg, prob, args, smooth_res) -> list[tuple[str, o
             ),
             ("smoothing", smooth_res.message),
         ]
+        timed, check = smooth_res.timed, smooth_res.timed_check
+        if timed is not None and check is not None:
+            rows += [
+                ("flight time (s)", fmt(float(timed.duration), 2)),
+                (
+                    "max speed / along / across",
+                    f"{fmt(check.max_speed, 2)} cells/s / {fmt(check.max_tangential_accel, 2)} / "
+                    f"{fmt(check.max_lateral_accel, 2)} cells/s² (limits {args.v_max:g}, "
+                    f"{args.a_max:g}; verified: {check.ok})",
+                ),
+            ]
     return rows
 
 
@@ -229,10 +256,14 @@ def _cmd_plan(args) -> int:
         if not res.success:
             print("tgaco: note: no path, nothing to smooth", file=sys.stderr)
         else:
-            from ..smooth import smooth, write_trajectory_csv
+            from ..smooth import smooth, write_timed_csv, write_trajectory_csv
 
-            smooth_res = smooth(res.path, world.occupancy, rule=world.rule)
-            if args.csv:
+            smooth_res = smooth(
+                res.path, world.occupancy, rule=world.rule, v_max=args.v_max, a_max=args.a_max
+            )
+            if args.csv and smooth_res.timed is not None:
+                write_timed_csv(args.csv, smooth_res.timed)
+            elif args.csv:
                 write_trajectory_csv(args.csv, smooth_res.trajectory)
     shown_cfg = cfg if colony else None
     rows = _plan_rows(res, md, world, shown_cfg, prob, args, smooth_res)
@@ -255,6 +286,12 @@ def _check_outputs(args) -> None:
 
     if args.csv and not args.smooth:
         raise InputError("--csv needs --smooth")
+    for flag, v in (("--v-max", args.v_max), ("--a-max", args.a_max)):
+        if v is not None and not args.smooth:
+            raise InputError(f"{flag} needs --smooth (it times the smoothed trajectory)")
+    if (args.v_max is None) != (args.a_max is None):
+        given, missing = ("--v-max", "--a-max") if args.a_max is None else ("--a-max", "--v-max")
+        raise InputError(f"{given} needs {missing} too: a timed trajectory needs both limits")
     seen: dict = {}
     for flag, file in (("--json", args.json), ("--csv", args.csv), ("--plot", args.plot)):
         if file is not None:
