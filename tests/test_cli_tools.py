@@ -124,3 +124,20 @@ def test_plan_smooth_timed_writes_a_trajectory_within_its_limits(tmp_path, capsy
 def test_plan_timed_flags_are_checked(extra, message, capsys):
     rc, _, err = run_cli(["plan", "--algorithm", "astar", *extra], capsys)
     assert rc == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_plot_panels_view_and_html(tmp_path, capsys):
+    pytest.importorskip("plotly")
+    png, html = tmp_path / "p.png", tmp_path / "p.html"
+    args = ["plan", "--algorithm", "astar", "--plot", str(png), "--html", str(html)]
+    rc, _, err = run_cli([*args, "--view", "35,-110"], capsys)
+    assert rc == 0, err
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    text = html.read_text()
+    assert "plotly" in text.lower() and "astar" in text
+    rc, _, err = run_cli(["plan", "--view", "35", "--plot", str(png)], capsys)
+    assert rc == 2 and "--view: expected two numbers 'elev,azim'" in err
+    rc, _, err = run_cli(["plan", "--view", "35,10"], capsys)
+    assert rc == 2 and "--view needs --plot" in err
+    rc, _, err = run_cli(["plan", "--html", str(tmp_path / "p.txt")], capsys)
+    assert rc == 2 and ".html" in err

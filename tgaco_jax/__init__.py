@@ -15,7 +15,8 @@ The public API, by name::
     Problem, make_problem                      the problem: Eq. (1) weights and Eqs. (2)-(4) limits
     PlanResult, load_result                    what every planner returns; read a --json file back
     smooth, SmoothResult                       flyable trajectories from grid paths
-    plot_paths, plot_convergence               pictures (matplotlib, imported lazily)
+    plot_paths, plot_convergence, plot_speed   pictures (matplotlib, imported lazily)
+    write_html                                 an interactive 3D view (plotly, the viz extra)
 """
 
 from typing import Any
@@ -43,6 +44,8 @@ _LAZY = {
     "sweep": "batch",
     "plot_convergence": "viz",
     "plot_paths": "viz",
+    "plot_speed": "viz",
+    "write_html": "viz_html",
 }
 
 

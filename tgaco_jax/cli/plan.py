@@ -85,7 +85,18 @@ def add_plan(sub) -> None:
     p.add_argument(
         "--plot",
         metavar="FILE",
-        help="write a 3D picture of the map and the path (.png, .pdf or .svg)",
+        help="write a picture of the map and the path (.png, .pdf or .svg): a 3D view with a "
+        "top and a side view",
+    )
+    p.add_argument(
+        "--view",
+        metavar="ELEV,AZIM",
+        help="with --plot: the 3D camera angles in degrees (default 24,-58)",
+    )
+    p.add_argument(
+        "--html",
+        metavar="FILE.html",
+        help="write an interactive 3D view to rotate (needs plotly: pip install 'tgaco-jax[viz]')",
     )
     p.add_argument(
         "--smooth", action="store_true", help="also smooth the path into a flyable trajectory"
@@ -275,8 +286,8 @@ def _cmd_plan(args) -> int:
         values.update(split_params(params)[0])
         doc = _plan_json(res, md, world, shown_cfg, prob, values, args, smooth_res)
         write_json_atomic(args.json, jsonable(doc, keep_inf=True))
-    if args.plot:
-        _plan_plot(res, md, world, smooth_res, args.plot)
+    if args.plot or args.html:
+        _plan_plot(res, md, world, smooth_res, args)
     return 0 if res.success else 1
 
 
@@ -293,7 +304,8 @@ def _check_outputs(args) -> None:
         given, missing = ("--v-max", "--a-max") if args.a_max is None else ("--a-max", "--v-max")
         raise InputError(f"{given} needs {missing} too: a timed trajectory needs both limits")
     seen: dict = {}
-    for flag, file in (("--json", args.json), ("--csv", args.csv), ("--plot", args.plot)):
+    outputs = (("--json", args.json), ("--csv", args.csv), ("--plot", args.plot))
+    for flag, file in (*outputs, ("--html", args.html)):
         if file is not None:
             try:
                 target = output_path(file)
@@ -306,20 +318,45 @@ def _check_outputs(args) -> None:
         from ..viz import picture_format
 
         picture_format(args.plot)
+    if args.view is not None:
+        if not args.plot:
+            raise InputError("--view needs --plot")
+        args.view = _parse_view(args.view)
+    if args.html:
+        from ..viz import html_path
+
+        html_path(args.html)
 
 
-def _plan_plot(res, md, world, smooth_res, file) -> None:
-    from ..viz import plot_paths
+def _parse_view(text: str) -> tuple[float, float]:
+    parts = text.split(",")
+    try:
+        elev, azim = (float(p) for p in parts)
+    except ValueError:
+        raise InputError(
+            f"--view: expected two numbers 'elev,azim' in degrees, got {text!r}"
+        ) from None
+    return elev, azim
 
-    paths = {res.algorithm: res.path} if res.success else {}
-    traj = {"smoothed": smooth_res.trajectory} if smooth_res is not None else None
-    title = f"{res.algorithm} on {md.name}" + ("" if res.success else " (no path)")
-    plot_paths(
-        world.occupancy,
-        paths,
-        file,
-        trajectories=traj,
-        start=world.start,
-        goal=world.goal,
-        title=title,
-    )
+
+def _plan_plot(res, md, world, smooth_res, args) -> None:
+    """--plot: the three-panel picture; --html: the interactive view. A smoothed trajectory
+    is drawn with its grid path (and coloured by speed when it is timed)."""
+    name = res.algorithm
+    paths = {name: res.path} if res.success else {}
+    traj = {name: smooth_res.trajectory} if smooth_res is not None else None
+    speeds = None
+    if smooth_res is not None and smooth_res.timed is not None:
+        traj = {name: smooth_res.timed.position}
+        speeds = {name: smooth_res.timed.speed}
+    title = f"{name} on {md.name}" + ("" if res.success else " (no path)")
+    common = dict(trajectories=traj, speeds=speeds, start=world.start, goal=world.goal, title=title)
+    if args.plot:
+        from ..viz import plot_paths
+
+        view = {} if args.view is None else {"view": args.view}
+        plot_paths(world.occupancy, paths, args.plot, layout="panels", **view, **common)
+    if args.html:
+        from ..viz_html import write_html
+
+        write_html(world.occupancy, paths, args.html, **common)

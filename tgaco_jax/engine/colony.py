@@ -178,7 +178,7 @@ def colony_step(
         choice = choice._replace(geodesic=choice.geodesic * excess)
     ant0 = _first_ant(world, config)
 
-    def step(s: ColonyState) -> tuple[ColonyState, IterStats]:
+    def step(s: ColonyState) -> tuple[ColonyState, Any]:
         ants = walk_colony(
             jax.random.fold_in(s.key, s.t),
             s.ants,

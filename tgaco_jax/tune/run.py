@@ -255,7 +255,8 @@ def _new_result(
 def _write_outputs(result: TuneResult, out: Path, plot: bool) -> None:
     """``tune_convergence.png`` (with ``plot``), ``tune.json`` and ``report.md`` in ``out``."""
     if plot and result.history:
-        result.paths["plot"] = plot_tune(result, out / "tune_convergence.png")
+        plot_tune(result, out / "tune_convergence.png")
+        result.paths["plot"] = out / "tune_convergence.png"
     result.paths["json"] = out / "tune.json"
     write_json_atomic(result.paths["json"], jsonable(result.to_dict()))
     if result.report:
