@@ -65,7 +65,8 @@ def _run_terms(shape, config) -> tuple[int, int, int]:
     words = (n + 31) // 32
     # bitset; path, move and entered stacks; draws; the deposit's index and amount; turn
     # classes; scalars
-    per_ant = 4 * (words + 8 * (s + 1) + 16)
+    marks = 2 if getattr(config, "dead_marks", "walk") == "release" else 1  # + the deaths' bitset
+    per_ant = 4 * (marks * words + 8 * (s + 1) + 16 + 17 * (marks - 1))
     per_iter = 4 * 8  # the per-iteration statistics (scan outputs) and their copy
     layout = plugins_for(config).pheromone
     cap = store_capacity(layout, n, config.n_iters, config.n_ants, s)

@@ -141,6 +141,8 @@ CONFIG_HELP: dict[str, str] = {
     "pheromone": "node (one τ per cell, Eq. 10) or edge (one τ per cell and move, Eq. 7)",
     "heuristic": "target (Eqs. 8-9), goal (1/d(j, goal)) or step (1/d_ij, Eq. 5)",
     "deadlock": "backtrack (anti-deadlock, §3.3) or fail (a stuck ant fails)",
+    "dead_marks": "walk (a dead cell stays blocked for the walk) or release (the paper's §3.3: "
+    "released at the next forward move; a cell dead twice stays dead)",
     "deposit": "tgaco (Eq. 11) or ant_system (Eq. 7: Q/L_k by every successful ant)",
     "chunk": "steps per inner lax.scan (speed only; never changes a result)",
     "postopt": "TGACO-plus: shortcut loops and detours of every returned path",
@@ -151,6 +153,7 @@ CONFIG_HELP: dict[str, str] = {
 PHEROMONES = ("node", "edge")
 HEURISTICS = ("target", "goal", "step")
 DEADLOCKS = ("backtrack", "fail")
+DEAD_MARKS = ("walk", "release")
 DEPOSITS = ("tgaco", "ant_system")
 GEO_SCALES = ("fixed", "detour")
 
@@ -174,6 +177,7 @@ def key_table() -> list[tuple[str, str, str, str, str]]:
         "pheromone": PHEROMONES,
         "heuristic": HEURISTICS,
         "deadlock": DEADLOCKS,
+        "dead_marks": DEAD_MARKS,
         "deposit": DEPOSITS,
         "geo_scale": GEO_SCALES,
     }
@@ -214,6 +218,11 @@ class Config:
       pheromone: ``node`` (one τ per cell, Eq. 10) or ``edge`` (one τ per cell × move, Eq. 7).
       heuristic: ``target`` (Eqs. 8–9), ``goal`` (1/d(j, goal)) or ``step`` (1/d_ij, Eq. 5).
       deadlock: ``backtrack`` (anti-deadlock, §3.3) or ``fail`` (a stuck ant fails).
+      dead_marks: how long a backtracking ant's dead mark lasts: ``walk`` (the rest of the
+        walk: each cell entered at most once, the project's default) or ``release`` (the
+        paper's §3.3: the marks of a dead end are released when the ant next moves forward;
+        a cell that dies a second time in one walk stays dead, so every walk ends within
+        5·N steps whatever the budget — see :mod:`tgaco_jax.engine.walk`).
       deposit: ``tgaco`` (Eq. 11: best-so-far early, every ant later) or ``ant_system``
         (Eq. 7: every successful ant, Q/L_k).
       chunk: steps per inner ``lax.scan``; the walk stops early between chunks once every
@@ -235,6 +244,7 @@ class Config:
     pheromone: str = "node"
     heuristic: str = "target"
     deadlock: str = "backtrack"
+    dead_marks: str = "walk"
     deposit: str = "tgaco"
     chunk: int = 8
     postopt: bool = False
@@ -268,6 +278,7 @@ class Config:
             ("pheromone", PHEROMONES),
             ("heuristic", HEURISTICS),
             ("deadlock", DEADLOCKS),
+            ("dead_marks", DEAD_MARKS),
             ("deposit", DEPOSITS),
             ("geo_scale", GEO_SCALES),
         ):

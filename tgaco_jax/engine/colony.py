@@ -111,7 +111,9 @@ def device_world(world, geo=None) -> ColonyWorld:
 
 
 def _first_ant(world: ColonyWorld, config: Config) -> AntState:
-    return init_ant(world.start, world.legal.shape, config.steps_for(world.legal.shape))
+    return init_ant(
+        world.start, world.legal.shape, config.steps_for(world.legal.shape), config.dead_marks
+    )
 
 
 def init(

@@ -49,6 +49,8 @@ class Plugins(NamedTuple):
     pheromone: Pheromone
     deposit: DepositRule
     deadlock: Deadlock
+    #: ``walk`` or ``release``: how long a dead mark lasts (:class:`~tgaco_jax.params.Config`)
+    dead_marks: str = "walk"
 
 
 def plugins_for(config) -> Plugins:
@@ -58,4 +60,5 @@ def plugins_for(config) -> Plugins:
         pheromone=PHEROMONES[config.pheromone],
         deposit=DEPOSITS[config.deposit],
         deadlock=DEADLOCKS[config.deadlock],
+        dead_marks=config.dead_marks,
     )

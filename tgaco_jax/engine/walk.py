@@ -11,6 +11,18 @@ enters each cell at most once a walk, and a dead cell stays blocked for the rest
 walk, "on the current path or marked dead" is exactly "entered during this walk": one
 bitset holds both, with no undo. At 32 cells a word it costs N/8 bytes an ant (125 kB on
 100³, 8 MB on a 65 M-cell map).
+
+``dead_marks = "release"`` (:class:`~tgaco_jax.params.Config`) is the paper's rule (§3.3:
+"mark the current point to prevent entering the enclosure again. Release the marking
+information until the next feasible path node is successfully selected"): the cells that
+die in a run of backtracks are kept in a short list (:data:`DEAD_LIST` of them) and their
+bits are cleared when the ant next moves forward, so a later branch may enter them again.
+Released literally, marks let an ant cycle: back out of a pocket, step aside, release,
+walk into the same pocket, and so on until the step budget ends the walk. So a cell that
+dies a second time in one walk stays dead (a second bitset remembers the first death; a
+death that finds the list full is for the walk too). Then a walk ends whatever the budget:
+each cell dies at most twice (backtracks ≤ 2N), a forward move enters an unblocked cell and
+the path is at most N long (forward moves ≤ N + 2N), so at most 5·N steps.
 """
 
 from __future__ import annotations
@@ -91,6 +103,10 @@ class AntState(NamedTuple):
     steps: jax.Array  # int32[], steps used (forward moves and backtracks)
     entered: jax.Array  # int32[S+1], every cell entered this walk, in order (dead ones too)
     n_entered: jax.Array  # int32[], how many of ``entered`` are this walk's
+    # dead_marks = "release" only (None otherwise):
+    killed: Any = None  # uint32[W], bit set: died once this walk (a second death is final)
+    dead: Any = None  # int32[DEAD_LIST], the cells that died since the last forward move
+    n_dead: Any = None  # int32[], how many of ``dead`` are set
 
 
 class WalkTables(NamedTuple):
@@ -163,7 +179,12 @@ def turn_logits(straightness, turn_penalty):
     return s * jnp.asarray(straight) - k * jnp.asarray(_TURN_90)
 
 
-def init_ant(start, shape, n_steps: int) -> AntState:
+#: How many dead cells a run of backtracks can release at its next forward move (deaths
+#: beyond it stay for the walk): ``dead_marks = "release"``.
+DEAD_LIST = 16
+
+
+def init_ant(start, shape, n_steps: int, dead_marks: str = "walk") -> AntState:
     """An ant at the start cell: an empty path but for the start, which is already blocked."""
     X, Y, Z = shape
     n = X * Y * Z
@@ -184,6 +205,30 @@ def init_ant(start, shape, n_steps: int) -> AntState:
         steps=jnp.int32(0),
         entered=jnp.zeros((n_steps + 1,), jnp.int32),
         n_entered=jnp.int32(0),
+        **(
+            {
+                "killed": jnp.zeros_like(visited),
+                "dead": jnp.zeros((DEAD_LIST,), jnp.int32),
+                "n_dead": jnp.int32(0),
+            }
+            if dead_marks == "release"
+            else {}
+        ),
+    )
+
+
+def _release(visited, dead, n_dead, on):
+    """``visited`` with the bits of ``dead[:n_dead]`` cleared where ``on`` (O(DEAD_LIST)):
+    entries that share a word write the same value, the word without all their bits."""
+    k = dead.shape[0]
+    valid = on & (jnp.arange(k) < n_dead)
+    words = dead >> 5
+    bits = jnp.left_shift(jnp.uint32(1), (dead & 31).astype(jnp.uint32))
+    same = (words[:, None] == words[None, :]) & valid[None, :]
+    clear = jnp.sum(jnp.where(same, bits[None, :], jnp.uint32(0)), axis=1, dtype=jnp.uint32)
+    idx = jnp.where(valid, words, visited.shape[0])
+    return visited.at[idx].set(
+        visited[jnp.minimum(words, visited.shape[0] - 1)] & ~clear, mode="drop"
     )
 
 
@@ -299,8 +344,12 @@ def walk_step(
     moves = ant.moves.at[jnp.where(fwd, d_f, s)].set(move, mode="drop")
     word_i = new_pos >> 5
     bit = jnp.left_shift(jnp.uint32(1), (new_pos & 31).astype(jnp.uint32))
-    visited = ant.visited.at[jnp.where(fwd, word_i, ant.visited.shape[0])].set(
-        ant.visited[word_i] | bit, mode="drop"
+    visited = ant.visited
+    release = plugins.dead_marks == "release"
+    if release:  # a forward move releases the marks of the dead end it leaves (paper §3.3)
+        visited = _release(visited, ant.dead, ant.n_dead, fwd)
+    visited = visited.at[jnp.where(fwd, word_i, visited.shape[0])].set(
+        visited[word_i] | bit, mode="drop"
     )
     entered = ant.entered.at[jnp.where(fwd, ant.n_entered, s)].set(new_pos, mode="drop")
     n_entered = ant.n_entered + fwd.astype(jnp.int32)
@@ -334,8 +383,32 @@ def walk_step(
         reached, REACHED, jnp.where(stuck, FAILED, jnp.where(exhausted, EXHAUSTED, ant.status))
     )
     status = status.astype(jnp.int32)
+    extra = {}
+    if release:  # the popped cell dies: a first death joins the dead list, a second is final
+        pw = ant.pos >> 5
+        pbit = jnp.left_shift(jnp.uint32(1), (ant.pos & 31).astype(jnp.uint32))
+        first = can_back & ((ant.killed[pw] & pbit) == 0)
+        killed = ant.killed.at[jnp.where(first, pw, ant.killed.shape[0])].set(
+            ant.killed[pw] | pbit, mode="drop"
+        )
+        push = first & (ant.n_dead < ant.dead.shape[0])
+        dead = ant.dead.at[jnp.where(push, ant.n_dead, ant.dead.shape[0])].set(ant.pos, mode="drop")
+        n_dead = jnp.where(fwd, 0, ant.n_dead + push.astype(jnp.int32))
+        extra = {"killed": killed, "dead": dead, "n_dead": n_dead}
     return AntState(
-        pos, xyz, depth, stack, moves, visited, counts, turns, status, steps, entered, n_entered
+        pos,
+        xyz,
+        depth,
+        stack,
+        moves,
+        visited,
+        counts,
+        turns,
+        status,
+        steps,
+        entered,
+        n_entered,
+        **extra,
     )
 
 
@@ -357,7 +430,12 @@ def reset_ants(ants: AntState, ant0: AntState) -> AntState:
     w0 = ant0.pos >> 5
     visited = visited.at[:, w0].set(ant0.visited[w0])
     fresh = jax.tree.map(lambda x: jnp.broadcast_to(x, (ants.pos.shape[0],) + x.shape), ant0)
-    return fresh._replace(visited=visited, stack=ants.stack, moves=ants.moves, entered=ants.entered)
+    fresh = fresh._replace(
+        visited=visited, stack=ants.stack, moves=ants.moves, entered=ants.entered
+    )
+    if ants.killed is not None:  # a cell that died was entered: the same words hold its bit
+        fresh = fresh._replace(killed=over_columns(jnp.max(ants.n_entered) - 1, clear, ants.killed))
+    return fresh
 
 
 def walk_chunk(

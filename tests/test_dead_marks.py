@@ -1,0 +1,132 @@
+"""dead_marks = "release" (the paper's §3.3 rule) against the default "walk", step by step.
+
+The map (x right, y up, one layer): the start P = (0, 0) has two neighbours, D = (1, 0) and
+E = (0, 1), both dead ends (the corner rule closes every diagonal); the goal G = (2, 1)
+cannot be reached, so an ant explores until it is stuck at the start. A strong pull
+towards G makes every choice certain: D (√2 from G) before E (2 from G).
+
+- walk: P→D, D dies, back; P→E, E dies, back; P stuck: 5 steps.
+- release: P→D, D dies (first), back; P→E releases D; E dies, back; P→D again (released)
+  releases E; D dies a second time (final), back; P→E; E dies a second time, back; P stuck
+  with both final: 9 steps. Without the "second death is final" rule it would cycle until
+  the budget ran out.
+"""
+
+from __future__ import annotations
+
+import hypothesis.extra.numpy as hnp
+import jax
+import jax.numpy as jnp
+import numpy as np
+from hypothesis import given, settings
+
+import tgaco_jax as tj
+from tgaco_jax.engine import pheromone as ph
+from tgaco_jax.engine.plugins import plugins_for
+from tgaco_jax.engine.walk import (
+    FAILED,
+    WALKING,
+    init_ant,
+    make_choice,
+    make_tables,
+    walk_step,
+)
+from tgaco_jax.params import Config, make_colony_params
+from tgaco_jax.problem import make_problem
+from tgaco_jax.world import make_world
+
+OCC = np.ones((3, 2, 1), bool)
+for c in [(0, 0, 0), (1, 0, 0), (0, 1, 0), (2, 1, 0)]:
+    OCC[c] = False
+P, D, E, G = (0, 0, 0), (1, 0, 0), (0, 1, 0), (2, 1, 0)
+N_STEPS = 40
+
+
+def flat(c):
+    return int(np.ravel_multi_index(c, OCC.shape))
+
+
+def blocked(ant, c) -> bool:
+    f = flat(c)
+    return bool((int(ant.visited[f >> 5]) >> (f & 31)) & 1)
+
+
+def trace(dead_marks: str):
+    world = make_world(OCC, P, G)
+    cfg = Config(dead_marks=dead_marks)
+    plugins = plugins_for(cfg)
+    tab = make_tables(jnp.asarray(world.legal), jnp.asarray(G, jnp.int32), make_problem().device())
+    ch = make_choice(make_colony_params({"beta": 50.0}), plugins)
+    tau = ph.init_state(jnp.ones((OCC.size,), jnp.float32))
+    step = jax.jit(lambda a: walk_step(a, jnp.float32(0.5), tab, ch, tau, plugins, N_STEPS))
+    ant = init_ant(jnp.asarray(P, jnp.int32), OCC.shape, N_STEPS, dead_marks)
+    states = [ant]
+    while int(ant.status) == WALKING:
+        ant = step(ant)
+        states.append(ant)
+    return states
+
+
+def test_walk_marks_last_the_whole_walk():
+    s = trace("walk")
+    cells = [int(a.pos) for a in s]
+    assert cells == [flat(c) for c in (P, D, P, E, P, P)]
+    assert int(s[-1].status) == FAILED and int(s[-1].steps) == 5
+    assert s[-1].killed is None  # no release state carried in the default mode
+
+
+def test_release_frees_a_dead_end_at_the_next_forward_move_and_a_second_death_is_final():
+    s = trace("release")
+    cells = [int(a.pos) for a in s]
+    assert cells == [flat(c) for c in (P, D, P, E, P, D, P, E, P, P)]
+    assert int(s[-1].status) == FAILED and int(s[-1].steps) == 9
+    # after the first backtrack D is dead (blocked, on the dead list) ...
+    assert blocked(s[2], D) and int(s[2].n_dead) == 1 and int(s[2].dead[0]) == flat(D)
+    # ... and the forward move to E releases it
+    assert not blocked(s[3], D) and int(s[3].n_dead) == 0 and blocked(s[3], E)
+    # D's second death (step 6) is final: not on the dead list, still blocked after P→E
+    assert int(s[6].n_dead) == 0 and blocked(s[6], D)
+    assert blocked(s[7], D) and blocked(s[7], E)
+    assert blocked(s[8], E) and int(s[8].n_dead) == 0  # E's second death: final too
+
+
+@settings(max_examples=30, deadline=None)
+@given(occ=hnp.arrays(np.bool_, (5, 4, 3)))
+def test_every_release_walk_ends_within_five_n_steps(occ):
+    """The bound of the module docstring with a budget of 50·N: an iteration's walks take at
+    most 5·N steps each (their sum is at most 4 · 5·N; a cycling walk would run to 50·N)."""
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return
+    start, goal = tuple(free[0]), tuple(free[-1])
+    n = occ.size
+    res = tj.plan(
+        occ,
+        start,
+        goal,
+        config={"dead_marks": "release", "max_steps": 50 * n, "n_ants": 4, "n_iters": 2},
+    )
+    steps_per_walk = res.history["ant_steps"] / 4
+    assert np.all(steps_per_walk <= 5 * n)
+    if res.success:
+        assert tj.is_valid_path(res.path, occ, start, goal)
+
+
+def test_release_plans_valid_paths_and_walk_results_are_unchanged():
+    cfg = {"n_ants": 16, "n_iters": 6}
+    walk = tj.plan("walls-20", config={**cfg, "max_steps": 4000}, seed=1)
+    again = tj.plan("walls-20", config={**cfg, "max_steps": 4000, "dead_marks": "walk"}, seed=1)
+    np.testing.assert_array_equal(walk.path, again.path)
+    rel = tj.plan("walls-20", config={**cfg, "max_steps": 4000, "dead_marks": "release"}, seed=1)
+    for r in (walk, rel):
+        if r.success:
+            assert tj.is_valid_path(r.path, tj.load_map("walls-20").occupancy)
+
+
+def test_unknown_dead_marks_is_refused():
+    import pytest
+
+    with pytest.raises(
+        ValueError, match="dead_marks = 'forever' is not allowed; allowed: walk, release"
+    ):
+        Config(dead_marks="forever")
