@@ -77,7 +77,7 @@ def test_params_lists_every_set_key_with_its_default_and_range(capsys):
 def test_plan_help_names_the_set_keys(capsys):
     with pytest.raises(SystemExit):
         main(["plan", "--help"])
-    out = capsys.readouterr().out
+    out = " ".join(capsys.readouterr().out.split())  # argparse wraps the help text
     assert "tgaco params" in out and "turn_penalty" in out and "n_ants" in out
 
 

@@ -124,7 +124,7 @@ PARAM_HELP: dict[str, str] = {
     "geodesic": "TGACO-plus: weight of the geodesic distance-to-goal pull (0 = off)",
     "turn_penalty": "TGACO-plus: log-weight lost per 90° of turn into a move (0 = off)",
     "lambda1": "weight λ1 of the path length in f (Eq. 1)",
-    "lambda2": "weight λ2 of the summed turn angle (degrees) in f (Eq. 1)",
+    "lambda2": "weight λ2 of the summed turn angle in f (Eq. 1), per angle_unit",
     "max_turn_deg": "largest turn between two moves, degrees (Eq. 2)",
     "max_pitch_deg": "largest climb or dive angle of a move, degrees (Eq. 3)",
     "l_max": "longest allowed path (Eq. 4; inf = none)",
