@@ -434,7 +434,14 @@ def test_built_in_maps_load_with_their_shape_start_and_goal(spec):
     assert reachable(data.occupancy, data.start, data.goal)
     assert builtin_path(spec.name).is_file()
     np.testing.assert_array_equal(load_npz(builtin_path(spec.name)).occupancy, data.occupancy)
-    assert diagonal_runs(data.occupancy) >= 3  # a planner has to go around, several times
+    if spec.name.startswith("paper-open"):
+        # the paper's regime: the shortest path only 1-3 % above the free body diagonal
+        from tgaco_jax import plan
+
+        detour = plan(data, algorithm="astar").distance / (np.sqrt(3.0) * (n - 1))
+        assert 1.01 <= detour <= 1.03
+    else:
+        assert diagonal_runs(data.occupancy) >= 3  # a planner has to go around, several times
 
 
 @pytest.mark.parametrize("name", ["paper-20", "paper-30", "paper-100"])

@@ -32,6 +32,7 @@ __all__ = [
     "turn_angles_deg",
     "total_angle_deg",
     "attitude_changes",
+    "ATTITUDE_COUNTS",
     "pitch_angles_deg",
     "objective",
     "path_metrics",
@@ -99,13 +100,46 @@ def total_angle_deg(path) -> float:
     return float(turn_angles_deg(path).sum())
 
 
-def attitude_changes(path) -> int:
-    """The number of ``θ_j > 0``: steps whose move vector differs from the previous one.
+#: The ways of counting a path's attitude changes (:func:`attitude_changes`).
+ATTITUDE_COUNTS: tuple[str, ...] = ("moves", "axes", "heading_climb")
 
-    Compares the integer move vectors, never an ``acos`` (DESIGN §2).
+
+def attitude_changes(path, count: str = "moves") -> int:
+    """A path's attitude changes, counted one of three ways (``count``):
+
+    * ``moves`` (the project's ``turns``): the steps whose move vector differs from the
+      previous one, the number of ``θ_j > 0``;
+    * ``axes``: for every turn, how many of the move's three components (dx, dy, dz)
+      change — a turn from (1, 0, 0) to (1, 1, 0) is 1, to (0, 1, 0) or (1, 1, 1) is 2;
+    * ``heading_climb``: heading (the horizontal direction, when both moves have one) and
+      climb (the pitch, signed) counted as separate changes — a level 45° turn is 1, a turn
+      from (1, 0, 0) to (1, 1, 1) is 2.
+
+    The paper does not say how it counts (its tables give Σθ per change of 31–34° in 8 of 9
+    rows, below the smallest turn between two moves, 35.26°, so it does not count ``moves``):
+    ``experiments/attitude.py`` measures which count fits its ratio. Integer move vectors
+    throughout, never an ``acos`` (DESIGN §2).
     """
+    if count not in ATTITUDE_COUNTS:
+        raise InputError(f"unknown attitude count {count!r}; allowed: {', '.join(ATTITUDE_COUNTS)}")
     m = move_indices(path)
-    return int(np.count_nonzero(m[1:] != m[:-1])) if len(m) > 1 else 0
+    if len(m) < 2:
+        return 0
+    a, b = MOVES[m[:-1]].astype(np.int64), MOVES[m[1:]].astype(np.int64)
+    if count == "moves":
+        return int(np.count_nonzero(m[1:] != m[:-1]))
+    if count == "axes":
+        return int(np.count_nonzero(a != b))
+    # heading: the horizontal direction (dx, dy) up to its length, compared by the cross and
+    # dot products (exact on integers); climb: the pitch's sign and size (dz against |dx, dy|)
+    ha, hb = a[:, :2], b[:, :2]
+    both = ha.any(1) & hb.any(1)
+    cross = ha[:, 0] * hb[:, 1] - ha[:, 1] * hb[:, 0]
+    dot = (ha * hb).sum(1)
+    heading = both & ((cross != 0) | (dot < 0))
+    climb = (a[:, 2] != b[:, 2]) | (np.abs(ha).sum(1) != np.abs(hb).sum(1))
+    climb &= ~((a[:, 2] == 0) & (b[:, 2] == 0))
+    return int(np.count_nonzero(heading) + np.count_nonzero(climb))
 
 
 def pitch_angles_deg(path) -> np.ndarray:
@@ -135,6 +169,8 @@ class PathMetrics:
     total_angle_deg: float  # Σ θ_j, degrees
     turns: int  # attitude changes, the number of θ_j > 0
     objective: float  # Eq. (1)
+    axis_changes: int  # attitude changes counted per changed component (see attitude_changes)
+    heading_climb_changes: int  # heading and climb changes counted apart
     max_turn_deg: float  # the largest θ_j (0 for paths with fewer than two steps)
     max_pitch_deg: float  # the largest pitch of a step
     n_cells: int  # K
@@ -156,6 +192,8 @@ def path_metrics(
         total_angle_deg=ang,
         turns=int(np.count_nonzero(m[1:] != m[:-1])) if len(m) > 1 else 0,
         objective=float(lambda1 * dist + lambda2 * ang),
+        axis_changes=attitude_changes(path, "axes"),
+        heading_climb_changes=attitude_changes(path, "heading_climb"),
         max_turn_deg=float(theta.max(initial=0.0)),
         max_pitch_deg=float(MOVE_PITCH_DEG[m].max(initial=0.0)),
         n_cells=int(len(m) + 1),

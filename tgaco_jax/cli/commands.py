@@ -266,9 +266,10 @@ def _cmd_maps(args) -> int:
         print(f"wrote {name} {md.occupancy.shape} to {file}")
         return 0
     rows = list_maps()
-    print(f"{'name':<11} {'shape':<15} {'blocked':>7}  description")
+    w = max(len("name"), *(len(r[0]) for r in rows))
+    print(f"{'name':<{w}} {'shape':<12} {'blocked':>7}  description")
     for name, shape, fill, desc in rows:
-        print(f"{name:<11} {'x'.join(map(str, shape)):<15} {100 * fill:6.1f}%  {desc}")
+        print(f"{name:<{w}} {'x'.join(map(str, shape)):<12} {100 * fill:6.1f}%  {desc}")
     return 0
 
 

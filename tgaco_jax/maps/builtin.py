@@ -99,6 +99,24 @@ BUILTIN_SPECS: tuple[BuiltinSpec, ...] = (
         fill=0.25,
     ),
     _spec(
+        "paper-open-20",
+        "city",
+        20,
+        167,
+        "20³ in the paper's regime: paper-20's city class and density, but A* only 2.4 % "
+        "above the free body diagonal (the paper's Table 3 A*: 2.4 %; paper-20: 16.6 %)",
+        fill=0.25,
+    ),
+    _spec(
+        "paper-open-30",
+        "city",
+        30,
+        899,
+        "30³ in the paper's regime: paper-30's city class and density, but A* only 1.4 % "
+        "above the free body diagonal (the paper's Table 4 A*: 0.9 %; paper-30: 14.9 %)",
+        fill=0.25,
+    ),
+    _spec(
         "walls-20",
         "walls",
         20,
