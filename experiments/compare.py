@@ -1034,6 +1034,18 @@ def render_markdown(
 ) -> str:
     """The whole ``compare.md``."""
     L = render_header(meta, exps[0])
+    unit = meta.get("angle_unit", "deg")
+    L += [
+        f"**θ in f is weighed in {'radians' if unit == 'rad' else 'degrees'}** "
+        f'(`angle_unit = "{unit}"`; the paper does not say which). '
+        + (
+            "Every λ2 below is per degree: λ2 = 0.2 per radian is 0.2·π/180 = 0.00349 per "
+            "degree, the same f. The degree run is `experiments/results/compare.md`."
+            if unit == "rad"
+            else "The radian run is `experiments/results/rad/compare.md`."
+        ),
+        "",
+    ]
     for exp, res in zip(exps, results, strict=True):
         L += render_map(exp, res, fig_rel)
     L += render_disagreements(exps, results)
@@ -1161,12 +1173,35 @@ def merge_rows(args: argparse.Namespace, argv: list[str] | None, out: Path) -> N
     finish(exps, results, meta, out)
 
 
+def in_radians(exp: dict) -> dict:
+    """The experiment with θ weighed in radians: every λ2 (the score's, each row's) becomes
+    λ2·π/180 per degree — exactly f with ``angle_unit = "rad"`` (the planners weigh degrees
+    with ``Problem.lambda2_per_deg``, the same number), so every text below that says "per
+    degree" stays true."""
+    out = {**exp, "score": dict(exp["score"]), "rows": {}}
+    k = math.pi / 180.0
+    out["score"]["lambda2"] = float(exp["score"]["lambda2"]) * k
+    out["score"]["angle_unit"] = "rad"
+    for name, row in exp["rows"].items():
+        r = {**row, "params": dict(row.get("params", {}))}
+        if r["algorithm"] in COLONIES or r["algorithm"] == "optimal":
+            # a colony without its own λ2 optimises its preset's (TGACO 0.2, ACO 0: length)
+            lam2 = float(r["params"].get("lambda2", 0.0 if r["algorithm"] == "aco" else 0.2))
+            r["params"]["lambda2"] = lam2 * k
+        out["rows"][name] = r
+    out["name"] = f"{exp['name']}_rad"
+    return out
+
+
 def run_all(args: argparse.Namespace, argv: list[str] | None, out: Path) -> None:
     """Every row of every config, then both output files and the figures."""
     files = args.configs or (QUICK["configs"] if args.quick else DEFAULT_CONFIGS)
     exps = [load_experiment(f) for f in files]
+    if args.angle_unit == "rad":
+        exps = [in_radians(e) for e in exps]
     meta: dict[str, Any] = {
         **_stamp(argv),
+        "angle_unit": args.angle_unit,
         "quick": bool(args.quick),
         "env": environment(),
         "load_at_start": _load_avg(),
@@ -1196,6 +1231,13 @@ def main(argv: list[str] | None = None) -> int:
         "--rows",
         help="run only these rows (comma-separated, e.g. tgaco-plus) and merge them into "
         "OUT/compare.json, keeping every other row as it was measured",
+    )
+    ap.add_argument(
+        "--angle-unit",
+        choices=("deg", "rad"),
+        default="deg",
+        help="the unit of θ that λ2 weighs in f (the paper does not say): rad runs every row "
+        "with λ2·π/180 per degree, the same f as angle_unit = 'rad' (use another --out)",
     )
     ap.add_argument(
         "--render-only",
