@@ -141,7 +141,11 @@ def _plan_rows(res, md, world, cfg, prob, args, smooth_res) -> list[tuple[str, o
             ("cells", m.n_cells),
             ("distance", fmt(m.distance)),
             ("total angle (deg)", fmt(m.total_angle_deg, 1)),
-            ("attitude changes", m.turns),
+            (
+                "attitude changes",
+                f"{m.turns} (counted per axis: {m.axis_changes}; heading and climb apart: "
+                f"{m.heading_climb_changes})",
+            ),
             (
                 f"objective (l1={prob.lambda1:g}, l2={prob.lambda2:g} per {prob.angle_unit})",
                 fmt(m.objective),
@@ -191,6 +195,15 @@ def _plan_rows(res, md, world, cfg, prob, args, smooth_res) -> list[tuple[str, o
     return rows
 
 
+def _attitude(res) -> dict | None:
+    """The path's attitude changes counted three ways (``metrics.attitude_changes``)."""
+    if not res.success:
+        return None
+    from ..metrics import ATTITUDE_COUNTS, attitude_changes
+
+    return {c: attitude_changes(res.path, c) for c in ATTITUDE_COUNTS}
+
+
 def _plan_json(res, md, world, cfg, prob, colony_values, args, smooth_res) -> dict:
     """The document ``tgaco plan --json`` writes."""
     from ..provenance import environment
@@ -206,6 +219,7 @@ def _plan_json(res, md, world, cfg, prob, colony_values, args, smooth_res) -> di
         "seed": args.seed,
         **{k: v for k, v in d.items() if k != "algorithm"},
         "problem": prob.to_dict(),
+        "attitude_changes": _attitude(res),
         "params": colony_values if cfg is not None else None,
         "config": cfg.__dict__ if cfg is not None else None,
         "environment": environment(),
