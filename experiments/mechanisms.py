@@ -62,7 +62,8 @@ def wilcoxon_exact(a, b) -> tuple[float, int]:
     allowed: an infinite difference ranks highest), and the number of nonzero pairs."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     both_inf = np.isinf(a) & np.isinf(b)
-    d = np.where(both_inf, 0.0, a - b)
+    with np.errstate(invalid="ignore"):  # inf - inf, replaced by 0 (a tie)
+        d = np.where(both_inf, 0.0, a - b)
     d = d[d != 0]
     n = len(d)
     if n == 0:
@@ -95,7 +96,8 @@ def run_set(tj, name, seeds, config, sets):
 
 def compare_rows(f_base, f_var):
     p, n = wilcoxon_exact(f_var, f_base)
-    diff = np.where(np.isinf(f_var) & np.isinf(f_base), 0.0, f_var - f_base)
+    with np.errstate(invalid="ignore"):
+        diff = np.where(np.isinf(f_var) & np.isinf(f_base), 0.0, f_var - f_base)
     return p, n, float(np.median(diff))
 
 
