@@ -84,7 +84,7 @@ def main(argv=None) -> int:
     env = environment()
     args.out.mkdir(parents=True, exist_ok=True)
     doc = {
-        "command": command_line("experiments/attitude.py", argv),
+        "command": command_line("attitude.py", argv),
         "seeds": args.seeds,
         "paper_rows": PAPER_ROWS,
         "paper_ratio_median": float(np.median(paper)),

@@ -146,7 +146,7 @@ def main(argv=None) -> int:
     from tgaco_jax.provenance import environment
 
     seeds = list(range(args.seeds))
-    doc: dict = {"command": command_line("experiments/mechanisms.py", argv), "seeds": seeds}
+    doc: dict = {"command": command_line("mechanisms.py", argv), "seeds": seeds}
     mech_tables, sens_tables, raw = [], [], {}
     for name in args.maps.split(","):
         md = tj.load_map(name)
