@@ -887,6 +887,14 @@ def main(argv: list[str] | None = None) -> int:
         "or the JSON's folder",
     )
     ap.add_argument("--no-progress", action="store_true", help="no line per run")
+    ap.add_argument(
+        "--angle-unit",
+        choices=("deg", "rad"),
+        default="deg",
+        help="the unit of θ that λ2 weighs (the paper does not say): rad scores and runs every "
+        "planner with λ2·π/180 per degree — the same f as angle_unit = 'rad' — into "
+        "experiments/results/rad by default",
+    )
     args = ap.parse_args(argv)
 
     from tgaco_jax.provenance import environment, write_text_atomic
@@ -902,12 +910,15 @@ def main(argv: list[str] | None = None) -> int:
         return 0
 
     spec = load_spec(Path(args.config), quick=args.quick, seeds=args.seeds)
+    if args.angle_unit == "rad":
+        spec["objective"]["lambda2"] = float(spec["objective"]["lambda2"]) * math.pi / 180.0
+        spec["angle_unit"] = "rad"
     if args.out:
         out = Path(args.out)
     elif args.quick:
         out = Path(tempfile.mkdtemp(prefix="ablation_quick_"))
     else:
-        out = DEFAULT_OUT
+        out = DEFAULT_OUT / ("rad" if args.angle_unit == "rad" else "")
     command = command_line("ablation.py", argv)
 
     t0 = time.perf_counter()
@@ -925,7 +936,15 @@ def main(argv: list[str] | None = None) -> int:
         "summary": summary,
         "targets": targets,
     }
-    write_text_atomic(out / "ablation.md", markdown(doc))
+    md = markdown(doc)
+    if spec.get("angle_unit") == "rad":
+        head, _, rest = md.partition("\n")
+        md = (
+            f'{head}\n\n**θ weighed in radians** (`angle_unit = "rad"`): f = 0.8·Σl + '
+            "0.2·Σθ[rad], i.e. λ2 = 0.2·π/180 = 0.00349 per degree below, for every planner and "
+            "the optimum. The degree run is `experiments/results/ablation.md`.\n" + rest
+        )
+    write_text_atomic(out / "ablation.md", md)
     write_results_json(out / "ablation.json", doc, indent=1)
     plot_ratios(summary, spec, out / "figures" / FIGURE)
     print(f"wrote {out / 'ablation.md'}, {out / 'ablation.json'}, {out / 'figures' / FIGURE}")

@@ -687,13 +687,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, help="output folder (default experiments/results)")
     ap.add_argument("--width", type=int, help="runs a device advances in lockstep; 0 = all")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ap.add_argument(
+        "--angle-unit",
+        choices=("deg", "rad"),
+        default="deg",
+        help="the unit of θ that λ2 weighs (the paper does not say): rad runs Table 2 only "
+        "(Table 1 reports lengths), with λ2·π/180 per degree — the same f as angle_unit = "
+        "'rad' — into experiments/results/rad by default",
+    )
     args = ap.parse_args(argv)
     command = command_line("paper_tables.py", argv)
     if args.out is None:
         args.out = (
             Path(tempfile.mkdtemp(prefix="paper_tables_"))
             if args.quick
-            else ROOT / "experiments" / "results"
+            else ROOT / "experiments" / "results" / ("rad" if args.angle_unit == "rad" else "")
         )
     out: Path = args.out
     env = environment()
@@ -702,6 +710,8 @@ def main(argv: list[str] | None = None) -> int:
     spec1 = load_spec(TABLE1_CONFIG, args.quick)
     spec2 = load_spec(TABLE2_CONFIG, args.quick)
     astar = astar_reference(spec1.map)
+    if args.angle_unit == "rad":
+        return table2_in_radians(spec2, args, command, env, astar, progress)
 
     res1, n1 = run_sweep(spec1, args.width, progress)
     trends = {axis: trend_of(res1, axis) for axis in axes_of(res1)}
@@ -741,6 +751,41 @@ def main(argv: list[str] | None = None) -> int:
         f"Table 2: {spec2.n_runs} runs, {n2} compilation(s), compile {res2.compile_s:.1f} s, run {res2.runtime_s:.1f} s"
     )
     print(f"wrote {out}/table1.md, table2.md, table1.json, table2.json, figures/table1_params.png")
+    return 0
+
+
+def table2_in_radians(spec2, args, command, env, astar, progress) -> int:
+    """Table 2 with θ weighed in radians: every set's λ2 becomes λ2·π/180 per degree."""
+    import math
+
+    sets = [{**p, "lambda2": float(p["lambda2"]) * math.pi / 180.0} for p in spec2.param_sets]
+    spec2 = dataclasses.replace(spec2, param_sets=sets, meta={**spec2.meta, "angle_unit": "rad"})
+    out: Path = args.out
+    res2, n2 = run_sweep(spec2, args.width, progress)
+    optimum = {
+        label: optimum_reference(spec2.map, p["lambda1"], p["lambda2"])
+        for label, p in zip(spec2.labels, spec2.param_sets, strict=True)
+    }
+    extra2 = {
+        "astar": astar,
+        "optimum": optimum,
+        "paper": {"table2": PAPER_TABLE2},
+        "angle_unit": "rad",
+    }
+    write_results_json(
+        out / "table2.json", sweep_doc(res2, n2, command, env, extra2), one_line="runs"
+    )
+    md = table2_markdown(res2, RunInfo(n2, command, env), astar, optimum)
+    note = (
+        '\n**θ weighed in radians** (`angle_unit = "rad"`): the comprehensive objective is '
+        "f = 0.8·Σl + 0.2·Σθ[rad], i.e. λ2 = 0.2·π/180 = 0.00349 per degree below. The degree "
+        "run is `experiments/results/table2.md`.\n"
+    )
+    lines = md.split("\n", 1)
+    write_text_atomic(
+        out / "table2.md", lines[0] + "\n" + note + (lines[1] if len(lines) > 1 else "")
+    )
+    print(f"Table 2 (θ in radians): {spec2.n_runs} runs; wrote {out}/table2.md, table2.json")
     return 0
 
 
