@@ -86,9 +86,12 @@ COLONY_RANGES: dict[str, tuple[float, float, bool, bool]] = {
 }
 
 #: The paper's colony parameters (§4.1–4.2) and the project's choices where the paper gives
-#: none (DESIGN §3). Q and τ0: τ0 = 1 and Q = 10, so that the deposit Q/f on a 20³ map
-#: (f ≈ 50) over ρ = 0.2 balances at about τ0 (Q/(ρ·f) ≈ 1): the pheromone neither
-#: swamps nor vanishes against the heuristic in the first iterations.
+#: none (DESIGN §3). Q and τ0 are not in the paper: τ0 = 1 and Q = 10. With α = 1 only their
+#: ratio matters (τ scaled by a constant leaves Eq. 6 unchanged: Q = 100 with τ0 = 1 is the
+#: colony of Q = 10 with τ0 = 0.1 up to float rounding; mechanisms.md finds the same f). Q/τ0 = 10 was chosen so that the deposit
+#: Q/f over ρ = 0.2 is about τ0 for f ≈ 50 (a straight 20³ path); the project's 20³ maps give
+#: f ≈ 85–135 in degrees, so the deposit is 0.4–0.6 τ0 there; f's sensitivity to Q/τ0 (1, 10,
+#: 100) is in experiments/results/mechanisms.md (at most 0.4 x the optimum, on paper-open-20).
 COLONY_DEFAULTS: dict[str, float] = {
     "alpha": 1.0,
     "beta": 9.0,
