@@ -42,6 +42,40 @@ PRODUCERS: dict[str, tuple[tuple[str, ...], str]] = {
         "python experiments/bench_peer.py",
     ),
     "real_maps.*": (("experiments/real_maps.py",), "python experiments/real_maps.py"),
+    "mechanisms.*": (("experiments/mechanisms.py",), "python experiments/mechanisms.py"),
+    "figures/target_guidance.png": (
+        ("experiments/mechanisms.py",),
+        "python experiments/mechanisms.py",
+    ),
+    "dead_marks.*": (("experiments/dead_marks.py",), "python experiments/dead_marks.py"),
+    "attitude.*": (("experiments/attitude.py",), "python experiments/attitude.py"),
+    "open/*": (
+        ("experiments/compare.py", "configs/compare_open_*.toml"),
+        "python experiments/compare.py --configs configs/compare_open_20.toml "
+        "configs/compare_open_30.toml --out experiments/results/open",
+    ),
+    "rad/compare.*": (
+        ("experiments/compare.py", "configs/compare_*.toml"),
+        "python experiments/compare.py --configs configs/compare_20.toml configs/compare_30.toml "
+        "configs/compare_open_20.toml configs/compare_open_30.toml --angle-unit rad "
+        "--out experiments/results/rad",
+    ),
+    "rad/figures/compare_*": (
+        ("experiments/compare.py", "configs/compare_*.toml"),
+        "python experiments/compare.py ... --angle-unit rad --out experiments/results/rad",
+    ),
+    "rad/table2.*": (
+        ("experiments/paper_tables.py", "configs/table2.toml"),
+        "python experiments/paper_tables.py --angle-unit rad",
+    ),
+    "rad/ablation.*": (
+        ("experiments/ablation.py", "configs/ablation.toml"),
+        "python experiments/ablation.py --angle-unit rad",
+    ),
+    "rad/figures/ablation_*": (
+        ("experiments/ablation.py",),
+        "python experiments/ablation.py --angle-unit rad",
+    ),
 }
 #: What every results file depends on besides its own producer.
 COMMON = ("tgaco_jax", "experiments/_report.py")
