@@ -20,15 +20,15 @@ def brute_inflate(occ: np.ndarray, r: float, edges: bool) -> np.ndarray:
     """Blocked where some blocked cell (or, with edges, some cell outside) is within r."""
     out = np.zeros_like(occ)
     shape = np.array(occ.shape)
-    k = int(np.floor(r))
+    r2 = r * r * (1 + 1e-9)  # inclusive, as inflate documents (sqrt(3) reaches distance sqrt(3))
     blocked = [tuple(c) for c in np.argwhere(occ)]
     for c in itertools.product(*map(range, occ.shape)):
-        if any(sum((a - b) ** 2 for a, b in zip(c, bc, strict=True)) <= r * r for bc in blocked):
+        if any(sum((a - b) ** 2 for a, b in zip(c, bc, strict=True)) <= r2 for bc in blocked):
             out[c] = True
-        elif edges and k > 0:
+        elif edges:
             # the nearest cell outside the box along one axis is at distance min(c+1, n-c)
             gap = min(min(ci + 1, n - ci) for ci, n in zip(c, shape, strict=True))
-            out[c] = gap <= r
+            out[c] = gap * gap <= r2
     return out
 
 
@@ -40,6 +40,13 @@ def brute_inflate(occ: np.ndarray, r: float, edges: bool) -> np.ndarray:
 )
 def test_inflate_is_the_exact_ball_dilation(occ, r, edges):
     np.testing.assert_array_equal(inflate(occ, r, edges=edges), brute_inflate(occ, r, edges))
+
+
+def test_inflate_reaches_a_radius_given_as_a_square_root():
+    """np.sqrt(3) ** 2 is 2.9999999999999996 in floats: the corner at distance √3 is still in."""
+    occ = np.zeros((2, 2, 2), bool)
+    occ[0, 0, 0] = True
+    assert inflate(occ, np.sqrt(3.0)).all() and not inflate(occ, 1.7).all()
 
 
 def test_inflate_by_hand():

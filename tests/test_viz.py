@@ -403,7 +403,7 @@ def test_write_html_holds_the_paths(tmp_path):
     assert "<html>" in html[:100].lower() and "html test" in html
     assert "plotly.js" in html and len(html) > 1_000_000  # plotly.js inside: opens offline
     # the traces: obstacles, the grid path (coordinates as written), the trajectory, start, goal
-    start = html.index("Plotly.newPlot(")
+    start = html.rindex("Plotly.newPlot(")
     start = html.index("[", html.index(",", start))
     data, _ = json.JSONDecoder().raw_decode(html[start:])
     names = [d["name"] for d in data]

@@ -137,7 +137,8 @@ def inflate(occupancy, radius: float, *, edges: bool = False) -> np.ndarray:
     """Obstacles grown by a vehicle's radius: ``bool[X, Y, Z]``, True = blocked.
 
     A cell is blocked in the result when its centre lies within ``radius`` cells (Euclidean,
-    inclusive) of the centre of a blocked cell: the dilation by the ball
+    inclusive, up to a relative 1e-9 so that ``np.sqrt(3)`` reaches distance √3) of the
+    centre of a blocked cell: the dilation by the ball
     ``{d ∈ Z³ : |d| ≤ radius}``, exact. Plan on the result to keep a vehicle of that radius
     (in cells, measured centre to centre) clear of every obstacle; ``radius = 0`` returns the
     map as it is.
@@ -154,7 +155,8 @@ def inflate(occupancy, radius: float, *, edges: bool = False) -> np.ndarray:
     r = float(radius)
     if not (math.isfinite(r) and r >= 0.0):
         raise InputError(f"inflate radius must be a finite number >= 0 cells, got {radius!r}")
-    k = int(math.floor(r))
+    r2 = r * r * (1.0 + 1e-9)  # inclusive: radius sqrt(k) reaches distance sqrt(k) (float r²)
+    k = int(math.floor(math.sqrt(r2)))
     if k == 0:
         return occ.copy()
     X, Y, Z = occ.shape
@@ -163,10 +165,10 @@ def inflate(occupancy, radius: float, *, edges: bool = False) -> np.ndarray:
     rng = range(-k, k + 1)
     for dx in rng:
         for dy in rng:
-            if dx * dx + dy * dy > r * r:
+            if dx * dx + dy * dy > r2:
                 continue
             # the z-extent of the ball in this (dx, dy) column, as one OR over a window
-            h = int(math.floor(math.sqrt(max(r * r - dx * dx - dy * dy, 0.0)) + 1e-9))
+            h = int(math.floor(math.sqrt(r2 - dx * dx - dy * dy)))
             col = pad[k + dx : k + dx + X, k + dy : k + dy + Y]
             for dz in range(-h, h + 1):
                 out |= col[:, :, k + dz : k + dz + Z]

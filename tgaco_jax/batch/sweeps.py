@@ -232,7 +232,7 @@ def sweep(
       budget_mb: memory budget of one chunk (all devices together), MiB.
       devices: the devices to shard over (default ``jax.devices()``).
       width: runs one device advances in lockstep (a ``vmap``); 0 = the whole chunk;
-        default :func:`default_width` (1 on CPUs, 0 on accelerators).
+        default :func:`~tgaco_jax.batch.plan.default_width` (1 on CPUs, 0 on accelerators).
       out_dir: write ``manifest.json`` and one ``runs_LO_HI.json`` per chunk there, and at
         the end ``runs.csv`` (one row per run: :meth:`SweepResult.write_csv`).
       resume: reuse the runs already in ``out_dir`` (the sweep and the map must be the

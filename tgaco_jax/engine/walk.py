@@ -415,7 +415,7 @@ def walk_step(
 def reset_ants(ants: AntState, ant0: AntState) -> AntState:
     """The colony's ants back at the start for the next iteration, with work proportional to
     their walks: only the bitset words of the cells each ant entered are cleared (not the
-    whole ``N/32``-word bitset), a block of :data:`BLOCK` entries at a time up to the longest
+    whole ``N/32``-word bitset), a block of :data:`~tgaco_jax.engine.loops.BLOCK` entries at a time up to the longest
     walk (not the whole step budget), and the start's word is set again. The stacks keep
     stale entries past depth 0, which nothing reads."""
     width = ants.entered.shape[1]

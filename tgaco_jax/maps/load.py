@@ -22,7 +22,7 @@ def load_map(
     """Load a built-in map by name, or a map file by path (``.npy``, ``.npz``, ``.3dmap``).
 
     A built-in name wins over a file of the same name. Files without start and goal give
-    ``start = goal = None`` (see :func:`default_endpoints`).
+    ``start = goal = None`` (see :func:`~tgaco_jax.maps.io.default_endpoints`).
 
     Args:
       spec: a built-in name (see :func:`tgaco_jax.maps.list_maps`) or a file path.

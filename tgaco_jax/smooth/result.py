@@ -17,14 +17,14 @@ __all__ = ["SmoothResult", "write_trajectory_csv", "write_timed_csv"]
 
 @dataclass
 class SmoothResult:
-    """What :func:`smooth` returns.
+    """What :func:`~tgaco_jax.smooth.smooth` returns.
 
     Attributes:
       trajectory: ``float[M, 3]`` the polyline to fly, from start to goal (the grid path as
         floats when smoothing was not used).
       grid_path: ``int[K, 3]`` the input grid path.
       smoothed: whether ``trajectory`` is the optimised polyline (``False``: the grid path).
-      collision_free: whether ``trajectory`` passed :func:`check_trajectory`.
+      collision_free: whether ``trajectory`` passed :func:`~tgaco_jax.smooth.check_trajectory`.
       message: what happened, in one line (why smoothing fell back, whether the grid path
         itself collides under the continuous model).
       before: metrics of the grid path (``length``, ``max_curvature``, ``total_turning_deg``).
@@ -36,7 +36,7 @@ class SmoothResult:
       extras: ``n_points`` (optimised points), ``bucket`` (padded size), ``final_loss``,
         ``rejected_checkpoints`` (why later checkpoints were not used).
       timed: the :class:`~tgaco_jax.smooth.timing.TimedTrajectory` of ``trajectory`` when
-        :func:`smooth` was given ``v_max`` and ``a_max``, else ``None``.
+        :func:`~tgaco_jax.smooth.smooth` was given ``v_max`` and ``a_max``, else ``None``.
       timed_check: what :func:`~tgaco_jax.smooth.timing.check_timed_trajectory` measured on
         ``timed`` (the limits, the geometry being ``trajectory``'s, collision-free), else
         ``None``. ``timed_check.ok`` is the timed trajectory's verification.

@@ -19,10 +19,11 @@ __all__ = ["TuneResult", "report_row", "comparison", "report_markdown"]
 
 @dataclass
 class TuneResult:
-    """What :func:`tune` returns.
+    """What :func:`~tgaco_jax.tune.tune` returns.
 
     Attributes:
-      params: the tuned full parameter dict (every field of :class:`Params`).
+      params: the tuned full parameter dict (every colony parameter and problem field, as
+        :func:`~tgaco_jax.params.resolve` takes them).
       tuned: the tuned values only (``mu_balance`` as ``mu1``, ``mu2``).
       history: one dict per ES step: ``fitness`` (the centre's mean ``f / f_ref`` on the
         training maps), ``success_rate``, ``candidates_mean``, ``candidates_best``,
@@ -100,7 +101,7 @@ def comparison(
     family: Family, test: Mapping[str, np.ndarray], methods: Sequence[str]
 ) -> dict[str, Any]:
     """Method 0 (tuned) vs method 1 (defaults) on the test maps, paired by (map, seed), and
-    every method's mean score per test map (``test``: :func:`evaluate` on the test maps)."""
+    every method's mean score per test map (``test``: :func:`~tgaco_jax.tune.evaluator.evaluate` on the test maps)."""
     diff = (test["score"][0] - test["score"][1]).ravel()
     return {
         "n": int(diff.size),

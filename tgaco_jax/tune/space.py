@@ -144,7 +144,7 @@ class ParamSpace:
         return out
 
     def params(self, z) -> dict[str, float]:
-        """The full parameter dict of one ``z float[d]`` (valid for :func:`make_params`)."""
+        """The full parameter dict of one ``z float[d]`` (valid for :func:`~tgaco_jax.params.resolve`)."""
         vals = {k: float(v) for k, v in self.values(z).items()}
         p = dict(self.base)
         if "mu_balance" in vals:
