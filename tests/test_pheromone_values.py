@@ -1,0 +1,66 @@
+"""Pheromone building blocks by hand: the deposit floor, unit amounts, sentinels, store shapes.
+
+Each test pins a value that a plausible slip would change (found by mutation testing of
+``engine/pheromone.py``, TESTING.md): the floor of Q/f, deposits of exactly 1, the
+out-of-range index of masked entries on maps wider than 26 cells, the slotted store's spare row.
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from tgaco_jax.engine import pheromone as ph
+
+
+def test_deposit_amount_floors_f_at_f_floor_only():
+    ok = jnp.asarray([True, True, True, False])
+    f = jnp.asarray([0.0, 0.5, 4.0, 2.0], jnp.float32)
+    got = np.asarray(ph.deposit_amount(jnp.float32(10.0), f, ok))
+    np.testing.assert_allclose(got, [10.0 / ph.F_FLOOR, 20.0, 2.5, 0.0], rtol=1e-6)
+    assert ph.F_FLOOR == pytest.approx(1e-3)
+
+
+def test_an_amount_of_exactly_one_is_deposited():
+    cells = jnp.asarray([[0, 1, 2]], jnp.int32)
+    moves = jnp.asarray([[26, 3, 4]], jnp.int32)
+    depth = jnp.asarray([2], jnp.int32)
+    one = jnp.asarray([1.0], jnp.float32)
+    node = np.asarray(ph.node_deposit(jnp.zeros(5, jnp.float32), cells, None, depth, one))
+    np.testing.assert_array_equal(node, [1, 1, 1, 0, 0])
+    edge = np.asarray(ph.edge_deposit(jnp.zeros((5, 26), jnp.float32), cells, moves, depth, one))
+    assert edge[0, 3] == 1 and edge[1, 4] == 1 and edge.sum() == 2
+    cols = jnp.arange(3, dtype=jnp.int32)
+    idx, val = ph.node_entries(cells, None, cols, depth, one)
+    np.testing.assert_array_equal(np.asarray(idx), [0, 1, 2])
+    np.testing.assert_array_equal(np.asarray(val), [1, 1, 1])
+    moves_next = jnp.asarray([[3, 4, 0]], jnp.int32)  # the columns cols + 1 of the moves
+    idx, val = ph.edge_entries(cells, moves_next, cols, depth, one)
+    np.testing.assert_array_equal(np.asarray(idx), [0 * 26 + 3, 1 * 26 + 4, -1])
+    np.testing.assert_array_equal(np.asarray(val), [1, 1, 1])
+
+
+def test_edge_deposit_past_a_path_end_touches_nothing_on_a_wide_map():
+    """Entries past a path's end go out of range — also where the map has more than 26 cells
+    (an index of 26·26 would land inside a 40-cell store)."""
+    n = 40
+    tau = jnp.ones((n, 26), jnp.float32)
+    cells = jnp.asarray([[0, 1, 2, 3]], jnp.int32)
+    moves = jnp.asarray([[26, 5, 5, 5]], jnp.int32)
+    got = np.asarray(ph.edge_deposit(tau, cells, moves, jnp.asarray([1], jnp.int32), jnp.ones(1)))
+    want = np.ones((n, 26), np.float32)
+    want[0, 5] += 1.0  # the one step of a depth-1 path
+    np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("layout, width", [(ph.NODE, None), (ph.EDGE, 26)])
+def test_store_shapes_dense_by_default_slotted_with_a_spare_row(layout, width):
+    dense = ph.init_tau(layout, 10, jnp.float32(2.0))
+    assert dense.slot is None and dense.store.shape[0] == 10
+    slotted = ph.init_tau(layout, 10, jnp.float32(2.0), capacity=4)
+    rows = (5,) if width is None else (5, width)
+    assert slotted.store.shape == rows and slotted.last.shape == (5,)
+    np.testing.assert_array_equal(np.asarray(slotted.store), np.full(rows, 2.0))
+    np.testing.assert_array_equal(np.asarray(slotted.slot), np.full(10, -1))
+    assert int(slotted.count) == 0
