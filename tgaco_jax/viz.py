@@ -158,6 +158,16 @@ def _is_axes(ax) -> bool:
     return isinstance(ax, Axes)
 
 
+def _own_axes(ax, figsize, dpi: int, who: str, grid: tuple = ()):
+    """``(figure, axes, own)``: a new figure and its first 2D axes (``grid``: the
+    ``add_subplot`` position) when ``ax`` is None, else ``ax``'s own figure (``own`` False:
+    the caller's figure is drawn into, nothing else is made)."""
+    if ax is None:
+        fig = _figure(figsize, dpi)
+        return fig, fig.add_subplot(*grid), True
+    return _root_figure(ax, who), ax, False
+
+
 def _root_figure(ax, who: str):
     """The figure ``ax`` belongs to (the root one when ``ax`` is in a sub-figure)."""
     if not _is_axes(ax):
@@ -948,13 +958,7 @@ def plot_convergence(
                 f"got shape {a.shape}"
             )
     _check_file(file)
-    if ax is None:
-        fig = _figure((7.5, 4.6), dpi)
-        ax = fig.add_subplot()
-        own = True
-    else:
-        fig = _root_figure(ax, "plot_convergence")
-        own = False
+    fig, ax, own = _own_axes(ax, (7.5, 4.6), dpi, "plot_convergence")
     n_series = len(series)
     for i, (name, centre, low, high, note) in enumerate(series):
         col = _COLORS[i % len(_COLORS)]
@@ -1039,13 +1043,7 @@ def plot_tune(result, file: str | os.PathLike | None = None, *, ax=None, dpi: in
     n = len(names)
     cols = 3
     rows = 1 + -(-n // cols)
-    if ax is None:
-        fig = _figure((4.0 * cols, 3.0 * rows), dpi)
-        ax = fig.add_subplot(rows, 1, 1)
-        own = True
-    else:
-        fig = _root_figure(ax, "plot_tune")
-        own = False
+    fig, ax, own = _own_axes(ax, (4.0 * cols, 3.0 * rows), dpi, "plot_tune", (rows, 1, 1))
     ax.plot(steps, [r["fitness"] for r in h], "o-", color="#1f77b4", lw=2, label="centre z")
     ax.plot(
         steps,
@@ -1137,13 +1135,7 @@ def plot_speed(
     _check_file(file)
     from matplotlib.collections import LineCollection
 
-    if ax is None:
-        fig = _figure((7.0, 3.4), dpi)
-        ax = fig.add_subplot()
-        own = True
-    else:
-        fig = _root_figure(ax, "plot_speed")
-        own = False
+    fig, ax, own = _own_axes(ax, (7.0, 3.4), dpi, "plot_speed")
     norm = _speed_norm({"s": ss})
     pts = np.stack([tt, ss], axis=1)
     seg, s = _speed_segments(pts, ss)

@@ -80,19 +80,24 @@ def _what(world_dev, config: Config) -> str:
     return f"the colony ({config.n_ants} ants x {config.n_iters} iterations, {shape} map)"
 
 
-def compiled_run(world_dev, problem_dev, params: ColonyParams, config: Config):
-    """The compiled engine for this map shape and config: ``(executable, compile_s, traces)``.
-
-    ``traces`` counts how often the engine was traced to build it (1 on a new shape or
-    config, 0 when the executable came from the cache, and then ``compile_s`` is 0 too).
-    """
-    key = (
+def _program_key(world_dev, problem_dev, params, config: Config) -> tuple:
+    """What a compiled colony program depends on: the static config and every shape."""
+    return (
         config,
         tuple(world_dev.legal.shape),
         None if world_dev.geo is None else tuple(world_dev.geo.shape),
         jax.tree.structure((problem_dev, params)),
         tuple(np.shape(x) for x in (*problem_dev, *params)),
     )
+
+
+def compiled_run(world_dev, problem_dev, params: ColonyParams, config: Config):
+    """The compiled engine for this map shape and config: ``(executable, compile_s, traces)``.
+
+    ``traces`` counts how often the engine was traced to build it (1 on a new shape or
+    config, 0 when the executable came from the cache, and then ``compile_s`` is 0 too).
+    """
+    key = _program_key(world_dev, problem_dev, params, config)
     exe = _COMPILED.get(key)
     if exe is not None:
         return exe, 0.0, 0
@@ -133,15 +138,7 @@ def compiled_anytime(world_dev, problem_dev, params: ColonyParams, config: Confi
     same steps, so its states after ``k`` iterations are those of a full run); an iteration
     past ``n_iters`` leaves the state as it is (its stats are NaN and dropped)."""
     block = anytime_blocks(config)
-    key = (
-        "anytime",
-        block,
-        config,
-        tuple(world_dev.legal.shape),
-        None if world_dev.geo is None else tuple(world_dev.geo.shape),
-        jax.tree.structure((problem_dev, params)),
-        tuple(np.shape(x) for x in (*problem_dev, *params)),
-    )
+    key = ("anytime", block, *_program_key(world_dev, problem_dev, params, config))
     hit = _COMPILED.get(key)
     if hit is not None:
         return (*hit, 0.0, 0)
