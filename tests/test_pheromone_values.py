@@ -64,3 +64,18 @@ def test_store_shapes_dense_by_default_slotted_with_a_spare_row(layout, width):
     np.testing.assert_array_equal(np.asarray(slotted.store), np.full(rows, 2.0))
     np.testing.assert_array_equal(np.asarray(slotted.slot), np.full(10, -1))
     assert int(slotted.count) == 0
+
+
+def test_store_capacity_by_hand_on_both_sides_of_the_slotted_share():
+    """``store_capacity``: 0 for the node layout; for the edge layout the rows
+    n_iters·(n_ants + 1)·(n_steps + 1) when the slotted store takes at most
+    SLOTTED_SHARE = 0.5 of the dense one (n·27 values), else 0. On 10,000 cells: 4,529 rows
+    take 0.490 of the dense store (slotted), 4,729 rows 0.510 (dense)."""
+    assert ph.SLOTTED_SHARE == 0.5
+    assert ph.store_capacity(ph.NODE, 10_000, 1, 0, 10) == 0
+    assert ph.store_capacity(ph.EDGE, 10_000, 1, 0, 4528) == 4529
+    assert ph.store_capacity(ph.EDGE, 10_000, 1, 0, 4728) == 0
+    # the 62 M-cell map of BENCHMARKS.md: 50 iterations x 51 paths x 4,853 stack cells
+    assert ph.store_capacity(ph.EDGE, 389 * 313 * 511, 50, 50, 4852) == 50 * 51 * 4853
+    assert ph.tau_bytes(ph.EDGE, 100, 0) == 4 * 100 * 27
+    assert ph.tau_bytes(ph.EDGE, 100, 9) == 4 * (100 + 10 * 27)
