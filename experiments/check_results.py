@@ -77,6 +77,18 @@ PRODUCERS: dict[str, tuple[tuple[str, ...], str]] = {
         "python experiments/ablation.py --angle-unit rad",
     ),
 }
+#: Figures (globs) -> the record their run writes beside them: a figure redrawn the same to
+#: the byte leaves no commit of its own, so its run's commit is its record's.
+RECORDS: dict[str, str] = {
+    "figures/compare_*": "compare.json",
+    "figures/ablation_*": "ablation.json",
+    "figures/table1_*": "table1.json",
+    "figures/target_guidance.png": "mechanisms.json",
+    "figures/tune_*": "tune.json",
+    "open/figures/*": "open/compare.json",
+    "rad/figures/compare_*": "rad/compare.json",
+    "rad/figures/ablation_*": "rad/ablation.json",
+}
 #: What every results file depends on besides its own producer.
 COMMON = ("tgaco_jax", "experiments/_report.py")
 
@@ -114,7 +126,9 @@ def _newer(a: str, b: str, root: Path) -> bool:
     return a != b and int(_git("rev-list", "--count", f"{b}..{a}", root=root)) > 0
 
 
-def stale_results(root: Path = ROOT, producers=PRODUCERS, common=COMMON) -> list[str]:
+def stale_results(
+    root: Path = ROOT, producers=PRODUCERS, common=COMMON, records=RECORDS
+) -> list[str]:
     """One line a stale results file (see the module docstring); empty when all are current."""
     results = root / "experiments" / "results"
     lines = []
@@ -125,7 +139,11 @@ def stale_results(root: Path = ROOT, producers=PRODUCERS, common=COMMON) -> list
             lines.append(f"{rel}: no producer known (add it to PRODUCERS)")
             continue
         deps, command = match
-        t_res, h_res, _ = last_change([f.relative_to(root).as_posix()], root)
+        written = [f.relative_to(root).as_posix()]
+        record = next((r for k, r in records.items() if fnmatch.fnmatch(rel, k)), None)
+        if record is not None and (results / record).is_file():
+            written.append((results / record).relative_to(root).as_posix())
+        t_res, h_res, _ = last_change(written, root)
         t_dep, h_dep, what = last_change([*deps, *common], root)  # by commit order, not time
         if t_res == sys.maxsize:
             continue  # rewritten in the working tree just now: newer than anything committed

@@ -53,3 +53,29 @@ def test_a_results_file_is_stale_after_its_code_changes(tmp_path):
     (repo / "experiments" / "results" / "other.md").write_text("?\n")
     _commit(repo, "unknown file")
     assert any("other.md: no producer known" in x for x in cr.stale_results(repo, producers, ()))
+
+
+def test_a_figure_redrawn_unchanged_counts_from_its_record(tmp_path):
+    """A figure whose bytes did not change has no newer commit; its run's record (the JSON
+    written beside it) says when it was made."""
+    if shutil.which("git") is None:
+        pytest.skip("git is not installed: no history to compare")
+    cr = _load()
+    repo = tmp_path / "r"
+    res = repo / "experiments" / "results"
+    (res / "figures").mkdir(parents=True)
+    (repo / "tgaco_jax").mkdir()
+    subprocess.run(["git", "init", "-q", str(repo)], check=True)
+    (repo / "tgaco_jax" / "engine.py").write_text("x = 1\n")
+    (res / "run.json").write_text('{"t": 1}\n')
+    (res / "figures" / "run_a.png").write_text("png\n")
+    _commit(repo, "first run")
+    (repo / "tgaco_jax" / "engine.py").write_text("x = 2\n")
+    _commit(repo, "engine change")
+    producers = {"run.json": ((), "run"), "figures/run_*": ((), "run")}
+    records = {"figures/run_*": "run.json"}
+    assert len(cr.stale_results(repo, producers, ("tgaco_jax",), records)) == 2
+    (res / "run.json").write_text('{"t": 2}\n')  # the run again: the figure came out the same
+    _commit(repo, "second run")
+    assert cr.stale_results(repo, producers, ("tgaco_jax",), records) == []
+    assert len(cr.stale_results(repo, producers, ("tgaco_jax",), {})) == 1  # without the record
