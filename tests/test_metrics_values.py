@@ -52,3 +52,47 @@ def test_a_bad_step_names_both_of_its_cells():
     p = np.array([[0, 0, 0], [1, 0, 0], [3, 0, 0], [4, 0, 0]])
     with pytest.raises(ValueError, match=r"step 1 from \(1, 0, 0\) to \(3, 0, 0\) is not one"):
         move_indices(p)
+
+
+def test_check_path_with_a_world_refuses_a_start_alone():
+    from tgaco_jax.metrics import check_path
+    from tgaco_jax.world import make_world
+
+    occ = np.zeros((3, 3, 1), bool)
+    w = make_world(occ, (0, 0, 0), (2, 0, 0))
+    p = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0]])
+    assert check_path(p, w) is None
+    for kw in ({"start": (0, 0, 0)}, {"goal": (2, 0, 0)}, {"rule": "none"}):
+        with pytest.raises(ValueError, match="a World carries its start, goal and rule"):
+            check_path(p, w, **kw)
+
+
+def test_check_path_takes_a_problem_dict_and_checks_every_turn_against_its_own_move():
+    from tgaco_jax.metrics import check_path
+
+    occ = np.zeros((3, 3, 1), bool)
+    p = np.array([[0, 0, 0], [1, 0, 0], [2, 1, 0], [2, 2, 0]])  # 45° then 45° (never 90°)
+    assert check_path(p, occ, problem={"max_turn_deg": 50.0}) is None
+    msg = check_path(p, occ, problem={"max_turn_deg": 40.0})
+    assert msg is not None and msg.startswith("turn 0 at cell (1, 0, 0) is 45.00 deg")
+
+
+def test_check_path_messages_name_the_right_cells():
+    from tgaco_jax.metrics import check_path
+
+    occ = np.zeros((3, 3, 1), bool)
+    p = np.array([[1, 0, 0], [2, 0, 0]])
+    assert (
+        check_path(p, occ, start=(0, 0, 0))
+        == "path starts at (1, 0, 0), not at the start (0, 0, 0)"
+    )
+    occ[1, 0, 0] = True  # the diagonal (0,0)->(1,1) cuts the corner at (1,0) under strict
+    q = np.array([[0, 0, 0], [1, 1, 0], [2, 2, 0]])
+    msg = check_path(q, occ)
+    assert (
+        msg == "step 0 from (0, 0, 0) to (1, 1, 0) cuts the corner at (1, 0, 0) under rule 'strict'"
+    )
+    # a map one cell thick: a cell outside it is named, never an index error
+    flat = np.zeros((2, 2, 1), bool)
+    out = check_path(np.array([[0, 0, 0], [0, 0, 1]]), flat)
+    assert out == "cell 1 (0, 0, 1) is outside the map of shape (2, 2, 1)"
