@@ -79,3 +79,34 @@ def test_store_capacity_by_hand_on_both_sides_of_the_slotted_share():
     assert ph.store_capacity(ph.EDGE, 389 * 313 * 511, 50, 50, 4852) == 50 * 51 * 4853
     assert ph.tau_bytes(ph.EDGE, 100, 0) == 4 * 100 * 27
     assert ph.tau_bytes(ph.EDGE, 100, 9) == 4 * (100 + 10 * 27)
+
+
+def test_read_log_tau_decays_by_age_and_floors_by_hand():
+    """log τ read at iteration t: log(max(raw, 1e-30)) + (t − last)·log(1 − ρ), at least
+    log τ_min — here t = 5, ρ = 0.5, raw 2 aged 0, 2 and 5 iterations, and a tiny raw."""
+    st = ph.init_tau(ph.NODE, 4, jnp.float32(2.0))
+    st = st._replace(
+        store=jnp.asarray([2.0, 2.0, 2.0, 1e-40], jnp.float32),
+        last=jnp.asarray([5, 3, 0, 5], jnp.int32),
+        t=jnp.int32(5),
+    )
+    cells = jnp.arange(4, dtype=jnp.int32)
+    log_keep = jnp.log(jnp.float32(0.5))
+    got = np.asarray(ph.read_log_tau(st, cells, st.store, log_keep, jnp.float32(0.0)))
+    np.testing.assert_allclose(got, np.log([2.0, 0.5, 2.0 / 32, 1e-30]), rtol=1e-5)
+    bounded = np.asarray(ph.read_log_tau(st, cells, st.store, log_keep, jnp.float32(0.1)))
+    np.testing.assert_allclose(bounded, np.log([2.0, 0.5, 0.1, 0.1]), rtol=1e-5)
+
+
+def test_store_capacity_at_the_exact_share():
+    """54 cells, dense 54·27 = 1458 values: 24 rows make the slotted store exactly half
+    (54 + 25·27 = 729) — slotted; 25 rows (756) — dense."""
+    assert ph.store_capacity(ph.EDGE, 54, 1, 0, 23) == 24
+    assert ph.store_capacity(ph.EDGE, 54, 1, 0, 24) == 0
+
+
+def test_slotted_rows_when_the_smallest_new_cell_is_one():
+    st = ph.init_tau(ph.EDGE, 10, jnp.float32(1.0), capacity=4)
+    st, rows = ph._assign_rows(st, jnp.array([5, 1, 1], jnp.int32))
+    np.testing.assert_array_equal(rows, [1, 0, 0])
+    assert int(st.count) == 2
