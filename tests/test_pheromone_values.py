@@ -83,19 +83,19 @@ def test_store_capacity_by_hand_on_both_sides_of_the_slotted_share():
 
 def test_read_log_tau_decays_by_age_and_floors_by_hand():
     """log τ read at iteration t: log(max(raw, 1e-30)) + (t − last)·log(1 − ρ), at least
-    log τ_min — here t = 5, ρ = 0.5, raw 2 aged 0, 2 and 5 iterations, and a tiny raw."""
-    st = ph.init_tau(ph.NODE, 4, jnp.float32(2.0))
+    log τ_min — here t = 5, ρ = 0.5, raw 2 aged 0, 1, 2 and 5 iterations, and a tiny raw."""
+    st = ph.init_tau(ph.NODE, 5, jnp.float32(2.0))
     st = st._replace(
-        store=jnp.asarray([2.0, 2.0, 2.0, 1e-40], jnp.float32),
-        last=jnp.asarray([5, 3, 0, 5], jnp.int32),
+        store=jnp.asarray([2.0, 2.0, 2.0, 2.0, 1e-40], jnp.float32),
+        last=jnp.asarray([5, 4, 3, 0, 5], jnp.int32),
         t=jnp.int32(5),
     )
-    cells = jnp.arange(4, dtype=jnp.int32)
+    cells = jnp.arange(5, dtype=jnp.int32)
     log_keep = jnp.log(jnp.float32(0.5))
     got = np.asarray(ph.read_log_tau(st, cells, st.store, log_keep, jnp.float32(0.0)))
-    np.testing.assert_allclose(got, np.log([2.0, 0.5, 2.0 / 32, 1e-30]), rtol=1e-5)
+    np.testing.assert_allclose(got, np.log([2.0, 1.0, 0.5, 2.0 / 32, 1e-30]), rtol=1e-5, atol=1e-6)
     bounded = np.asarray(ph.read_log_tau(st, cells, st.store, log_keep, jnp.float32(0.1)))
-    np.testing.assert_allclose(bounded, np.log([2.0, 0.5, 0.1, 0.1]), rtol=1e-5)
+    np.testing.assert_allclose(bounded, np.log([2.0, 1.0, 0.5, 0.1, 0.1]), rtol=1e-5, atol=1e-6)
 
 
 def test_store_capacity_at_the_exact_share():
