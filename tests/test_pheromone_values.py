@@ -110,3 +110,42 @@ def test_slotted_rows_when_the_smallest_new_cell_is_one():
     st, rows = ph._assign_rows(st, jnp.array([5, 1, 1], jnp.int32))
     np.testing.assert_array_equal(rows, [1, 0, 0])
     assert int(st.count) == 2
+
+
+def _slotted_deposit(amount: float):
+    """One slotted edge update with two paths of depth 2 in stacks 4 wide (the columns past a
+    path's end hold junk) and the true τ afterwards (ρ = 0.5, τ0 = 1)."""
+    st = ph.init_tau(ph.EDGE, 12, jnp.float32(1.0), capacity=8)
+    cells = jnp.asarray([[3, 4, 5, 11], [7, 8, 9, 10]], jnp.int32)
+    moves = jnp.asarray([[26, 2, 6, 9], [26, 1, 3, 4]], jnp.int32)
+    depth = jnp.asarray([2, 2], jnp.int32)
+    amt = jnp.asarray([amount, 0.0], jnp.float32)  # the second path pays nothing
+    st = ph.deposit_paths(
+        st,
+        ph.EDGE.entries,
+        cells,
+        moves,
+        depth,
+        amt,
+        jnp.float32(0.5),
+        jnp.float32(0.0),
+        jnp.float32(np.inf),
+        block=2,
+    )
+    return st, np.asarray(ph.true_tau(st, jnp.float32(0.5), jnp.float32(0.0)))
+
+
+def test_a_slotted_deposit_touches_only_the_paying_paths_edges():
+    st, tau = _slotted_deposit(3.0)
+    slot = np.asarray(st.slot)
+    assert int(st.count) == 2 and list(np.flatnonzero(slot >= 0)) == [3, 4]
+    want = np.full((9, 26), 0.5)  # every row evaporated once (the spare row too)
+    want[slot[3], 2] += 3.0  # step 0: cell 3 left by move 2
+    want[slot[4], 6] += 3.0  # step 1: cell 4 left by move 6
+    np.testing.assert_allclose(tau, want, rtol=1e-6)
+
+
+def test_a_slotted_deposit_of_exactly_one_is_made():
+    st, tau = _slotted_deposit(1.0)
+    assert int(st.count) == 2
+    assert tau[np.asarray(st.slot)[3], 2] == pytest.approx(1.5)
