@@ -112,14 +112,14 @@ def test_slotted_rows_when_the_smallest_new_cell_is_one():
     assert int(st.count) == 2
 
 
-def _slotted_deposit(amount: float):
+def _slotted_deposit(amount: float, second: float = 0.0):
     """One slotted edge update with two paths of depth 2 in stacks 4 wide (the columns past a
     path's end hold junk) and the true τ afterwards (ρ = 0.5, τ0 = 1)."""
     st = ph.init_tau(ph.EDGE, 12, jnp.float32(1.0), capacity=8)
     cells = jnp.asarray([[3, 4, 5, 11], [7, 8, 9, 10]], jnp.int32)
     moves = jnp.asarray([[26, 2, 6, 9], [26, 1, 3, 4]], jnp.int32)
     depth = jnp.asarray([2, 2], jnp.int32)
-    amt = jnp.asarray([amount, 0.0], jnp.float32)  # the second path pays nothing
+    amt = jnp.asarray([amount, second], jnp.float32)  # by default the second pays nothing
     st = ph.deposit_paths(
         st,
         ph.EDGE.entries,
@@ -149,3 +149,7 @@ def test_a_slotted_deposit_of_exactly_one_is_made():
     st, tau = _slotted_deposit(1.0)
     assert int(st.count) == 2
     assert tau[np.asarray(st.slot)[3], 2] == pytest.approx(1.5)
+    st, tau = _slotted_deposit(1.0, 1.0)  # every path pays exactly 1
+    slot = np.asarray(st.slot)
+    assert int(st.count) == 4
+    assert tau[slot[3], 2] == pytest.approx(1.5) and tau[slot[8], 3] == pytest.approx(1.5)
