@@ -19,7 +19,7 @@ import pytest
 
 from tgaco_jax.engine.colony import colony_step, device_world, init
 from tgaco_jax.engine.pheromone import true_tau
-from tgaco_jax.engine.walk import REACHED
+from tgaco_jax.engine.walk import EXHAUSTED, FAILED, REACHED
 from tgaco_jax.metrics import path_metrics
 from tgaco_jax.params import resolve
 from tgaco_jax.problem import Problem
@@ -52,6 +52,46 @@ def _sequence(algorithm: str, n_iters: int, early_fraction: float):
     return world, cfg, p, prob, step, s
 
 
+def _check_stats(stats, ants, fs, best_f):
+    """The iteration's figures from its own ants: best so far, iteration best, mean f of the
+    successful ants, the shares reaching, stuck and out of steps, the steps walked."""
+    status = np.asarray(ants.status)
+    n = len(status)
+    assert float(stats.best_objective) == pytest.approx(best_f, rel=1e-5)
+    if fs:
+        assert float(stats.iter_best_objective) == pytest.approx(min(fs), rel=1e-5)
+        assert float(stats.mean_objective) == pytest.approx(np.mean(fs), rel=1e-5)
+    else:
+        assert math.isinf(float(stats.mean_objective))
+    assert float(stats.success_rate) == pytest.approx(np.mean(status == REACHED))
+    assert float(stats.stuck_rate) == pytest.approx(np.mean(status == FAILED))
+    assert float(stats.exhausted_rate) == pytest.approx(np.mean(status == EXHAUSTED))
+    assert float(stats.ant_steps) == int(np.asarray(ants.steps).sum())
+    assert n == 12
+
+
+def test_tgaco_plus_iterations_run_with_the_geodesic_field():
+    """TGACO-plus's colony (geodesic field on the device, detour-scaled pull) runs its steps
+    and keeps its figures consistent with its ants."""
+    from tgaco_jax.engine.geodesic import geodesic_field
+
+    world = _world()
+    cfg, p, prob = resolve("tgaco-plus", None, {"n_ants": 12, "n_iters": 3})
+    geo = geodesic_field(world.legal, world.goal, rule=world.rule)
+    dev = device_world(world, geo)
+    assert dev.geo.shape == (math.prod(SHAPE),)
+    pd = prob.device()
+    step = jax.jit(colony_step(dev, pd, p, cfg, with_ants=True))
+    s = init(jax.random.key(2), dev, pd, p, cfg)
+    best_f = math.inf
+    for _ in range(3):
+        s, (stats, ants) = step(s)
+        fs = [path_metrics(_flat_to_cells(c), problem=prob).objective for c, _ in _paths(ants)]
+        best_f = min([best_f, *fs])
+        _check_stats(stats, ants, fs, best_f)
+    assert math.isfinite(best_f)
+
+
 def _paths(ants):
     ok = np.asarray(ants.status) == REACHED
     out = []
@@ -73,6 +113,7 @@ def test_tgaco_follows_eq_11_early_then_late():
         paths = _paths(ants)
         fs = [path_metrics(_flat_to_cells(c), problem=prob).objective for c, _ in paths]
         best_f = min([best_f, *fs])
+        _check_stats(stats, ants, fs, best_f)
         ref *= 1 - rho
         if t < n_early:  # the best-so-far path alone, Q / f_best
             d = int(s.best_depth)
