@@ -153,3 +153,23 @@ def test_aco_deposits_q_over_l_on_its_edges():
             got = dense
         np.testing.assert_allclose(got, ref, rtol=2e-5, err_msg=f"iteration {t}")
     assert paid >= 2
+
+
+@pytest.mark.parametrize("max_steps, seed, want", [(6, 0, [0, 0, 0, 0]), (7, 1, [3, 1, 4, 9])])
+def test_figures_of_iterations_where_few_or_no_ants_arrive(max_steps, seed, want):
+    """A short step budget: no walk arrives (mean f is inf), or exactly one does in the second
+    iteration (its f is the mean); the figures still come from the iteration's own ants."""
+    world = _world()
+    cfg, p, prob = resolve("tgaco", None, {"n_ants": 12, "n_iters": 4, "max_steps": max_steps})
+    dev = device_world(world)
+    pd = prob.device()
+    step = jax.jit(colony_step(dev, pd, p, cfg, with_ants=True))
+    s = init(jax.random.key(seed), dev, pd, p, cfg)
+    best_f, arrived = math.inf, []
+    for _ in range(4):
+        s, (stats, ants) = step(s)
+        fs = [path_metrics(_flat_to_cells(c), problem=prob).objective for c, _ in _paths(ants)]
+        best_f = min([best_f, *fs])
+        arrived.append(len(fs))
+        _check_stats(stats, ants, fs, best_f)
+    assert arrived == want
