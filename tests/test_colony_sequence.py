@@ -173,3 +173,45 @@ def test_figures_of_iterations_where_few_or_no_ants_arrive(max_steps, seed, want
         arrived.append(len(fs))
         _check_stats(stats, ants, fs, best_f)
     assert arrived == want
+
+
+def test_the_detour_scaled_pull_vanishes_where_nothing_bends_the_way():
+    """geo_scale = "detour" scales TGACO-plus's geodesic pull by D(start)/octile − 1: 0 on an
+    empty map, so the colony is the one without a pull, iteration for iteration; without a
+    geodesic field the setting changes nothing."""
+    import tgaco_jax as tj
+
+    occ = np.zeros(SHAPE, bool)
+    cfg = {"n_ants": 12, "n_iters": 4, "geo_scale": "detour"}
+    pulled = tj.plan(occ, (0, 0, 0), (5, 5, 3), algorithm="tgaco-plus", config=cfg, seed=4)
+    free = tj.plan(
+        occ,
+        (0, 0, 0),
+        (5, 5, 3),
+        algorithm="tgaco-plus",
+        config=cfg,
+        params={"geodesic": 0.0},
+        seed=4,
+    )
+    for k in ("best_objective", "mean_objective", "ant_steps"):
+        np.testing.assert_array_equal(pulled.history[k], free.history[k])
+    fixed = tj.plan(
+        occ,
+        (0, 0, 0),
+        (5, 5, 3),
+        algorithm="tgaco-plus",
+        config={**cfg, "geo_scale": "fixed"},
+        seed=4,
+    )
+    assert not np.array_equal(
+        fixed.history["ant_steps"], free.history["ant_steps"]
+    ) or not np.array_equal(fixed.path, free.path)
+    plain = tj.plan(occ, (0, 0, 0), (5, 5, 3), config={"n_ants": 12, "n_iters": 4}, seed=4)
+    detour = tj.plan(
+        occ,
+        (0, 0, 0),
+        (5, 5, 3),
+        config={"n_ants": 12, "n_iters": 4, "geo_scale": "detour"},
+        seed=4,
+    )
+    np.testing.assert_array_equal(plain.path, detour.path)
