@@ -48,6 +48,8 @@ def record(res) -> dict:
     if res.history is not None:
         d["history"] = {k: [_num(x) for x in np.asarray(v)] for k, v in sorted(res.history.items())}
     extras = {k: v for k, v in res.extras.items() if k not in TIMING_EXTRAS}
+    if "refine" in extras:  # the tube refinement's wall time is a timing too
+        extras["refine"] = {k: v for k, v in extras["refine"].items() if k != "seconds"}
     d["extras"] = json.loads(json.dumps(extras, default=float))
     return d
 

@@ -222,6 +222,9 @@ def query_chunk(q: _Queries, lo: int, devices, base) -> list[PlanResult]:
             "compile_s": r.compile_s,
             "run_s": r.runtime_s,
         }
+        if "refine" in r.extras:  # run_s: the colony's share of the chunk; then its refinement
+            r.extras["times"]["run_s"] -= r.extras["refine"]["seconds"]
+            r.extras["times"]["refine_s"] = r.extras["refine"]["seconds"]
         results.append(r)
     return results
 

@@ -151,6 +151,10 @@ CONFIG_HELP: dict[str, str] = {
     "postopt": "TGACO-plus: shortcut loops and detours of every returned path",
     "geo_field": "TGACO-plus: compute the geodesic distance-to-goal field (needed by geodesic)",
     "geo_scale": "fixed or detour: how the geodesic weight is scaled",
+    "refine": "none or tube: refine the returned path by the exact search of f in its tube "
+    "(host, after the colony; never makes f worse)",
+    "refine_radius": "the tube's Chebyshev radius in cells (refine = tube)",
+    "refine_rounds": "tube searches at most, each around the last one's path, while f improves",
 }
 
 PHEROMONES = ("node", "edge")
@@ -159,6 +163,9 @@ DEADLOCKS = ("backtrack", "fail")
 DEAD_MARKS = ("walk", "release")
 DEPOSITS = ("tgaco", "ant_system")
 GEO_SCALES = ("fixed", "detour")
+REFINES = ("none", "tube")
+#: Config fields that act on the host after the compiled colony: not part of its program.
+HOST_FIELDS = ("refine", "refine_radius", "refine_rounds")
 
 
 #: The planners that come with the package (``tgaco_jax.api.ALGORITHMS`` is the registry,
@@ -183,6 +190,7 @@ def key_table() -> list[tuple[str, str, str, str, str]]:
         "dead_marks": DEAD_MARKS,
         "deposit": DEPOSITS,
         "geo_scale": GEO_SCALES,
+        "refine": REFINES,
     }
     for f in dataclasses.fields(Config):
         default = f.default
@@ -192,7 +200,7 @@ def key_table() -> list[tuple[str, str, str, str, str]]:
             allowed = "true | false"
         elif f.name == "early_fraction":
             allowed = "[0, 1]"
-        elif f.name == "max_steps":
+        elif f.name in ("max_steps", "refine_radius"):
             allowed = "integer >= 0"
         else:
             allowed = "integer >= 1"
@@ -238,6 +246,14 @@ class Config:
       geo_scale: ``fixed`` (the pull's weight is ``geodesic``) or ``detour`` (it is
         ``geodesic × (D(start)/octile(start, goal) − 1)``: no pull where the obstacles do not
         bend the way, a strong one through a maze).
+      refine: ``none`` or ``tube``: after the colony, replace its best path by the least-f
+        path among the cells within ``refine_radius`` of it (the exact search of
+        ``planners/optimal.py`` restricted to that tube; never makes f worse; see
+        ``planners/refine.py``). A host step: changing it (or the two below) never
+        recompiles the colony.
+      refine_radius: the tube's Chebyshev radius in cells.
+      refine_rounds: how many tube searches at most, each around the previous one's path,
+        stopping once a search changes nothing.
     """
 
     n_ants: int = 50
@@ -253,13 +269,17 @@ class Config:
     postopt: bool = False
     geo_field: bool = False
     geo_scale: str = "fixed"
+    refine: str = "none"
+    refine_radius: int = 4
+    refine_rounds: int = 3
 
     def __post_init__(self):
-        for name in ("n_ants", "n_iters", "chunk", "max_steps"):  # NumPy integers are integers
+        for name in ("n_ants", "n_iters", "chunk", "max_steps", "refine_radius", "refine_rounds"):
+            # NumPy integers are integers
             v = getattr(self, name)
             if isinstance(v, np.integer):
                 object.__setattr__(self, name, int(v))
-        for name in ("n_ants", "n_iters", "chunk"):
+        for name in ("n_ants", "n_iters", "chunk", "refine_rounds"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                 raise InputError(f"config.{name} must be a positive integer, got {v!r}")
@@ -271,6 +291,9 @@ class Config:
             raise InputError(
                 f"config.max_steps must be an integer >= 0 (0 = automatic), got {self.max_steps!r}"
             )
+        r = self.refine_radius
+        if not isinstance(r, int) or isinstance(r, bool) or r < 0:
+            raise InputError(f"config.refine_radius must be an integer >= 0, got {r!r}")
         ef = self.early_fraction
         if isinstance(ef, bool) or not isinstance(ef, int | float | np.integer | np.floating):
             raise InputTypeError(f"config.early_fraction must be a number in [0, 1], got {ef!r}")
@@ -284,6 +307,7 @@ class Config:
             ("dead_marks", DEAD_MARKS),
             ("deposit", DEPOSITS),
             ("geo_scale", GEO_SCALES),
+            ("refine", REFINES),
         ):
             v = getattr(self, name)
             if v not in allowed:
@@ -298,6 +322,13 @@ class Config:
 
     def replace(self, **changes) -> Config:
         return dataclasses.replace(self, **changes)
+
+    def engine(self) -> Config:
+        """This config without its host-only fields (:data:`HOST_FIELDS` at their defaults):
+        what the compiled colony depends on, so the key of its program."""
+        return dataclasses.replace(
+            self, **{f.name: f.default for f in dataclasses.fields(self) if f.name in HOST_FIELDS}
+        )
 
     def steps_for(self, shape) -> int:
         """The step budget for a map of ``shape``."""
@@ -319,9 +350,11 @@ ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
     # leaves them off). Straightness 6 with a graded turn penalty of 1 (was straightness 8
     # alone): on the MovingAI Simple level f / optimum 1.074 instead of 1.125 over 100
     # scenarios, and the same or better on the paper and walls maps (experiments/results/
-    # real_maps.md, README "Real maps: where the colony loses").
+    # real_maps.md, README "Real maps: where the colony loses"). The tube refinement (issue
+    # 17): the exact search of f among the cells within 4 of the colony's path, up to three
+    # times — 1.074 -> 1.007 on Simple (worst 1.364 -> 1.081), in milliseconds.
     "tgaco-plus": (
-        {"geo_field": True, "geo_scale": "detour"},
+        {"geo_field": True, "geo_scale": "detour", "refine": "tube"},
         {"straightness": 6.0, "geodesic": 12.0, "turn_penalty": 1.0},
     ),
 }

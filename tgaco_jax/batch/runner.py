@@ -151,6 +151,7 @@ def run_batch(
     run ``i`` plans on map ``map_idx[i]`` — several maps in one call, as a tune needs. One
     compilation per (map stack shape, config, batch size, devices, width).
     """
+    config = config.engine()  # host-only fields (the tube refinement) are no part of it
     devices = list(devices or jax.devices())
     width = default_width(devices) if width is None else int(width)
     b = keys.shape[0]

@@ -97,6 +97,7 @@ def compiled_run(world_dev, problem_dev, params: ColonyParams, config: Config):
     ``traces`` counts how often the engine was traced to build it (1 on a new shape or
     config, 0 when the executable came from the cache, and then ``compile_s`` is 0 too).
     """
+    config = config.engine()  # the host-only fields (the tube refinement) are no part of it
     key = _program_key(world_dev, problem_dev, params, config)
     exe = _COMPILED.get(key)
     if exe is not None:
@@ -138,6 +139,7 @@ def compiled_anytime(world_dev, problem_dev, params: ColonyParams, config: Confi
     same steps, so its states after ``k`` iterations are those of a full run); an iteration
     past ``n_iters`` leaves the state as it is (its stats are NaN and dropped)."""
     block = anytime_blocks(config)
+    config = config.engine()
     key = ("anytime", block, *_program_key(world_dev, problem_dev, params, config))
     hit = _COMPILED.get(key)
     if hit is not None:
@@ -309,6 +311,8 @@ def plan_colony(
                 f"{cfg.n_iters} iterations"
             )
     res.extras["times"] = {"geodesic_s": t_geo, "compile_s": compile_s, "run_s": runtime_s}
+    if "refine" in res.extras:  # runtime_s = the colony's run + its tube refinement
+        res.extras["times"]["refine_s"] = res.extras["refine"]["seconds"]
     return res
 
 
@@ -432,13 +436,62 @@ def colony_result(
         f"best of {iters} iterations x {cfg.n_ants} ants; "
         f"success rate {100 * rate.mean():.0f}% overall, {100 * rate[-1]:.0f}% in the last iteration"
     )
-    return result_from_path(
+    refine_s = 0.0
+    if cfg.refine == "tube":
+        path, info = refine_tube(path, world, problem, cfg)
+        refine_s = info["seconds"]
+        extras["refine"] = info
+        msg += "; " + info["message"]
+    res = result_from_path(
         algorithm,
         path,
         problem=problem,
-        runtime_s=runtime_s,
+        runtime_s=runtime_s + refine_s,
         compile_s=compile_s,
         message=msg,
         history=hist,
         extras=extras,
     )
+    return res
+
+
+def refine_tube(path: np.ndarray, world: World, problem: Problem, cfg: Config):
+    """``cfg.refine_rounds`` tube searches at most (:func:`~tgaco_jax.planners.refine.
+    refine_path`, radius ``cfg.refine_radius``), each around the last one's path, stopping
+    when one changes nothing. Returns the path and what was done (``extras["refine"]``)."""
+    from .refine import refine_path
+
+    f0 = None
+    seconds, expanded, cells, rounds, changed = 0.0, 0, 0, 0, 0
+    note = ""
+    for _ in range(cfg.refine_rounds):
+        r = refine_path(path, world.legal, problem, cfg.refine_radius)
+        f0 = r.objective_before if f0 is None else f0
+        seconds += r.seconds
+        expanded += r.expanded
+        cells = max(cells, r.tube_cells)
+        rounds += 1
+        if not r.changed:
+            note = r.note
+            break
+        changed += 1
+        path = r.path
+        f1 = r.objective_after
+    if not changed:
+        message = f"tube refinement (radius {cfg.refine_radius}) kept the path: {note}"
+    else:
+        message = (
+            f"refined in its tube (radius {cfg.refine_radius}, {changed} of {rounds} "
+            f"searches changed it): f {f0:.6g} -> {f1:.6g}"
+        )
+    info = {
+        "radius": cfg.refine_radius,
+        "rounds": rounds,
+        "changed": changed,
+        "colony_objective": f0,
+        "expanded": expanded,
+        "tube_cells": cells,
+        "seconds": seconds,
+        "message": message,
+    }
+    return path, info

@@ -43,6 +43,8 @@ from __future__ import annotations
 import heapq
 import math
 import time
+from collections import defaultdict
+from typing import Any
 
 import numpy as np
 
@@ -152,8 +154,12 @@ def _state_search(
     lambda1: float,
     lambda2: float,
     allowed: list[int],
+    within: dict[int, int] | None = None,
 ) -> tuple[int, dict[int, int], int]:
     """A* over states ``cell·27 + d`` (``d`` the incoming move, 26 for the start).
+
+    ``within``: restrict the search to these cells, ``{cell: legal moves that stay among
+    them}`` (:func:`tube_moves`), instead of the whole map's legal mask.
 
     Returns the goal state reached (``-1`` if none), the parent links and the number of
     expanded states. Ties in ``f`` go to the smaller ``h``, then to the smaller state index.
@@ -162,7 +168,7 @@ def _state_search(
     _, Y, Z = shape
     sx, sy, sz = (int(v) for v in start)
     gx, gy, gz = (int(v) for v in goal)
-    mask = memoryview(np.ascontiguousarray(lg).reshape(-1).data)
+    mask = memoryview(np.ascontiguousarray(lg).reshape(-1).data) if within is None else within
     successors = _successor_table(shape, lambda1, lambda2)
     heuristic = _state_heuristic(shape, goal, lambda1, lambda2)
     start_c = (sx * Y + sy) * Z + sz
@@ -174,7 +180,8 @@ def _state_search(
     dist: dict[int, float] = {start_s: 0.0}
     hval: dict[int, float] = {}
     parent: dict[int, int] = {}
-    closed = bytearray(lg.size * _N_DIRS)
+    # 27 bytes a cell of the map; within a few thousand cells, a dict of the states seen
+    closed: Any = bytearray(lg.size * _N_DIRS) if within is None else defaultdict(int)
     h0 = heuristic(start_c, _NO_DIR)
     heap = [(h0, h0, start_s)]
     push, pop = heapq.heappush, heapq.heappop

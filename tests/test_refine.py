@@ -1,0 +1,178 @@
+"""The tube refinement (planners/refine.py, ``Config.refine``): hand-checked tubes and paths,
+never worse than its input, exact when the tube is the whole map, a host step that never
+recompiles the colony."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+import tgaco_jax as tj
+from _maps import random_map
+from tgaco_jax.grid import MOVES
+from tgaco_jax.metrics import check_path, path_metrics
+from tgaco_jax.params import Config
+from tgaco_jax.planners.refine import refine_path, tube_cells, tube_moves
+from tgaco_jax.problem import make_problem
+from tgaco_jax.world import make_world
+
+SMALL = {"n_ants": 8, "n_iters": 4}
+
+
+def test_tube_cells_of_a_corner_cell_are_its_ball_inside_the_map():
+    # (0,0,0) in a 3x3x3 map, radius 1: x, y, z in {0, 1}; flat index 9x + 3y + z
+    want = sorted(9 * x + 3 * y + z for x in (0, 1) for y in (0, 1) for z in (0, 1))
+    assert tube_cells([[0, 0, 0]], (3, 3, 3), 1).tolist() == want
+    assert tube_cells([[1, 1, 1]], (3, 3, 3), 0).tolist() == [13]
+    assert len(tube_cells([[1, 1, 1]], (3, 3, 3), 1)) == 27
+    # two path cells share their balls' overlap once
+    assert len(tube_cells([[0, 0, 0], [0, 0, 1]], (1, 1, 5), 1)) == 3
+
+
+@pytest.mark.parametrize("rule", ["strict", "none"])
+def test_tube_moves_are_the_legal_moves_between_tube_cells(rule):
+    """Against a brute force: bit m of cell c is set iff m is legal from c and c + m is in
+    the tube."""
+    occ, s, g = random_map(3, 0.25, (5, 4, 6))
+    world = make_world(occ, s, g, rule)
+    rng = np.random.default_rng(0)
+    path = np.argwhere(~occ)[rng.choice(int((~occ).sum()), 4, replace=False)]
+    tube = tube_cells(path, occ.shape, 1)
+    got = tube_moves(world.legal, tube)
+    inside = set(tube.tolist())
+    assert set(got) == inside
+    for c in tube.tolist():
+        xyz = np.array(np.unravel_index(c, occ.shape))
+        want = 0
+        for m, mv in enumerate(MOVES):
+            d = xyz + mv
+            if not (int(world.legal.reshape(-1)[c]) >> m) & 1:
+                continue
+            if np.all(d >= 0) and np.all(d < occ.shape):
+                if int(np.ravel_multi_index(d, occ.shape)) in inside:
+                    want |= 1 << m
+        assert got[c] == want, (c, bin(got[c]), bin(want))
+
+
+ZIGZAG = np.array([[0, 0, 0], [1, 1, 0], [2, 0, 0], [3, 1, 0], [4, 0, 0]])
+
+
+def test_a_zigzag_becomes_the_straight_line_its_tube_holds():
+    """On an empty 5x3x1 map the zigzag (length 4√2, three 90° turns: f = 0.8·4√2 + 0.2·270)
+    refines, in its radius-1 tube, to the straight row y = 0 (f = 0.8·4 = 3.2)."""
+    occ = np.zeros((5, 3, 1), bool)
+    world = make_world(occ, (0, 0, 0), (4, 0, 0), "strict")
+    prob = make_problem()
+    r = refine_path(ZIGZAG, world.legal, prob, 1)
+    assert r.changed and r.note == ""
+    assert r.objective_before == pytest.approx(0.8 * 4 * math.sqrt(2) + 0.2 * 270)
+    assert r.objective_after == pytest.approx(3.2)
+    assert r.path.tolist() == [[x, 0, 0] for x in range(5)]
+    # radius 0: the tube is the zigzag's own cells, and the zigzag is the only route through them
+    r0 = refine_path(ZIGZAG, world.legal, prob, 0)
+    assert not r0.changed and r0.path.tolist() == ZIGZAG.tolist()
+    assert r0.note == "the colony's path is already the tube's optimum"
+
+
+def test_an_obstacle_in_the_tube_is_respected():
+    """Block the straight row's middle cell: the refined path goes round it (and never cuts
+    a corner under the strict rule)."""
+    occ = np.zeros((5, 3, 1), bool)
+    occ[2, 0, 0] = True
+    path = np.array([[0, 0, 0], [1, 1, 0], [2, 1, 0], [3, 1, 0], [4, 0, 0]])
+    world = make_world(occ, (0, 0, 0), (4, 0, 0), "strict")
+    prob = make_problem()
+    r = refine_path(path, world.legal, prob, 1)
+    assert check_path(r.path, world, problem=prob) is None
+    assert r.objective_after <= r.objective_before
+    assert [2, 0, 0] not in r.path.tolist()
+
+
+@st.composite
+def refine_case(draw):
+    seed = draw(st.integers(0, 10**6))
+    occ, s, g = random_map(seed, draw(st.sampled_from([0.0, 0.15, 0.3])), (5, 5, 5))
+    lam1 = draw(st.sampled_from([0.05, 0.8, 1.0]))
+    lam2 = draw(st.sampled_from([0.0, 0.2, 2.0]))
+    turn = draw(st.sampled_from([180.0, 90.0]))
+    radius = draw(st.sampled_from([0, 1, 2]))
+    rule = draw(st.sampled_from(["strict", "sides", "none"]))
+    return occ, s, g, rule, lam1, lam2, turn, radius
+
+
+@given(refine_case())
+@settings(max_examples=40)
+def test_refinement_is_valid_and_never_worse(case):
+    """From any valid path (A*'s), the refined one is valid under every limit, runs between
+    the same cells and has f no larger; with l_max = the input's length it stays within it."""
+    occ, s, g, rule, lam1, lam2, turn, radius = case
+    world = make_world(occ, s, g, rule)
+    base = tj.plan(world, algorithm="astar")
+    assume(base.success)
+    length = path_metrics(base.path).distance
+    prob = make_problem(lambda1=lam1, lambda2=lam2, max_turn_deg=turn, l_max=length + 1e-9)
+    assume(check_path(base.path, world, problem=prob) is None)
+    r = refine_path(base.path, world.legal, prob, radius)
+    assert check_path(r.path, world, problem=prob) is None
+    assert r.objective_after <= r.objective_before + 1e-9
+    assert r.objective_after == pytest.approx(path_metrics(r.path, problem=prob).objective)
+    assert r.changed == (r.path.tolist() != np.asarray(base.path).tolist())
+
+
+@given(st.integers(0, 10**6), st.sampled_from([0.0, 0.2]))
+@settings(max_examples=20)
+def test_a_tube_that_covers_the_map_gives_the_exact_optimum(seed, p_block):
+    """Radius = the map's size: the tube is the whole map, so the refined f is the exact
+    planner's (an independent run of the same search over the unrestricted mask)."""
+    occ, s, g = random_map(seed, p_block, (5, 5, 5))
+    world = make_world(occ, s, g, "strict")
+    base = tj.plan(world, algorithm="astar")
+    assume(base.success)
+    exact = tj.plan(world, algorithm="optimal")
+    assume(exact.success)  # a simple path (no loop is the cheapest way to turn)
+    prob = make_problem()
+    assume(check_path(base.path, world, problem=prob) is None)
+    r = refine_path(base.path, world.legal, prob, 5)
+    assert r.objective_after == pytest.approx(exact.objective, rel=1e-12)
+
+
+def test_config_refine_fields_are_checked():
+    with pytest.raises(ValueError, match="config.refine = 'ball' is not allowed; allowed: none, tube"):
+        Config(refine="ball")
+    with pytest.raises(ValueError, match="refine_radius must be an integer >= 0"):
+        Config(refine_radius=-1)
+    with pytest.raises(ValueError, match="refine_rounds must be a positive integer"):
+        Config(refine_rounds=0)
+    c = Config(refine="tube", refine_radius=2, refine_rounds=5, n_ants=7)
+    assert c.engine() == Config(n_ants=7)
+    assert np.int64(3) == Config(refine_radius=np.int64(3)).refine_radius
+
+
+def test_the_preset_refines_the_colonys_path_without_recompiling():
+    """TGACO-plus refines by default: its f is at most the colony's own (extras["refine"]
+    ["colony_objective"], equal to a run with refine = none, whose history is the same); the
+    radius and rounds change no compiled program."""
+    plus = tj.plan("walls-20", algorithm="tgaco-plus", config=SMALL, seed=1)
+    bare = tj.plan("walls-20", algorithm="tgaco-plus", config={**SMALL, "refine": "none"}, seed=1)
+    assert bare.extras["traces"] == 0 and "refine" not in bare.extras
+    info = plus.extras["refine"]
+    assert info["colony_objective"] == bare.objective
+    assert plus.objective <= bare.objective
+    md = tj.load_map("walls-20")
+    world = make_world(md.occupancy, md.start, md.goal, "strict")
+    assert check_path(plus.path, world, problem=tj.Problem()) is None
+    for k, v in bare.history.items():
+        np.testing.assert_array_equal(plus.history[k], v)
+    assert plus.extras["times"]["refine_s"] == info["seconds"]
+    again = tj.plan(
+        "walls-20",
+        algorithm="tgaco-plus",
+        config={**SMALL, "refine_radius": 1, "refine_rounds": 1},
+        seed=1,
+    )
+    assert again.extras["traces"] == 0 and again.compile_s == 0.0
+    assert again.extras["refine"]["radius"] == 1 and again.extras["refine"]["rounds"] == 1

@@ -1,0 +1,132 @@
+"""Tube refinement of a colony's path: the exact optimum of f among the cells near it.
+
+A colony finds *where* a good path runs — which side of each obstacle, through which gap —
+but its walks are local, and on open real levels its best path overshoots the point where
+the optimum bends and then turns more sharply (README "Real maps: where the colony loses").
+:func:`refine_path` keeps the colony's corridor and fixes the rest: it runs the exact search
+of :mod:`~tgaco_jax.planners.optimal` (A* over ``(cell, incoming move)`` states, Eq. 1 under
+the turn and pitch limits of Eqs. 2–3) restricted to the *tube* of the path — every cell
+within Chebyshev distance ``radius`` of one of its cells — with the map's own legal-move
+mask (bounds, obstacles, corner rule), so a move is taken only between two tube cells.
+
+What it guarantees:
+
+* the colony's path lies in its own tube and satisfies every limit, so the tube's optimum
+  has ``f`` no larger: the result is never worse than the colony's path;
+* the result is the colony's path unchanged when the tube's optimal route passes a cell
+  twice (a path visits each cell once), breaks ``L_max`` (Eq. 4), or is not better by more
+  than float noise;
+* its cost is that of a search over ``27 × |tube|`` states, ``|tube| ≤ K·(2r+1)³`` for a
+  ``K``-cell path — thousands of states, not the map's ``27·X·Y·Z`` — so a 62 M-cell map
+  costs what a small one does.
+
+It runs on the host after the compiled colony, on the one returned path (it is a function
+of that path and the problem alone, so a seed still gives one result), and only when the
+static config says ``refine = "tube"`` (the TGACO-plus preset; off for ``tgaco`` and ``aco``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..grid import MOVES, flat_offsets, unflatten
+from ..metrics import first_revisit, path_metrics
+from ..problem import Problem
+
+__all__ = ["Refined", "tube_cells", "tube_moves", "refine_path"]
+
+
+def tube_cells(path, shape, radius: int) -> np.ndarray:
+    """The sorted flat indices of every in-map cell within Chebyshev distance ``radius`` of a
+    cell of ``path`` (``int[K, 3]``)."""
+    p = np.asarray(path, dtype=np.int64).reshape(-1, 3)
+    r = int(radius)
+    ax = np.arange(-r, r + 1)
+    ball = np.stack(np.meshgrid(ax, ax, ax, indexing="ij"), -1).reshape(-1, 3)
+    cells = (p[:, None, :] + ball[None, :, :]).reshape(-1, 3)
+    dims = np.asarray(shape, dtype=np.int64)
+    cells = cells[np.all((cells >= 0) & (cells < dims), axis=1)]
+    return np.unique(np.ravel_multi_index(cells.T, tuple(int(v) for v in shape)))
+
+
+def tube_moves(legal: np.ndarray, tube: np.ndarray) -> dict[int, int]:
+    """``{cell: bits}`` for every cell of ``tube`` (sorted flat indices): its legal moves
+    (``legal``, the map's mask) whose target is in ``tube`` too."""
+    shape = legal.shape
+    flat = legal.reshape(-1)
+    bits = flat[tube].astype(np.int64)
+    xyz = unflatten(tube, shape)
+    dims = np.asarray(shape, dtype=np.int64)
+    offsets = flat_offsets(shape)
+    for m, mv in enumerate(MOVES.astype(np.int64)):
+        on = (bits >> m) & 1 == 1
+        if not on.any():
+            continue
+        dst_xyz = xyz + mv
+        inside = np.all((dst_xyz >= 0) & (dst_xyz < dims), axis=1)
+        dst = tube + offsets[m]
+        pos = np.clip(np.searchsorted(tube, dst), 0, len(tube) - 1)
+        keep = inside & (tube[pos] == dst)
+        bits &= ~(np.int64(1) << m) | np.where(keep, np.int64(1) << m, 0)
+    return dict(zip(tube.tolist(), bits.tolist(), strict=True))
+
+
+@dataclass(frozen=True)
+class Refined:
+    """What :func:`refine_path` did: the path it returns and how it got there."""
+
+    path: np.ndarray  # int[K, 3]: the refined path, or the input when nothing better was found
+    changed: bool  # the path differs from the input
+    objective_before: float  # f of the input path (Eq. 1, the problem's weights)
+    objective_after: float  # f of the returned path
+    tube_cells: int  # cells in the tube
+    expanded: int  # states the search expanded
+    seconds: float  # wall time of the refinement
+    note: str  # why the input was kept, or "" when the path changed
+
+
+def refine_path(path, legal: np.ndarray, problem: Problem, radius: int) -> Refined:
+    """The least-f path from ``path[0]`` to ``path[-1]`` through the tube of ``path``.
+
+    ``legal``: the map's legal-move mask (:attr:`~tgaco_jax.world.World.legal`, its corner
+    rule included); ``problem``: λ1, λ2 (per its angle unit), the turn, pitch and length
+    limits; ``radius``: the tube's Chebyshev radius in cells (0 keeps the path's own cells:
+    then only shortcuts among them). See the module docstring for what is guaranteed.
+    """
+    from .optimal import _N_DIRS, _allowed_masks, _state_search
+
+    t0 = time.perf_counter()
+    p = np.asarray(path, dtype=np.int64).reshape(-1, 3)
+    before = path_metrics(p, problem=problem).objective
+    tube = tube_cells(p, legal.shape, radius)
+    within = tube_moves(legal, tube)
+    allowed = _allowed_masks(problem.max_turn_deg, problem.max_pitch_deg)
+    found, parent, expanded = _state_search(
+        legal, p[0], p[-1], problem.lambda1, problem.lambda2_per_deg, allowed, within=within
+    )
+
+    def kept(note: str) -> Refined:
+        return Refined(
+            p, False, before, before, len(tube), expanded, time.perf_counter() - t0, note
+        )
+
+    if found < 0:  # cannot happen for a valid input path; kept for a path that is not
+        return kept("the tube search found no route (the input breaks a limit)")
+    states = [found]
+    while states[-1] in parent:
+        states.append(parent[states[-1]])
+    new = unflatten([st // _N_DIRS for st in states[::-1]], legal.shape)
+    if first_revisit(new) is not None:
+        return kept("the tube's optimal route passes a cell twice")
+    m = path_metrics(new, problem=problem)
+    if math.isfinite(problem.l_max) and m.distance > problem.l_max:
+        return kept(f"the tube's optimal route is longer than l_max {problem.l_max:g}")
+    if not m.objective < before - 1e-9 * max(1.0, abs(before)):
+        return kept("the colony's path is already the tube's optimum")
+    return Refined(
+        new, True, before, m.objective, len(tube), expanded, time.perf_counter() - t0, ""
+    )
