@@ -12,7 +12,11 @@ degrees, turn ≤ 90°):
 * ``tgaco`` and ``tgaco-plus``, 50 ants, colony seed ``--seed``, with each number of iterations
   in ``--iters``: f / optimum (mean, median, worst), success, validity (every returned path is
   checked by the planners' own validity check), run time and preparation (legal mask, the
-  geodesic field), all through ``plan_many``.
+  geodesic field, the tube refinement), all through ``plan_many``;
+* the ablation of TGACO-plus's tube refinement at 50 iterations: TGACO-plus without it, TGACO
+  with it;
+* ``astar + refine tube``: A*'s shortest path refined in its tube like TGACO-plus's (the
+  strongest cheap peer: the shortest path's corridor instead of the colony's).
 
 Writes ``experiments/results/real_maps.json`` (every scenario, config, seed, versions, commit)
 and ``experiments/results/real_maps.md``.
@@ -47,6 +51,144 @@ def sample_across_costs(costs, n: int, seed: int) -> list[int]:
     return [int(i) for i in picks]
 
 
+ALGS = ("tgaco", "tgaco-plus")
+
+
+def _row(r, row) -> dict:
+    """What the report keeps of a colony's result on one scenario."""
+    t = r.extras.get("times", {})
+    return {
+        "f": r.objective,
+        "ratio": r.objective / row["f_opt"] if row["opt_success"] else float("nan"),
+        "success": r.success,
+        "run_s": r.runtime_s,
+        "geodesic_s": t.get("geodesic_s", 0.0),
+        "refine_s": t.get("refine_s", 0.0),
+        "colony_f": r.extras.get("refine", {}).get("colony_objective", r.objective),
+    }
+
+
+LEVEL_SHAPE = (60, 60, 60)
+LEVEL_FILL = 0.01
+
+
+def level_queries(occ, n: int, seed: int, near: float = 5.0, min_octile: float = 8.0):
+    """``n`` start/goal pairs on ``occ`` as MovingAI draws them: free cells within ``near``
+    cells of an obstacle, the two at least ``min_octile`` apart (reachability is the exact
+    search's to say)."""
+    from tgaco_jax.grid import octile_xyz
+    from tgaco_jax.world import inflate
+
+    cand = np.argwhere(inflate(occ, near) & ~occ)
+    rng = np.random.default_rng(seed)
+    pairs = []
+    while len(pairs) < n:
+        i, j = rng.choice(len(cand), 2, replace=False)
+        if octile_xyz(*(cand[j] - cand[i]).tolist()) >= min_octile:
+            pairs.append((cand[i], cand[j]))
+    return np.stack([p[0] for p in pairs]), np.stack([p[1] for p in pairs])
+
+
+def generated_levels(n_levels: int, n_queries: int, seed: int):
+    """TGACO-plus against the exact optimum on ``shells`` levels (thin-walled hollow boxes in
+    open space, the look of the Warframe levels): rows per query, and the variants' results."""
+    import tgaco_jax as tj
+    from tgaco_jax.maps import shells
+    from tgaco_jax.metrics import path_metrics
+    from tgaco_jax.params import preset
+    from tgaco_jax.planners.refine import refine
+    from tgaco_jax.problem import make_problem
+    from tgaco_jax.world import make_world
+
+    plus_cfg, _ = preset("tgaco-plus")
+    prob = make_problem()
+    rows, runs = [], {}
+    variants = [
+        ("tgaco-plus/50", "tgaco-plus", {}),
+        ("tgaco-plus/50 refine none", "tgaco-plus", {"refine": "none"}),
+        ("tgaco/50", "tgaco", {}),
+    ]
+    for lv in range(n_levels):
+        occ = shells(LEVEL_SHAPE, LEVEL_FILL, seed=lv)
+        starts, goals = level_queries(occ, n_queries, seed=lv)
+        world = make_world(occ, starts[0], goals[0], "strict")
+        exact = tj.plan_many(world, starts, goals, algorithm="optimal")
+        level_rows = [
+            {"level": lv, "f_opt": r.objective, "opt_s": r.runtime_s, "opt_success": r.success}
+            for r in exact
+        ]
+        rows += level_rows
+        for key, alg, cfg in variants:
+            res = tj.plan_many(world, starts, goals, algorithm=alg, config=cfg, seeds=seed)
+            runs.setdefault(key, []).extend(
+                _row(r, row) for row, r in zip(level_rows, res, strict=True)
+            )
+        short = tj.plan_many(world, starts, goals, algorithm="astar")
+        for row, r in zip(level_rows, short, strict=True):
+            path, info = refine(
+                r.path, world.legal, prob, plus_cfg.refine_radius, plus_cfg.refine_rounds
+            )
+            f = path_metrics(path, problem=prob).objective
+            runs.setdefault("astar + refine tube", []).append(
+                {
+                    "f": f,
+                    "ratio": f / row["f_opt"] if row["opt_success"] else float("nan"),
+                    "success": r.success,
+                    "run_s": r.runtime_s + info["seconds"],
+                    "geodesic_s": 0.0,
+                }
+            )
+        print(f"level {lv} done", flush=True)
+    return rows, runs
+
+
+def _level_lines(rows, runs, n_levels: int, n_queries: int) -> list[str]:
+    out = [
+        "",
+        "## Generated levels that look like the real one",
+        "",
+        f"`shells` maps (`tgaco_jax.maps.shells`: thin-walled hollow boxes, two faces open and "
+        f"a door each, in open space — the make of the Warframe levels), "
+        f"{'x'.join(map(str, LEVEL_SHAPE))}, fill {LEVEL_FILL:g}, seeds 0–{n_levels - 1}; "
+        f"{n_queries} queries each with start and goal free cells within 5 cells of an "
+        "obstacle (as the benchmark draws them), at least 8 apart; the same problem and "
+        f"colonies. {sum(r['opt_success'] for r in rows)} of {len(rows)} queries have an "
+        "optimum (the others are unreachable or need a loop).",
+        "",
+        "| planner | success | f / optimum mean | median | worst | time median s | time max s |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    ot = [r["opt_s"] for r in rows]
+    out.append(
+        f"| optimal | {100 * np.mean([r['opt_success'] for r in rows]):.0f} % | 1.000 | 1.000 "
+        f"| 1.000 | {statistics.median(ot):.3f} | {max(ot):.2f} |"
+    )
+    for key, ds in runs.items():
+        mean, med, worst = _stats([d["ratio"] for d in ds])
+        tt = [d["run_s"] + d["geodesic_s"] for d in ds]
+        out.append(
+            f"| {key} | {100 * np.mean([d['success'] for d in ds]):.0f} % | {mean:.3f} | "
+            f"{med:.3f} | {worst:.3f} | {statistics.median(tt):.3f} | {max(tt):.2f} |"
+        )
+    return out
+
+
+def _refine_lines(runs) -> list[str]:
+    """What the tube refinement did to TGACO-plus's path at each iteration count."""
+    out = ["| colony | f / optimum before refinement (mean, worst) | after | refinement s (median, max) |", "|---|---:|---:|---:|"]
+    for key, ds in runs.items():
+        if not any(d.get("refine_s") for d in ds):
+            continue
+        before = _stats([d["colony_f"] / (d["f"] / d["ratio"]) for d in ds if d["success"]])
+        after = _stats([d["ratio"] for d in ds])
+        rs = [d["refine_s"] for d in ds]
+        out.append(
+            f"| {key} | {before[0]:.3f}, {before[2]:.3f} | {after[0]:.3f}, {after[2]:.3f} | "
+            f"{statistics.median(rs):.3f}, {max(rs):.3f} |"
+        )
+    return out
+
+
 def _stats(ratios):
     r = [x for x in ratios if np.isfinite(x)]
     if not r:
@@ -59,6 +201,10 @@ def main(argv=None) -> int:
     ap.add_argument("--scenarios", type=int, default=100)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--iters", default="10,25,50,100")
+    ap.add_argument(
+        "--levels", type=int, default=3, help="generated shells levels (0: none)"
+    )
+    ap.add_argument("--level-queries", type=int, default=20, help="queries per generated level")
     a = ap.parse_args(argv)
     if not SCEN.exists():
         print(f"{SCEN} is not there: nothing to measure", file=sys.stderr)
@@ -88,25 +234,44 @@ def main(argv=None) -> int:
         for k, r in zip(chosen, exact, strict=True)
     ]
     iters = [int(v) for v in a.iters.split(",")]
+    # (label, algorithm, config): the presets at every iteration count, then the ablation
+    # of the tube refinement at 50 iterations (each switch alone: TGACO-plus without it,
+    # TGACO with it)
+    variants = [(f"{alg}/{it}", alg, {"n_iters": it}) for alg in ALGS for it in iters]
+    variants += [
+        ("tgaco-plus/50 refine none", "tgaco-plus", {"n_iters": 50, "refine": "none"}),
+        ("tgaco/50 refine tube", "tgaco", {"n_iters": 50, "refine": "tube"}),
+    ]
     runs = {}
-    for alg in ("tgaco", "tgaco-plus"):
-        for it in iters:
-            cfg = {"n_iters": it}
-            tj.plan_many(world, starts[:1], goals[:1], algorithm=alg, config=cfg)  # compile
-            res = tj.plan_many(world, starts, goals, algorithm=alg, config=cfg, seeds=a.seed)
-            key = f"{alg}/{it}"
-            runs[key] = []
-            for row, r in zip(rows, res, strict=True):
-                t = r.extras.get("times", {})
-                d = {
-                    "f": r.objective,
-                    "ratio": r.objective / row["f_opt"] if row["opt_success"] else float("nan"),
-                    "success": r.success,
-                    "run_s": r.runtime_s,
-                    "geodesic_s": t.get("geodesic_s", 0.0),
-                }
-                runs[key].append(d)
-            print(key, "done", flush=True)
+    for key, alg, cfg in variants:
+        tj.plan_many(world, starts[:1], goals[:1], algorithm=alg, config=cfg)  # compile
+        res = tj.plan_many(world, starts, goals, algorithm=alg, config=cfg, seeds=a.seed)
+        runs[key] = [_row(r, row) for row, r in zip(rows, res, strict=True)]
+        print(key, "done", flush=True)
+    # The strongest cheap peer: A*'s shortest path refined in its tube as TGACO-plus's is
+    # (the same radius and rounds): the corridor of the shortest path instead of the colony's.
+    from tgaco_jax.metrics import path_metrics
+    from tgaco_jax.params import preset
+    from tgaco_jax.planners.refine import refine
+    from tgaco_jax.problem import make_problem
+
+    plus_cfg, _ = preset("tgaco-plus")
+    prob = make_problem()
+    short = tj.plan_many(world, starts, goals, algorithm="astar")
+    peer = []
+    for row, r in zip(rows, short, strict=True):
+        path, info = refine(r.path, world.legal, prob, plus_cfg.refine_radius, plus_cfg.refine_rounds)
+        f = path_metrics(path, problem=prob).objective
+        peer.append(
+            {
+                "f": f,
+                "ratio": f / row["f_opt"] if row["opt_success"] else float("nan"),
+                "success": r.success,
+                "run_s": r.runtime_s + info["seconds"],
+                "geodesic_s": 0.0,
+            }
+        )
+    runs["astar + refine tube"] = peer
 
     # ---- the report
     lines = [
@@ -136,7 +301,7 @@ def main(argv=None) -> int:
     ]
     summary = {}
     for key, ds in runs.items():
-        alg, it = key.split("/")
+        alg, _, it = key.partition("/")
         mean, med, worst = _stats([d["ratio"] for d in ds])
         tt = [d["run_s"] + d["geodesic_s"] for d in ds]
         summary[key] = {"mean": mean, "median": med, "worst": worst}
@@ -169,8 +334,14 @@ def main(argv=None) -> int:
     slow = [i for i, r in enumerate(rows) if r["opt_s"] > 1.0]
     lines += [
         "",
-        "Time of a colony = its run plus its geodesic field (TGACO-plus), the shared map "
-        "preparation left out for every planner; the exact search's time is its own search.",
+        "Time of a colony = its run plus its geodesic field and its tube refinement "
+        "(TGACO-plus), the shared map preparation left out for every planner; the exact "
+        "search's time is its own search; `astar + refine tube` is A*'s shortest path refined "
+        "in its tube exactly as TGACO-plus's path is (radius and rounds of the preset), its "
+        "time A*'s search plus the refinement. `refine none` / `refine tube`: one switch "
+        "changed from the preset (the ablation of the refinement).",
+        "",
+        *_refine_lines(runs),
         "",
         "## Where the exact search is slow (over 1 s)",
         "",
@@ -218,8 +389,12 @@ def main(argv=None) -> int:
         brows,
         "lrrr",
     )
+    level_rows, level_runs = generated_levels(a.levels, a.level_queries, a.seed) if a.levels else ([], {})
+    if a.levels:
+        lines += _level_lines(level_rows, level_runs, a.levels, a.level_queries)
     doc = {
         "command": command_line("real_maps.py", argv),
+        "levels": {"rows": level_rows, "runs": level_runs, "shape": LEVEL_SHAPE, "fill": LEVEL_FILL},
         "scenarios": rows,
         "runs": runs,
         "summary": summary,

@@ -34,6 +34,7 @@ from tgaco_jax.maps import (
     load_npz,
     random_boxes,
     reachable,
+    shells,
     save_3dmap,
     save_3dscen,
     save_map,
@@ -530,3 +531,34 @@ def test_real_movingai_map_and_scenarios():
     legal = legal_move_mask(occ, "strict")
     for s in sorted(scen, key=lambda s: s.optimal_cost)[::2000]:
         assert astar_cost(legal, s.start, s.goal) == pytest.approx(s.optimal_cost, abs=1e-6)
+
+
+def test_shells_are_box_surfaces_with_open_faces_and_doors():
+    """One shell (a tiny fill stops after the first): every blocked cell lies on the surface
+    of its bounding box, the box's rims are whole, exactly ``open_faces`` faces are empty
+    inside and, without doors, the others are whole."""
+    for seed in range(4):
+        occ = shells((20, 20, 20), 1e-4, seed, max_side=6, open_faces=2, doors=0)
+        idx = np.argwhere(occ)
+        lo, hi = idx.min(0), idx.max(0)
+        box = occ[lo[0] : hi[0] + 1, lo[1] : hi[1] + 1, lo[2] : hi[2] + 1]
+        assert np.all(np.array(box.shape) >= 3)
+        assert not box[1:-1, 1:-1, 1:-1].any()  # hollow
+        empty = 0
+        for ax in range(3):
+            for end in (0, -1):
+                face = np.take(box, end, axis=ax)
+                assert face[0, :].all() and face[-1, :].all() and face[:, 0].all() and face[:, -1].all()
+                inside = face[1:-1, 1:-1]
+                assert inside.all() or not inside.any()
+                empty += int(not inside.any() and inside.size > 0)
+        assert empty == 2
+    with_doors = shells((20, 20, 20), 1e-4, 0, max_side=6, open_faces=0, doors=6)
+    assert with_doors.sum() < shells((20, 20, 20), 1e-4, 0, max_side=6, open_faces=0, doors=0).sum()
+    for kw, what in (
+        ({"open_faces": 7}, r"open_faces must be an integer in \[0, 6\]"),
+        ({"doors": -1}, r"doors must be an integer in \[0, 6\]"),
+        ({"max_side": 2}, "max_side must be integers >= 3"),
+    ):
+        with pytest.raises(ValueError, match=what):
+            shells((10, 10, 10), 0.01, 0, **kw)

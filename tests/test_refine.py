@@ -176,3 +176,18 @@ def test_the_preset_refines_the_colonys_path_without_recompiling():
     )
     assert again.extras["traces"] == 0 and again.compile_s == 0.0
     assert again.extras["refine"]["radius"] == 1 and again.extras["refine"]["rounds"] == 1
+
+
+def test_the_exact_search_with_a_dict_closed_set_is_the_same_search(monkeypatch):
+    """Maps over CLOSED_BYTES keep the closed states in a dict: the same path, f and number
+    of expanded states as the byte array."""
+    import tgaco_jax.planners.optimal as optimal_mod
+
+    occ, s, g = random_map(11, 0.2, (7, 6, 5))
+    dense = optimal_mod.optimal(occ, s, g)
+    monkeypatch.setattr(optimal_mod, "CLOSED_BYTES", 0)
+    sparse = optimal_mod.optimal(occ, s, g)
+    assert dense.success and sparse.success
+    assert sparse.path.tolist() == dense.path.tolist()
+    assert sparse.objective == dense.objective
+    assert sparse.extras["expanded"] == dense.extras["expanded"] > 0

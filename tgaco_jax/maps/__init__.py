@@ -12,7 +12,16 @@ from .builtin import (
     list_maps,
     save_builtin,
 )
-from .generators import GENERATORS, city, random_boxes, reachable, step_distances, terrain, walls
+from .generators import (
+    GENERATORS,
+    city,
+    random_boxes,
+    reachable,
+    shells,
+    step_distances,
+    terrain,
+    walls,
+)
 from .io import (
     MAP_SUFFIXES,
     MapData,
@@ -49,6 +58,7 @@ __all__ = [
     "load_npy",
     "load_npz",
     "random_boxes",
+    "shells",
     "reachable",
     "save_3dmap",
     "save_3dscen",

@@ -438,7 +438,9 @@ def colony_result(
     )
     refine_s = 0.0
     if cfg.refine == "tube":
-        path, info = refine_tube(path, world, problem, cfg)
+        from .refine import refine
+
+        path, info = refine(path, world.legal, problem, cfg.refine_radius, cfg.refine_rounds)
         refine_s = info["seconds"]
         extras["refine"] = info
         msg += "; " + info["message"]
@@ -454,44 +456,3 @@ def colony_result(
     )
     return res
 
-
-def refine_tube(path: np.ndarray, world: World, problem: Problem, cfg: Config):
-    """``cfg.refine_rounds`` tube searches at most (:func:`~tgaco_jax.planners.refine.
-    refine_path`, radius ``cfg.refine_radius``), each around the last one's path, stopping
-    when one changes nothing. Returns the path and what was done (``extras["refine"]``)."""
-    from .refine import refine_path
-
-    f0 = None
-    seconds, expanded, cells, rounds, changed = 0.0, 0, 0, 0, 0
-    note = ""
-    for _ in range(cfg.refine_rounds):
-        r = refine_path(path, world.legal, problem, cfg.refine_radius)
-        f0 = r.objective_before if f0 is None else f0
-        seconds += r.seconds
-        expanded += r.expanded
-        cells = max(cells, r.tube_cells)
-        rounds += 1
-        if not r.changed:
-            note = r.note
-            break
-        changed += 1
-        path = r.path
-        f1 = r.objective_after
-    if not changed:
-        message = f"tube refinement (radius {cfg.refine_radius}) kept the path: {note}"
-    else:
-        message = (
-            f"refined in its tube (radius {cfg.refine_radius}, {changed} of {rounds} "
-            f"searches changed it): f {f0:.6g} -> {f1:.6g}"
-        )
-    info = {
-        "radius": cfg.refine_radius,
-        "rounds": rounds,
-        "changed": changed,
-        "colony_objective": f0,
-        "expanded": expanded,
-        "tube_cells": cells,
-        "seconds": seconds,
-        "message": message,
-    }
-    return path, info

@@ -26,8 +26,9 @@ first term by at most ``λ1·l_m`` and the second by at most ``λ2·∠(d, m)``
 
 Implementation: pure Python (``heapq``) over flat state indices ``cell·27 + d``, the
 legal-move mask read through a ``memoryview``, successor tables cached per (mask, d), a
-closed ``bytearray`` of ``27·X·Y·Z`` bytes and dicts for everything else, so memory grows
-with the states touched (about 300 bytes each), not with the map. A cell-level A* first
+closed ``bytearray`` of ``27·X·Y·Z`` bytes (a dict of the closed states on maps over 10⁷
+cells, where that array would pass 256 MB: :data:`CLOSED_BYTES`) and dicts for everything
+else, so memory grows with the states touched (about 300 bytes each), not with the map. A cell-level A* first
 checks reachability under the pitch limit, so an unreachable goal fails at once.
 
 Practical size limit (measured with ``experiments/bench_exact.py`` on a 2-core Xeon, λ2 =
@@ -67,6 +68,9 @@ from .astar import prepare_query, search_cells
 __all__ = ["optimal", "plan_optimal"]
 
 _NO_DIR = NO_MOVE  # the direction index of the start state (no incoming move)
+#: The largest closed set kept as one byte a state (27 a cell); larger maps use a dict, whose
+#: memory grows with the states touched (about 100 bytes each) instead of with the map.
+CLOSED_BYTES = 1 << 28
 _N_DIRS = N_MOVES + 1
 
 
@@ -180,8 +184,10 @@ def _state_search(
     dist: dict[int, float] = {start_s: 0.0}
     hval: dict[int, float] = {}
     parent: dict[int, int] = {}
-    # 27 bytes a cell of the map; within a few thousand cells, a dict of the states seen
-    closed: Any = bytearray(lg.size * _N_DIRS) if within is None else defaultdict(int)
+    # 27 bytes a cell of the map, unless that is over CLOSED_BYTES (a 62 M-cell map: 1.7 GB)
+    # or the search is held within a few thousand cells: then a dict of the states seen
+    dense = within is None and lg.size * _N_DIRS <= CLOSED_BYTES
+    closed: Any = bytearray(lg.size * _N_DIRS) if dense else defaultdict(int)
     h0 = heuristic(start_c, _NO_DIR)
     heap = [(h0, h0, start_s)]
     push, pop = heapq.heappush, heapq.heappop

@@ -37,7 +37,7 @@ from ..grid import MOVES, flat_offsets, unflatten
 from ..metrics import first_revisit, path_metrics
 from ..problem import Problem
 
-__all__ = ["Refined", "tube_cells", "tube_moves", "refine_path"]
+__all__ = ["Refined", "tube_cells", "tube_moves", "refine_path", "refine"]
 
 
 def tube_cells(path, shape, radius: int) -> np.ndarray:
@@ -130,3 +130,45 @@ def refine_path(path, legal: np.ndarray, problem: Problem, radius: int) -> Refin
     return Refined(
         new, True, before, m.objective, len(tube), expanded, time.perf_counter() - t0, ""
     )
+
+
+def refine(path, legal: np.ndarray, problem: Problem, radius: int, rounds: int):
+    """Up to ``rounds`` :func:`refine_path` searches, each in the tube of the last one's path,
+    stopping when one changes nothing. Returns ``(path, info)``; ``info`` (a colony result's
+    ``extras["refine"]``) says the radius, the searches run and how many changed the path,
+    f before (``colony_objective``), the states expanded, the largest tube, the seconds and
+    a one-line message."""
+    p = np.asarray(path, dtype=np.int64).reshape(-1, 3)
+    f0 = f1 = None
+    seconds, expanded, cells, done, changed = 0.0, 0, 0, 0, 0
+    note = ""
+    for _ in range(int(rounds)):
+        r = refine_path(p, legal, problem, radius)
+        f0 = r.objective_before if f0 is None else f0
+        seconds += r.seconds
+        expanded += r.expanded
+        cells = max(cells, r.tube_cells)
+        done += 1
+        if not r.changed:
+            note = r.note
+            break
+        changed += 1
+        p, f1 = r.path, r.objective_after
+    if not changed:
+        message = f"tube refinement (radius {radius}) kept the path: {note}"
+    else:
+        message = (
+            f"refined in its tube (radius {radius}, {changed} of {done} searches changed it): "
+            f"f {f0:.6g} -> {f1:.6g}"
+        )
+    info = {
+        "radius": int(radius),
+        "rounds": done,
+        "changed": changed,
+        "colony_objective": f0,
+        "expanded": expanded,
+        "tube_cells": cells,
+        "seconds": seconds,
+        "message": message,
+    }
+    return p, info
