@@ -80,6 +80,35 @@ def test_compare_quick_writes_tables_json_and_figures(tmp_path):
     md2 = (out / "compare.md").read_text()
     assert "re-rendered from that `compare.json`" in md2
     assert md2.split("## Setup")[1] == md.split("## Setup")[1]
+    _check_table_against_runs(md, doc)
+
+
+def _check_table_against_runs(md: str, doc: dict) -> None:
+    """Every "(ours)" row of the main table holds the mean ± sample std of its successful
+    runs and the gap of its mean f to the exact optimum, recomputed here from compare.json."""
+    import statistics
+
+    rows = doc["results"][0]["rows"]
+    f_opt = rows["optimal"]["runs"][0]["objective"]
+    main = md.split("| Algorithm | Total Distance")[1].split("\n\n")[0]  # the main table
+    lines = {ln.split("|")[1].strip(): ln for ln in main.splitlines() if "(ours" in ln}
+    for key, row in rows.items():
+        line = next(v for k, v in lines.items() if k.startswith(row["label"] + " (ours"))
+        cells = [c.strip() for c in line.split("|")[2:-1]]
+        ok = [r for r in row["runs"] if r["success"]]
+        assert cells[-2].startswith(f"{len(ok)}/{len(row['runs'])} runs")
+        if not ok:
+            continue
+        for cell, field, nd in zip(
+            cells[:4], ("distance", "angle", "turns", "objective"), (2, 1, 1, 2), strict=True
+        ):
+            vals = [r[field] for r in ok]
+            mean = statistics.fmean(vals)
+            sd = statistics.stdev(vals) if len(vals) > 1 else 0.0
+            want = f"{mean:.{nd}f}" + (f" ± {sd:.{nd}f}" if sd > 0 else "")
+            assert cell == want, (key, field, cell, want)
+        gap = 100 * (statistics.fmean(r["objective"] for r in ok) / f_opt - 1)
+        assert cells[-1] == f"{gap:+.1f} %", (key, cells[-1], gap)
 
 
 def _load_script():

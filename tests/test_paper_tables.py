@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import statistics
 import subprocess
 import sys
 from pathlib import Path
@@ -69,8 +70,21 @@ def test_table1_has_the_papers_layout(quick_out):
         i = next(k for k, line in enumerate(lines) if line.startswith(f"| **{sym}** |"))
         assert lines[i].endswith(values)
         assert lines[i + 1].startswith("| Mean path length (ours) |")
-        assert " ± " in lines[i + 1]
         assert lines[i + 2] == "| Mean path length (paper) " + paper
+        # ours: mean ± sample std of the successful runs' distance of each set, recomputed
+        # here from table1.json's runs (an independent tally of the same records)
+        doc = json.loads((quick_out / "table1.json").read_text())
+        name = {"α": "alpha", "β": "beta", "ρ": "rho"}[sym]
+        cells = [c.strip() for c in lines[i + 1].split("|")[2:-1]]
+        for cell, v in zip(cells, values.strip("| ").split(" | "), strict=True):
+            dist = [
+                r["distance"]
+                for r in doc["runs"]
+                if r["label"] == f"{name}={v.strip('*')}" and r["success"]
+            ]
+            assert dist, (sym, v)
+            mean, sd = statistics.fmean(dist), statistics.stdev(dist) if len(dist) > 1 else 0.0
+            assert cell == f"{mean:.2f} ± {sd:.2f}", cell
 
 
 def test_table1_is_one_compilation(quick_out):
