@@ -175,7 +175,10 @@ def _level_lines(rows, runs, n_levels: int, n_queries: int) -> list[str]:
 
 def _refine_lines(runs) -> list[str]:
     """What the tube refinement did to TGACO-plus's path at each iteration count."""
-    out = ["| colony | f / optimum before refinement (mean, worst) | after | refinement s (median, max) |", "|---|---:|---:|---:|"]
+    out = [
+        "| colony | f / optimum before refinement (mean, worst) | after | refinement s (median, max) |",
+        "|---|---:|---:|---:|",
+    ]
     for key, ds in runs.items():
         if not any(d.get("refine_s") for d in ds):
             continue
@@ -201,9 +204,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scenarios", type=int, default=100)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--iters", default="10,25,50,100")
-    ap.add_argument(
-        "--levels", type=int, default=3, help="generated shells levels (0: none)"
-    )
+    ap.add_argument("--levels", type=int, default=3, help="generated shells levels (0: none)")
     ap.add_argument("--level-queries", type=int, default=20, help="queries per generated level")
     a = ap.parse_args(argv)
     if not SCEN.exists():
@@ -260,7 +261,9 @@ def main(argv=None) -> int:
     short = tj.plan_many(world, starts, goals, algorithm="astar")
     peer = []
     for row, r in zip(rows, short, strict=True):
-        path, info = refine(r.path, world.legal, prob, plus_cfg.refine_radius, plus_cfg.refine_rounds)
+        path, info = refine(
+            r.path, world.legal, prob, plus_cfg.refine_radius, plus_cfg.refine_rounds
+        )
         f = path_metrics(path, problem=prob).objective
         peer.append(
             {
@@ -389,12 +392,19 @@ def main(argv=None) -> int:
         brows,
         "lrrr",
     )
-    level_rows, level_runs = generated_levels(a.levels, a.level_queries, a.seed) if a.levels else ([], {})
+    level_rows, level_runs = (
+        generated_levels(a.levels, a.level_queries, a.seed) if a.levels else ([], {})
+    )
     if a.levels:
         lines += _level_lines(level_rows, level_runs, a.levels, a.level_queries)
     doc = {
         "command": command_line("real_maps.py", argv),
-        "levels": {"rows": level_rows, "runs": level_runs, "shape": LEVEL_SHAPE, "fill": LEVEL_FILL},
+        "levels": {
+            "rows": level_rows,
+            "runs": level_runs,
+            "shape": LEVEL_SHAPE,
+            "fill": LEVEL_FILL,
+        },
         "scenarios": rows,
         "runs": runs,
         "summary": summary,

@@ -34,10 +34,10 @@ from tgaco_jax.maps import (
     load_npz,
     random_boxes,
     reachable,
-    shells,
     save_3dmap,
     save_3dscen,
     save_map,
+    shells,
     step_distances,
     walls,
 )
@@ -548,7 +548,12 @@ def test_shells_are_box_surfaces_with_open_faces_and_doors():
         for ax in range(3):
             for end in (0, -1):
                 face = np.take(box, end, axis=ax)
-                assert face[0, :].all() and face[-1, :].all() and face[:, 0].all() and face[:, -1].all()
+                assert (
+                    face[0, :].all()
+                    and face[-1, :].all()
+                    and face[:, 0].all()
+                    and face[:, -1].all()
+                )
                 inside = face[1:-1, 1:-1]
                 assert inside.all() or not inside.any()
                 empty += int(not inside.any() and inside.size > 0)

@@ -8,11 +8,11 @@ import math
 
 import numpy as np
 import pytest
+from _maps import random_map
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import tgaco_jax as tj
-from _maps import random_map
 from tgaco_jax.grid import MOVES
 from tgaco_jax.metrics import check_path, path_metrics
 from tgaco_jax.params import Config
@@ -141,7 +141,9 @@ def test_a_tube_that_covers_the_map_gives_the_exact_optimum(seed, p_block):
 
 
 def test_config_refine_fields_are_checked():
-    with pytest.raises(ValueError, match="config.refine = 'ball' is not allowed; allowed: none, tube"):
+    with pytest.raises(
+        ValueError, match="config.refine = 'ball' is not allowed; allowed: none, tube"
+    ):
         Config(refine="ball")
     with pytest.raises(ValueError, match="refine_radius must be an integer >= 0"):
         Config(refine_radius=-1)

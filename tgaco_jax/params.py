@@ -326,14 +326,22 @@ class Config:
     def engine(self) -> Config:
         """This config without its host-only fields (:data:`HOST_FIELDS` at their defaults):
         what the compiled colony depends on, so the key of its program."""
-        return dataclasses.replace(
-            self, **{f.name: f.default for f in dataclasses.fields(self) if f.name in HOST_FIELDS}
+        defaults = _HOST_DEFAULTS
+        return (
+            self
+            if all(getattr(self, k) == v for k, v in defaults.items())
+            else self.replace(**defaults)
         )
 
     def steps_for(self, shape) -> int:
         """The step budget for a map of ``shape``."""
         return int(self.max_steps) if self.max_steps > 0 else 4 * int(sum(shape))
 
+
+#: The defaults of the host-only fields (what :meth:`Config.engine` resets).
+_HOST_DEFAULTS: dict[str, Any] = {
+    f.name: f.default for f in dataclasses.fields(Config) if f.name in HOST_FIELDS
+}
 
 #: Algorithm presets: the static config and parameter changes that make each colony.
 ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {

@@ -455,4 +455,3 @@ def colony_result(
         extras=extras,
     )
     return res
-
