@@ -126,7 +126,12 @@ def generated_levels(n_levels: int, n_queries: int, seed: int):
         short = tj.plan_many(world, starts, goals, algorithm="astar")
         for row, r in zip(level_rows, short, strict=True):
             path, info = refine(
-                r.path, world.legal, prob, plus_cfg.refine_radius, plus_cfg.refine_rounds
+                r.path,
+                world.legal,
+                prob,
+                plus_cfg.refine_radius,
+                plus_cfg.refine_rounds,
+                plus_cfg.refine_budget,
             )
             f = path_metrics(path, problem=prob).objective
             runs.setdefault("astar + refine tube", []).append(
@@ -262,7 +267,12 @@ def main(argv=None) -> int:
     peer = []
     for row, r in zip(rows, short, strict=True):
         path, info = refine(
-            r.path, world.legal, prob, plus_cfg.refine_radius, plus_cfg.refine_rounds
+            r.path,
+            world.legal,
+            prob,
+            plus_cfg.refine_radius,
+            plus_cfg.refine_rounds,
+            plus_cfg.refine_budget,
         )
         f = path_metrics(path, problem=prob).objective
         peer.append(

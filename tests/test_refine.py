@@ -16,7 +16,7 @@ import tgaco_jax as tj
 from tgaco_jax.grid import MOVES
 from tgaco_jax.metrics import check_path, path_metrics
 from tgaco_jax.params import Config
-from tgaco_jax.planners.refine import refine_path, tube_cells, tube_moves
+from tgaco_jax.planners.refine import refine, refine_path, tube_cells, tube_moves
 from tgaco_jax.problem import make_problem
 from tgaco_jax.world import make_world
 
@@ -78,6 +78,25 @@ def test_a_zigzag_becomes_the_straight_line_its_tube_holds():
     assert r0.note == "the colony's path is already the tube's optimum"
 
 
+def test_a_search_that_spends_its_budget_keeps_the_path_and_halves_the_radius():
+    """Budget 1: the zigzag's search stops after the start state; refine() then tries radius
+    4, 2, 1 and 0 (four spent budgets) and keeps the input. Budget 100 is enough."""
+    occ = np.zeros((5, 3, 1), bool)
+    world = make_world(occ, (0, 0, 0), (4, 0, 0), "strict")
+    prob = make_problem()
+    r = refine_path(ZIGZAG, world.legal, prob, 1, budget=1)
+    assert r.exhausted and not r.changed and r.expanded == 1
+    assert r.note == "the search spent its budget of 1 states"
+    path, info = refine(ZIGZAG, world.legal, prob, 4, 3, 1)
+    assert path.tolist() == ZIGZAG.tolist()
+    assert info["budget_spent"] == 4 and info["radius_used"] == 0 and info["rounds"] == 0
+    assert "shrunk to 0 when a search spent its budget of 1 states" in info["message"]
+    path, info = refine(ZIGZAG, world.legal, prob, 4, 3, 100)
+    assert path.tolist() == [[x, 0, 0] for x in range(5)]
+    assert info["budget_spent"] == 0 and info["changed"] == 1 and info["rounds"] == 2
+    assert info["radius_used"] == 4
+
+
 def test_an_obstacle_in_the_tube_is_respected():
     """Block the straight row's middle cell: the refined path goes round it (and never cuts
     a corner under the strict rule)."""
@@ -101,7 +120,8 @@ def refine_case(draw):
     turn = draw(st.sampled_from([180.0, 90.0]))
     radius = draw(st.sampled_from([0, 1, 2]))
     rule = draw(st.sampled_from(["strict", "sides", "none"]))
-    return occ, s, g, rule, lam1, lam2, turn, radius
+    budget = draw(st.sampled_from([None, 1, 30, 300]))
+    return occ, s, g, rule, lam1, lam2, turn, radius, budget
 
 
 @given(refine_case())
@@ -109,18 +129,26 @@ def refine_case(draw):
 def test_refinement_is_valid_and_never_worse(case):
     """From any valid path (A*'s), the refined one is valid under every limit, runs between
     the same cells and has f no larger; with l_max = the input's length it stays within it."""
-    occ, s, g, rule, lam1, lam2, turn, radius = case
+    occ, s, g, rule, lam1, lam2, turn, radius, budget = case
     world = make_world(occ, s, g, rule)
     base = tj.plan(world, algorithm="astar")
     assume(base.success)
     length = path_metrics(base.path).distance
     prob = make_problem(lambda1=lam1, lambda2=lam2, max_turn_deg=turn, l_max=length + 1e-9)
     assume(check_path(base.path, world, problem=prob) is None)
-    r = refine_path(base.path, world.legal, prob, radius)
+    r = refine_path(base.path, world.legal, prob, radius, budget=budget)
     assert check_path(r.path, world, problem=prob) is None
     assert r.objective_after <= r.objective_before + 1e-9
     assert r.objective_after == pytest.approx(path_metrics(r.path, problem=prob).objective)
     assert r.changed == (r.path.tolist() != np.asarray(base.path).tolist())
+    assert r.expanded <= (budget if budget is not None else r.expanded)
+    assert not (r.exhausted and r.changed)
+    # the rounds: each around the last path, never worse, valid at every step
+    path, info = refine(base.path, world.legal, prob, 2, 3, budget)
+    assert check_path(path, world, problem=prob) is None
+    f = path_metrics(path, problem=prob).objective
+    assert f <= r.objective_before + 1e-9 and info["colony_objective"] == r.objective_before
+    assert info["rounds"] <= 3 and info["changed"] <= info["rounds"]
 
 
 @given(st.integers(0, 10**6), st.sampled_from([0.0, 0.2]))
@@ -149,7 +177,9 @@ def test_config_refine_fields_are_checked():
         Config(refine_radius=-1)
     with pytest.raises(ValueError, match="refine_rounds must be a positive integer"):
         Config(refine_rounds=0)
-    c = Config(refine="tube", refine_radius=2, refine_rounds=5, n_ants=7)
+    with pytest.raises(ValueError, match="refine_budget must be a positive integer"):
+        Config(refine_budget=0)
+    c = Config(refine="tube", refine_radius=2, refine_rounds=5, refine_budget=9, n_ants=7)
     assert c.engine() == Config(n_ants=7)
     assert np.int64(3) == Config(refine_radius=np.int64(3)).refine_radius
 

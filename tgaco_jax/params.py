@@ -155,6 +155,7 @@ CONFIG_HELP: dict[str, str] = {
     "(host, after the colony; never makes f worse)",
     "refine_radius": "the tube's Chebyshev radius in cells (refine = tube)",
     "refine_rounds": "tube searches at most, each around the last one's path, while f improves",
+    "refine_budget": "states a tube search may expand; past it, the radius is halved",
 }
 
 PHEROMONES = ("node", "edge")
@@ -165,7 +166,7 @@ DEPOSITS = ("tgaco", "ant_system")
 GEO_SCALES = ("fixed", "detour")
 REFINES = ("none", "tube")
 #: Config fields that act on the host after the compiled colony: not part of its program.
-HOST_FIELDS = ("refine", "refine_radius", "refine_rounds")
+HOST_FIELDS = ("refine", "refine_radius", "refine_rounds", "refine_budget")
 
 
 #: The planners that come with the package (``tgaco_jax.api.ALGORITHMS`` is the registry,
@@ -254,6 +255,9 @@ class Config:
       refine_radius: the tube's Chebyshev radius in cells.
       refine_rounds: how many tube searches at most, each around the previous one's path,
         stopping once a search changes nothing.
+      refine_budget: the most states one tube search may expand (about 15 µs each); a
+        search that spends it is tried again at half the radius (a maze's wide tube is
+        costly: turning makes nearly all 27 states of each cell worth a look).
     """
 
     n_ants: int = 50
@@ -272,14 +276,23 @@ class Config:
     refine: str = "none"
     refine_radius: int = 4
     refine_rounds: int = 3
+    refine_budget: int = 20000
 
     def __post_init__(self):
-        for name in ("n_ants", "n_iters", "chunk", "max_steps", "refine_radius", "refine_rounds"):
+        for name in (
+            "n_ants",
+            "n_iters",
+            "chunk",
+            "max_steps",
+            "refine_radius",
+            "refine_rounds",
+            "refine_budget",
+        ):
             # NumPy integers are integers
             v = getattr(self, name)
             if isinstance(v, np.integer):
                 object.__setattr__(self, name, int(v))
-        for name in ("n_ants", "n_iters", "chunk", "refine_rounds"):
+        for name in ("n_ants", "n_iters", "chunk", "refine_rounds", "refine_budget"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                 raise InputError(f"config.{name} must be a positive integer, got {v!r}")

@@ -440,7 +440,14 @@ def colony_result(
     if cfg.refine == "tube":
         from .refine import refine
 
-        path, info = refine(path, world.legal, problem, cfg.refine_radius, cfg.refine_rounds)
+        path, info = refine(
+            path,
+            world.legal,
+            problem,
+            cfg.refine_radius,
+            cfg.refine_rounds,
+            cfg.refine_budget,
+        )
         refine_s = info["seconds"]
         extras["refine"] = info
         msg += "; " + info["message"]

@@ -159,11 +159,14 @@ def _state_search(
     lambda2: float,
     allowed: list[int],
     within: dict[int, int] | None = None,
+    max_expanded: int | None = None,
 ) -> tuple[int, dict[int, int], int]:
     """A* over states ``cell·27 + d`` (``d`` the incoming move, 26 for the start).
 
     ``within``: restrict the search to these cells, ``{cell: legal moves that stay among
-    them}`` (:func:`tube_moves`), instead of the whole map's legal mask.
+    them}`` (:func:`~tgaco_jax.planners.refine.tube_moves`), instead of the whole map's
+    legal mask; ``max_expanded``: give up (returning ``-2``) once that many states have been
+    expanded without reaching the goal.
 
     Returns the goal state reached (``-1`` if none), the parent links and the number of
     expanded states. Ties in ``f`` go to the smaller ``h``, then to the smaller state index.
@@ -199,6 +202,8 @@ def _state_search(
         cell, d = divmod(cur, _N_DIRS)
         if cell == goal_c:
             return cur, parent, expanded
+        if expanded == max_expanded:
+            return -2, parent, expanded
         closed[cur] = 1
         expanded += 1
         gc = dist[cur]

@@ -87,15 +87,20 @@ class Refined:
     expanded: int  # states the search expanded
     seconds: float  # wall time of the refinement
     note: str  # why the input was kept, or "" when the path changed
+    exhausted: bool = False  # the search spent its budget of expanded states
 
 
-def refine_path(path, legal: np.ndarray, problem: Problem, radius: int) -> Refined:
+def refine_path(
+    path, legal: np.ndarray, problem: Problem, radius: int, *, budget: int | None = None
+) -> Refined:
     """The least-f path from ``path[0]`` to ``path[-1]`` through the tube of ``path``.
 
     ``legal``: the map's legal-move mask (:attr:`~tgaco_jax.world.World.legal`, its corner
     rule included); ``problem``: λ1, λ2 (per its angle unit), the turn, pitch and length
     limits; ``radius``: the tube's Chebyshev radius in cells (0 keeps the path's own cells:
-    then only shortcuts among them). See the module docstring for what is guaranteed.
+    then only shortcuts among them); ``budget``: the most states the search may expand
+    (``None``: no limit) — once spent, the input is kept (``exhausted``). See the module
+    docstring for what is guaranteed.
     """
     from .optimal import _N_DIRS, _allowed_masks, _state_search
 
@@ -106,14 +111,22 @@ def refine_path(path, legal: np.ndarray, problem: Problem, radius: int) -> Refin
     within = tube_moves(legal, tube)
     allowed = _allowed_masks(problem.max_turn_deg, problem.max_pitch_deg)
     found, parent, expanded = _state_search(
-        legal, p[0], p[-1], problem.lambda1, problem.lambda2_per_deg, allowed, within=within
+        legal,
+        p[0],
+        p[-1],
+        problem.lambda1,
+        problem.lambda2_per_deg,
+        allowed,
+        within=within,
+        max_expanded=budget,
     )
 
-    def kept(note: str) -> Refined:
-        return Refined(
-            p, False, before, before, len(tube), expanded, time.perf_counter() - t0, note
-        )
+    def kept(note: str, exhausted: bool = False) -> Refined:
+        dt = time.perf_counter() - t0
+        return Refined(p, False, before, before, len(tube), expanded, dt, note, exhausted)
 
+    if found == -2:
+        return kept(f"the search spent its budget of {budget} states", exhausted=True)
     if found < 0:  # cannot happen for a valid input path; kept for a path that is not
         return kept("the tube search found no route (the input breaks a limit)")
     states = [found]
@@ -132,39 +145,56 @@ def refine_path(path, legal: np.ndarray, problem: Problem, radius: int) -> Refin
     )
 
 
-def refine(path, legal: np.ndarray, problem: Problem, radius: int, rounds: int):
+def refine(
+    path, legal: np.ndarray, problem: Problem, radius: int, rounds: int, budget: int | None = None
+):
     """Up to ``rounds`` :func:`refine_path` searches, each in the tube of the last one's path,
-    stopping when one changes nothing. Returns ``(path, info)``; ``info`` (a colony result's
-    ``extras["refine"]``) says the radius, the searches run and how many changed the path,
-    f before (``colony_objective``), the states expanded, the largest tube, the seconds and
-    a one-line message."""
+    stopping when one changes nothing. A search that spends its ``budget`` of expanded states
+    (a maze, where turning costs make every state of a wide tube worth a look) is tried again
+    in a tube of half the radius, and the later rounds keep that radius.
+
+    Returns ``(path, info)``; ``info`` (a colony result's ``extras["refine"]``) says the
+    radius asked for and the last one used, the searches run, how many changed the path and
+    how many spent their budget, f before (``colony_objective``), the states expanded, the
+    largest tube, the seconds and a one-line message."""
     p = np.asarray(path, dtype=np.int64).reshape(-1, 3)
     f0 = f1 = None
-    seconds, expanded, cells, done, changed = 0.0, 0, 0, 0, 0
+    seconds, expanded, cells, done, changed, spent = 0.0, 0, 0, 0, 0, 0
+    r = int(radius)
     note = ""
-    for _ in range(int(rounds)):
-        r = refine_path(p, legal, problem, radius)
-        f0 = r.objective_before if f0 is None else f0
-        seconds += r.seconds
-        expanded += r.expanded
-        cells = max(cells, r.tube_cells)
+    while done < int(rounds):
+        res = refine_path(p, legal, problem, r, budget=budget)
+        f0 = res.objective_before if f0 is None else f0
+        seconds += res.seconds
+        expanded += res.expanded
+        cells = max(cells, res.tube_cells)
+        if res.exhausted:
+            spent += 1
+            if r == 0:
+                note = res.note
+                break
+            r //= 2
+            continue
         done += 1
-        if not r.changed:
-            note = r.note
+        if not res.changed:
+            note = res.note
             break
         changed += 1
-        p, f1 = r.path, r.objective_after
+        p, f1 = res.path, res.objective_after
+    shrunk = f", shrunk to {r} when a search spent its budget of {budget} states" if spent else ""
     if not changed:
-        message = f"tube refinement (radius {radius}) kept the path: {note}"
+        message = f"tube refinement (radius {radius}{shrunk}) kept the path: {note}"
     else:
         message = (
-            f"refined in its tube (radius {radius}, {changed} of {done} searches changed it): "
-            f"f {f0:.6g} -> {f1:.6g}"
+            f"refined in its tube (radius {radius}{shrunk}; {changed} of {done} searches "
+            f"changed it): f {f0:.6g} -> {f1:.6g}"
         )
     info = {
         "radius": int(radius),
+        "radius_used": r,
         "rounds": done,
         "changed": changed,
+        "budget_spent": spent,
         "colony_objective": f0,
         "expanded": expanded,
         "tube_cells": cells,
