@@ -154,14 +154,70 @@ def test_optimum_equals_brute_force_state_dijkstra(prob, rule, lambdas, max_turn
     )
 
 
-def test_optimum_equals_brute_force_on_a_larger_random_map():
-    """An 8×8×6 map, corner to corner, the paper's weights: optimal() equals the reference."""
-    rng = np.random.default_rng(1)
+@pytest.mark.parametrize(
+    "seed, rule, l1, l2, turn",
+    [
+        (1, "strict", 0.8, 0.2, 90.0),
+        # the maps on which a wrong sign or bound in the heuristic's angle term (its cross
+        # product, dot product, cap or shrink factor) or in the queue's key returned a worse
+        # route (mutation testing, TESTING.md)
+        (0, "strict", 0.8, 0.2, 90.0),
+        (2, "none", 0.8, 0.2, 90.0),
+        (17, "none", 0.8, 0.2, 90.0),
+        (8, "strict", 0.05, 2.0, 45.0),
+        (8, "strict", 0.3, 1.5, 135.0),
+    ],
+)
+def test_optimum_equals_brute_force_on_a_larger_random_map(seed, rule, l1, l2, turn):
+    """8×8×6 maps, corner to corner: optimal() equals the reference."""
+    rng = np.random.default_rng(seed)
     occ = rng.random((8, 8, 6)) < 0.25
     occ[0, 0, 0] = occ[7, 7, 5] = False
-    ref = reference_optimum(occ, (0, 0, 0), (7, 7, 5), "strict", 0.8, 0.2, 90.0, 90.0)
-    res = optimal(occ, (0, 0, 0), (7, 7, 5))
+    ref = reference_optimum(occ, (0, 0, 0), (7, 7, 5), rule, l1, l2, turn, 90.0)
+    res = optimal(occ, (0, 0, 0), (7, 7, 5), rule=rule, lambda1=l1, lambda2=l2, max_turn_deg=turn)
     assert res.success and abs(res.objective - ref) < 1e-9
+
+
+@pytest.mark.parametrize("shape, goal", [((4, 4, 4), (1, 2, 3)), ((5, 5, 5), (1, 4, 2))])
+def test_optimum_equals_brute_force_on_an_empty_map(shape, goal):
+    """Open space, a goal off every move direction: the angle heuristic must stay a bound."""
+    occ = np.zeros(shape, bool)
+    ref = reference_optimum(occ, (0, 0, 0), goal, "strict", 0.8, 0.2, 90.0, 90.0)
+    assert abs(optimal(occ, (0, 0, 0), goal).objective - ref) < 1e-9
+
+
+def test_expanded_states_on_routes_the_heuristic_knows_exactly():
+    """Along a move direction in open space h is exact, so A* expands one state a move; a
+    goal off the directions costs a little more (hand-counted)."""
+    empty = np.zeros((4, 4, 4), bool)
+    assert optimal(np.zeros((6, 6, 6), bool), (0, 0, 0), (0, 5, 5)).extras["expanded"] == 5
+    assert optimal(empty, (0, 0, 0), (0, 0, 1)).extras["expanded"] == 1
+    assert optimal(empty, (0, 0, 0), (0, 0, 2), lambda1=1.0, lambda2=0.01).extras["expanded"] == 2
+    assert optimal(empty, (0, 0, 0), (0, 1, 2)).extras["expanded"] == 3
+
+
+def test_pitch_precheck_fails_before_the_state_search():
+    """A goal straight above under max_pitch_deg = 0: the cell pre-check fails, no state is
+    expanded, and the message blames the pitch limit only; runtimes are real durations."""
+    import time
+
+    occ = np.zeros((4, 4, 4), bool)
+    t = time.perf_counter()
+    flat = optimal(occ, (0, 0, 0), (0, 0, 3), max_pitch_deg=0.0)
+    wall = time.perf_counter() - t
+    assert not flat.success and flat.extras["expanded"] == 0
+    assert "max_pitch_deg 0" in flat.message and "max_turn_deg" not in flat.message
+    assert 0 <= flat.runtime_s <= wall
+    t = time.perf_counter()
+    ok = optimal(occ, (0, 0, 0), (0, 0, 3))
+    assert ok.success and 0 <= ok.runtime_s <= time.perf_counter() - t
+
+
+def test_a_goal_at_the_origin_reached_by_move_zero():
+    """State index 0 is (cell 0, move 0 = (-1,-1,-1)): a real goal state, not "none found"."""
+    r = optimal(np.zeros((3, 3, 3), bool), (2, 2, 2), (0, 0, 0))
+    assert r.success and r.path.tolist() == [[2, 2, 2], [1, 1, 1], [0, 0, 0]]
+    assert "max_turn_deg 90," in optimal(np.zeros((3, 3, 3), bool), (0, 0, 0), (2, 2, 2)).message
 
 
 def test_straight_corridor_has_zero_angle():

@@ -4,7 +4,9 @@ recompiles the colony."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import time
 
 import numpy as np
 import pytest
@@ -223,3 +225,105 @@ def test_the_exact_search_with_a_dict_closed_set_is_the_same_search(monkeypatch)
     assert sparse.path.tolist() == dense.path.tolist()
     assert sparse.objective == dense.objective
     assert sparse.extras["expanded"] == dense.extras["expanded"] > 0
+
+
+def _zigzag_world():
+    return make_world(np.zeros((5, 3, 1), bool), (0, 0, 0), (4, 0, 0), "strict")
+
+
+def test_tube_moves_into_the_first_and_out_of_the_map():
+    """A move into tube[0] (flat index 0) is kept; a move that leaves the map is dropped even
+    when the mask claims it (a flat offset would wrap into another row)."""
+    w = make_world(np.zeros((3, 3, 3), bool), (1, 1, 1), (2, 2, 2), "strict")
+    got = tube_moves(w.legal, tube_cells([[1, 1, 1]], (3, 3, 3), 1))
+    down = MOVES.tolist().index([0, 0, -1])
+    assert got[1] >> down & 1  # (0,0,1) -> (0,0,0)
+    legal = np.full((1, 2, 2), (1 << 26) - 1, dtype=np.uint32)
+    up = MOVES.tolist().index([0, 0, 1])
+    assert not tube_moves(legal, np.arange(4))[1] >> up & 1  # (0,0,1) + z leaves the map
+
+
+def test_refined_records_are_frozen_and_timed():
+    w = _zigzag_world()
+    for radius in (0, 1):
+        t = time.perf_counter()
+        r = refine_path(ZIGZAG, w.legal, make_problem(), radius)
+        assert 0 <= r.seconds <= time.perf_counter() - t
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        r.note = "x"  # type: ignore[misc]
+
+
+def test_a_goal_at_the_origin_is_a_route_found():
+    w = make_world(np.zeros((3, 3, 3), bool), (2, 2, 2), (0, 0, 0), "strict")
+    p = np.array([[2, 2, 2], [2, 1, 1], [1, 1, 1], [0, 0, 0]])
+    r = refine_path(p, w.legal, make_problem(), 1)
+    assert r.changed and r.path.tolist() == [[2, 2, 2], [1, 1, 1], [0, 0, 0]]
+
+
+@pytest.mark.parametrize("l_max", [4.0, 10.0])
+def test_a_finite_l_max_that_the_refined_path_meets(l_max):
+    """The straight row has length exactly 4: l_max 4 (equal) and 10 both let it through."""
+    r = refine_path(ZIGZAG, _zigzag_world().legal, make_problem(l_max=l_max), 1)
+    assert r.changed and r.path.tolist() == [[x, 0, 0] for x in range(5)]
+
+
+def test_a_tiny_improvement_above_the_noise_floor_counts():
+    """λ1 = 1e-9, λ2 = 0: f drops by 1e-9·(4√2 − 4) = 1.66e-9, above the 1e-9·max(1, |f|)
+    noise floor, so the path changes."""
+    r = refine_path(ZIGZAG, _zigzag_world().legal, make_problem(lambda1=1e-9, lambda2=0.0), 1)
+    assert r.changed
+
+
+TENT = np.array(
+    [
+        [0, 0, 0],
+        [1, 1, 0],
+        [2, 2, 0],
+        [3, 3, 0],
+        [4, 4, 0],
+        [5, 3, 0],
+        [6, 2, 0],
+        [7, 1, 0],
+        [8, 0, 0],
+    ]
+)
+
+
+def test_rounds_and_their_record(monkeypatch):
+    """refine(): the zigzag takes two rounds at radius 1 (one changes it, one confirms), its
+    record sums the rounds; the tent needs three changing rounds at radius 1 to flatten;
+    radius 0 keeps the zigzag with the reason."""
+    import tgaco_jax.planners.refine as mod
+
+    w = _zigzag_world()
+    prob = make_problem()
+    t = time.perf_counter()
+    _, info = refine(ZIGZAG, w.legal, prob, 1, 3)
+    wall = time.perf_counter() - t
+    r1 = refine_path(ZIGZAG, w.legal, prob, 1)
+    r2 = refine_path(r1.path, w.legal, prob, 1)
+    assert info["rounds"] == 2 and info["changed"] == 1 and info["budget_spent"] == 0
+    assert info["expanded"] == r1.expanded + r2.expanded
+    assert info["tube_cells"] == max(r1.tube_cells, r2.tube_cells)
+    assert 0 <= info["seconds"] <= wall
+    assert info["message"].startswith("refined in its tube (radius 1; 1 of 2 searches changed it)")
+    _, info0 = refine(ZIGZAG, w.legal, prob, 0, 3)
+    assert info0["message"] == (
+        "tube refinement (radius 0) kept the path: the colony's path is already the tube's optimum"
+    )
+    seen = []
+    real = mod.refine_path
+
+    def spy(*a, **k):
+        seen.append(real(*a, **k))
+        return seen[-1]
+
+    monkeypatch.setattr(mod, "refine_path", spy)
+    tent_world = make_world(np.zeros((9, 5, 1), bool), (0, 0, 0), (8, 0, 0), "strict")
+    p, info = mod.refine(TENT, tent_world.legal, prob, 1, 5)
+    assert info["rounds"] == 4 and info["changed"] == 3
+    assert p.tolist() == [[x, 0, 0] for x in range(9)]
+    assert info["seconds"] == sum(r.seconds for r in seen)
+    assert info["expanded"] == sum(r.expanded for r in seen)
+    assert info["tube_cells"] == max(r.tube_cells for r in seen)
+    assert info["colony_objective"] == seen[0].objective_before
