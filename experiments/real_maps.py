@@ -132,6 +132,7 @@ def generated_levels(n_levels: int, n_queries: int, seed: int):
                 plus_cfg.refine_radius,
                 plus_cfg.refine_rounds,
                 plus_cfg.refine_budget,
+                plus_cfg.refine_window,
             )
             f = path_metrics(path, problem=prob).objective
             runs.setdefault("astar + refine tube", []).append(
@@ -273,6 +274,7 @@ def main(argv=None) -> int:
             plus_cfg.refine_radius,
             plus_cfg.refine_rounds,
             plus_cfg.refine_budget,
+            plus_cfg.refine_window,
         )
         f = path_metrics(path, problem=prob).objective
         peer.append(

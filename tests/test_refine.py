@@ -91,7 +91,8 @@ def test_a_search_that_spends_its_budget_keeps_the_path_and_halves_the_radius():
     assert r.note == "the search spent its budget of 1 states"
     path, info = refine(ZIGZAG, world.legal, prob, 4, 3, 1)
     assert path.tolist() == ZIGZAG.tolist()
-    assert info["budget_spent"] == 4 and info["radius_used"] == 0 and info["rounds"] == 0
+    assert info["budget_spent"] == 4 and info["radius_used"] == 0
+    assert info["rounds"] == 1 and info["changed"] == 0 and info["searches"] == 4
     assert "shrunk to 0 when a search spent its budget of 1 states" in info["message"]
     path, info = refine(ZIGZAG, world.legal, prob, 4, 3, 100)
     assert path.tolist() == [[x, 0, 0] for x in range(5)]
@@ -145,8 +146,10 @@ def test_refinement_is_valid_and_never_worse(case):
     assert r.changed == (r.path.tolist() != np.asarray(base.path).tolist())
     assert r.expanded <= (budget if budget is not None else r.expanded)
     assert not (r.exhausted and r.changed)
-    # the rounds: each around the last path, never worse, valid at every step
-    path, info = refine(base.path, world.legal, prob, 2, 3, budget)
+    # the rounds: each around the last path, never worse, valid at every step; in stretches
+    # of 2 moves too (every second round shifted by one)
+    window = 3 if len(base.path) % 2 else 0
+    path, info = refine(base.path, world.legal, prob, 2, 3, budget, window)
     assert check_path(path, world, problem=prob) is None
     f = path_metrics(path, problem=prob).objective
     assert f <= r.objective_before + 1e-9 and info["colony_objective"] == r.objective_before
@@ -327,3 +330,51 @@ def test_rounds_and_their_record(monkeypatch):
     assert info["expanded"] == sum(r.expanded for r in seen)
     assert info["tube_cells"] == max(r.tube_cells for r in seen)
     assert info["colony_objective"] == seen[0].objective_before
+
+
+def test_windows_cut_a_path_every_window_moves():
+    from tgaco_jax.planners.refine import _windows
+
+    assert _windows(5, 0, 0) == [0, 4]  # no window: the whole path
+    assert _windows(5, 4, 0) == [0, 4]  # a path no longer than the window
+    assert _windows(11, 4, 0) == [0, 4, 8, 10]
+    assert _windows(11, 4, 2) == [0, 2, 6, 10]
+    assert _windows(9, 4, 0) == [0, 4, 8]
+
+
+def test_a_stretch_is_searched_between_its_own_moves():
+    """The tent's middle stretch (cells 2..6) flattens only as far as its ends allow: it must
+    enter cell 2 by the path's move (1,1,0) and cell 6 by its move (1,-1,0), and the cells
+    outside stay as they were; the whole stays valid and f drops."""
+    world = make_world(np.zeros((9, 5, 1), bool), (0, 0, 0), (8, 0, 0), "strict")
+    prob = make_problem()
+    r = refine_path(TENT, world.legal, prob, 1, stretch=(2, 6))
+    assert r.changed and r.objective_after < r.objective_before
+    assert check_path(r.path, world, problem=prob) is None
+    assert r.path[:3].tolist() == TENT[:3].tolist() and r.path[-3:].tolist() == TENT[-3:].tolist()
+    k = len(r.path)
+    assert (r.path[3] - r.path[2]).tolist() != [0, 0, 0]
+    assert (r.path[k - 3] - r.path[k - 4]).tolist() == [1, -1, 0]  # enters cell 6 as before
+    with pytest.raises(ValueError, match=r"stretch must be \(i, j\) with 0 <= i < j <= 8"):
+        refine_path(TENT, world.legal, prob, 1, stretch=(5, 5))
+
+
+def test_a_long_path_refined_in_windows_stays_valid_and_gains():
+    """The tent in stretches of 4 moves: the first round's cut at the apex (cell 4) keeps it,
+    the second round's cuts (2 and 6) let its stretch round it off (√2 + 1 + 1 + √2 with two
+    45° turns instead of 4√2 with one of 90°); the result is valid."""
+    world = make_world(np.zeros((9, 5, 1), bool), (0, 0, 0), (8, 0, 0), "strict")
+    prob = make_problem()
+    f0 = path_metrics(TENT, problem=prob).objective
+    path, info = refine(TENT, world.legal, prob, 1, 6, None, 4)
+    assert check_path(path, world, problem=prob) is None
+    assert (
+        path_metrics(path, problem=prob).objective
+        < f0 - 0.8 * (4 * math.sqrt(2) - 2 - 2 * math.sqrt(2)) + 1e-9
+    )
+    assert info["window"] == 4 and info["searches"] >= 4 and info["changed"] >= 1
+    assert "rounds over stretches of 4 moves" in info["message"]
+    with pytest.raises(
+        ValueError, match="refine_window must be 0 .the whole path. or an integer >= 3"
+    ):
+        Config(refine_window=2)

@@ -156,6 +156,7 @@ CONFIG_HELP: dict[str, str] = {
     "refine_radius": "the tube's Chebyshev radius in cells (refine = tube)",
     "refine_rounds": "tube searches at most, each around the last one's path, while f improves",
     "refine_budget": "states a tube search may expand; past it, the radius is halved",
+    "refine_window": "a longer path is refined in stretches of this many moves (0 = whole)",
 }
 
 PHEROMONES = ("node", "edge")
@@ -166,7 +167,7 @@ DEPOSITS = ("tgaco", "ant_system")
 GEO_SCALES = ("fixed", "detour")
 REFINES = ("none", "tube")
 #: Config fields that act on the host after the compiled colony: not part of its program.
-HOST_FIELDS = ("refine", "refine_radius", "refine_rounds", "refine_budget")
+HOST_FIELDS = ("refine", "refine_radius", "refine_rounds", "refine_budget", "refine_window")
 
 
 #: The planners that come with the package (``tgaco_jax.api.ALGORITHMS`` is the registry,
@@ -203,6 +204,8 @@ def key_table() -> list[tuple[str, str, str, str, str]]:
             allowed = "[0, 1]"
         elif f.name in ("max_steps", "refine_radius"):
             allowed = "integer >= 0"
+        elif f.name == "refine_window":
+            allowed = "0 | integer >= 3"
         else:
             allowed = "integer >= 1"
         shown = str(default).lower() if isinstance(default, bool) else _num_text(default)
@@ -258,6 +261,9 @@ class Config:
       refine_budget: the most states one tube search may expand (about 15 µs each); a
         search that spends it is tried again at half the radius (a maze's wide tube is
         costly: turning makes nearly all 27 states of each cell worth a look).
+      refine_window: a path of more moves is refined stretch by stretch, ``refine_window``
+        moves each (every second round shifted by half), so that the work grows with the
+        path's length; 0 = the whole path in one search.
     """
 
     n_ants: int = 50
@@ -277,6 +283,7 @@ class Config:
     refine_radius: int = 4
     refine_rounds: int = 3
     refine_budget: int = 20000
+    refine_window: int = 48
 
     def __post_init__(self):
         for name in (
@@ -287,6 +294,7 @@ class Config:
             "refine_radius",
             "refine_rounds",
             "refine_budget",
+            "refine_window",
         ):
             # NumPy integers are integers
             v = getattr(self, name)
@@ -307,6 +315,12 @@ class Config:
         r = self.refine_radius
         if not isinstance(r, int) or isinstance(r, bool) or r < 0:
             raise InputError(f"config.refine_radius must be an integer >= 0, got {r!r}")
+        w = self.refine_window
+        if not isinstance(w, int) or isinstance(w, bool) or w < 0 or w in (1, 2):
+            raise InputError(
+                f"config.refine_window must be 0 (the whole path) or an integer >= 3 (a stretch "
+                f"of fewer moves, its two end moves held, cannot change), got {w!r}"
+            )
         ef = self.early_fraction
         if isinstance(ef, bool) or not isinstance(ef, int | float | np.integer | np.floating):
             raise InputTypeError(f"config.early_fraction must be a number in [0, 1], got {ef!r}")

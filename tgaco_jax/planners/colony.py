@@ -447,6 +447,7 @@ def colony_result(
             cfg.refine_radius,
             cfg.refine_rounds,
             cfg.refine_budget,
+            cfg.refine_window,
         )
         refine_s = info["seconds"]
         extras["refine"] = info

@@ -160,13 +160,18 @@ def _state_search(
     allowed: list[int],
     within: dict[int, int] | None = None,
     max_expanded: int | None = None,
+    start_dir: int = NO_MOVE,
+    goal_dir: int | None = None,
 ) -> tuple[int, dict[int, int], int]:
     """A* over states ``cell·27 + d`` (``d`` the incoming move, 26 for the start).
 
     ``within``: restrict the search to these cells, ``{cell: legal moves that stay among
     them}`` (:func:`~tgaco_jax.planners.refine.tube_moves`), instead of the whole map's
     legal mask; ``max_expanded``: give up (returning ``-2``) once that many states have been
-    expanded without reaching the goal.
+    expanded without reaching the goal. ``start_dir``: the move that entered the start (its
+    first move then pays that turn and is held to the turn limit; default none); ``goal_dir``:
+    only the goal state entered by this move counts (the goal cell entered otherwise is a
+    dead end); default any. Both let a stretch of a longer path be searched on its own.
 
     Returns the goal state reached (``-1`` if none), the parent links and the number of
     expanded states. Ties in ``f`` go to the smaller ``h``, then to the smaller state index.
@@ -180,7 +185,8 @@ def _state_search(
     heuristic = _state_heuristic(shape, goal, lambda1, lambda2)
     start_c = (sx * Y + sy) * Z + sz
     goal_c = (gx * Y + gy) * Z + gz
-    start_s = start_c * _N_DIRS + _NO_DIR
+    start_s = start_c * _N_DIRS + start_dir
+    goal_s = -1 if goal_dir is None else goal_c * _N_DIRS + goal_dir
     inf = math.inf
 
     # Sparse per-query state (dicts): memory grows with the states touched, not 27·X·Y·Z.
@@ -191,7 +197,7 @@ def _state_search(
     # or the search is held within a few thousand cells: then a dict of the states seen
     dense = within is None and lg.size * _N_DIRS <= CLOSED_BYTES
     closed: Any = bytearray(lg.size * _N_DIRS) if dense else defaultdict(int)
-    h0 = heuristic(start_c, _NO_DIR)
+    h0 = heuristic(start_c, start_dir)
     heap = [(h0, h0, start_s)]
     push, pop = heapq.heappush, heapq.heappop
     expanded = 0
@@ -201,7 +207,10 @@ def _state_search(
             continue
         cell, d = divmod(cur, _N_DIRS)
         if cell == goal_c:
-            return cur, parent, expanded
+            if goal_s < 0 or cur == goal_s:
+                return cur, parent, expanded
+            closed[cur] = 1  # the goal cell entered by another move: not an end, not a way on
+            continue
         if expanded == max_expanded:
             return -2, parent, expanded
         closed[cur] = 1

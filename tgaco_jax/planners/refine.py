@@ -33,7 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..grid import MOVES, flat_offsets, unflatten
+from ..errors import InputError
+from ..grid import MOVE_LOOKUP, MOVES, NO_MOVE, flat_offsets, unflatten
 from ..metrics import first_revisit, path_metrics
 from ..problem import Problem
 
@@ -90,8 +91,20 @@ class Refined:
     exhausted: bool = False  # the search spent its budget of expanded states
 
 
+def _move_into(p: np.ndarray, k: int) -> int:
+    """The move index that enters ``p[k]`` from ``p[k - 1]``."""
+    dx, dy, dz = (int(v) + 1 for v in p[k] - p[k - 1])
+    return int(MOVE_LOOKUP[dx, dy, dz])
+
+
 def refine_path(
-    path, legal: np.ndarray, problem: Problem, radius: int, *, budget: int | None = None
+    path,
+    legal: np.ndarray,
+    problem: Problem,
+    radius: int,
+    *,
+    budget: int | None = None,
+    stretch: tuple[int, int] | None = None,
 ) -> Refined:
     """The least-f path from ``path[0]`` to ``path[-1]`` through the tube of ``path``.
 
@@ -101,24 +114,41 @@ def refine_path(
     then only shortcuts among them); ``budget``: the most states the search may expand
     (``None``: no limit) — once spent, the input is kept (``exhausted``). See the module
     docstring for what is guaranteed.
+
+    ``stretch = (i, j)``: search only ``path[i..j]``, in the tube of those cells less the
+    path's other cells, entering ``path[i]`` by the path's own move and — unless ``j`` is
+    the path's end — entering ``path[j]`` by its own move too, so the turns where the
+    stretch meets the rest stay what they were and the whole stays one valid path (how
+    :func:`refine` walks a long path window by window).
     """
     from .optimal import _N_DIRS, _allowed_masks, _state_search
 
     t0 = time.perf_counter()
     p = np.asarray(path, dtype=np.int64).reshape(-1, 3)
+    last = len(p) - 1
+    i, j = (0, last) if stretch is None else (int(stretch[0]), int(stretch[1]))
+    if not 0 <= i < j <= last:
+        raise InputError(
+            f"refine_path: stretch must be (i, j) with 0 <= i < j <= {last}, got {stretch!r}"
+        )
     before = path_metrics(p, problem=problem).objective
-    tube = tube_cells(p, legal.shape, radius)
+    tube = tube_cells(p[i : j + 1], legal.shape, radius)
+    if i > 0 or j < last:  # the rest of the path stays out: the result is one simple path
+        rest = np.ravel_multi_index(np.concatenate([p[:i], p[j + 1 :]]).T, legal.shape)
+        tube = np.setdiff1d(tube, rest, assume_unique=True)
     within = tube_moves(legal, tube)
     allowed = _allowed_masks(problem.max_turn_deg, problem.max_pitch_deg)
     found, parent, expanded = _state_search(
         legal,
-        p[0],
-        p[-1],
+        p[i],
+        p[j],
         problem.lambda1,
         problem.lambda2_per_deg,
         allowed,
         within=within,
         max_expanded=budget,
+        start_dir=_move_into(p, i) if i > 0 else NO_MOVE,
+        goal_dir=_move_into(p, j) if j < last else None,
     )
 
     def kept(note: str, exhausted: bool = False) -> Refined:
@@ -132,7 +162,8 @@ def refine_path(
     states = [found]
     while states[-1] in parent:
         states.append(parent[states[-1]])
-    new = unflatten([st // _N_DIRS for st in states[::-1]], legal.shape)
+    seg = unflatten([st // _N_DIRS for st in states[::-1]], legal.shape)
+    new = np.concatenate([p[:i], seg, p[j + 1 :]])
     if first_revisit(new) is not None:
         return kept("the tube's optimal route passes a cell twice")
     m = path_metrics(new, problem=problem)
@@ -145,55 +176,96 @@ def refine_path(
     )
 
 
+def _windows(n_cells: int, window: int, offset: int) -> list[int]:
+    """The indices where the stretches of one round meet: 0, then every ``window`` cells
+    from ``offset`` (when positive), then the last cell."""
+    last = n_cells - 1
+    if window <= 0 or last <= window:
+        return [0, last]
+    cuts = list(range(offset if offset > 0 else window, last, window))
+    return [0, *cuts, last]
+
+
 def refine(
-    path, legal: np.ndarray, problem: Problem, radius: int, rounds: int, budget: int | None = None
+    path,
+    legal: np.ndarray,
+    problem: Problem,
+    radius: int,
+    rounds: int,
+    budget: int | None = None,
+    window: int = 0,
 ):
-    """Up to ``rounds`` :func:`refine_path` searches, each in the tube of the last one's path,
-    stopping when one changes nothing. A search that spends its ``budget`` of expanded states
-    (a maze, where turning costs make every state of a wide tube worth a look) is tried again
-    in a tube of half the radius, and the later rounds keep that radius.
+    """Rounds of :func:`refine_path`, each around the last one's path, stopping after a round
+    that changes nothing — after two in a row when the path is refined in stretches, one for
+    each placing of the cuts — or after ``rounds``.
+
+    A path of more than ``window`` moves (``window > 0``) is searched in stretches of
+    ``window`` moves, one after the other, each in its own tube (``refine_path(stretch=)``):
+    the work grows with the path's length instead of as a search over the whole of a long
+    tube, which spends any budget. Every second round shifts the stretches by half a window,
+    so that the turns where two stretches met are searched too. A search that spends its
+    ``budget`` of expanded states (a maze, where turning costs make every state of a wide
+    tube worth a look) is tried again in a tube of half the radius, and later searches keep
+    that radius.
 
     Returns ``(path, info)``; ``info`` (a colony result's ``extras["refine"]``) says the
-    radius asked for and the last one used, the searches run, how many changed the path and
-    how many spent their budget, f before (``colony_objective``), the states expanded, the
-    largest tube, the seconds and a one-line message."""
+    radius asked for and the last one used, the rounds run and how many changed the path,
+    the searches and how many spent their budget, f before (``colony_objective``), the states
+    expanded, the largest tube, the seconds and a one-line message."""
     p = np.asarray(path, dtype=np.int64).reshape(-1, 3)
-    f0 = f1 = None
-    seconds, expanded, cells, done, changed, spent = 0.0, 0, 0, 0, 0, 0
+    f0 = path_metrics(p, problem=problem).objective
+    f1 = f0
+    seconds, expanded, cells, done, changed, spent, searches = 0.0, 0, 0, 0, 0, 0, 0
     r = int(radius)
     note = ""
+    windowed = 0 < window < len(p) - 1
+    idle = 0
     while done < int(rounds):
-        res = refine_path(p, legal, problem, r, budget=budget)
-        f0 = res.objective_before if f0 is None else f0
-        seconds += res.seconds
-        expanded += res.expanded
-        cells = max(cells, res.tube_cells)
-        if res.exhausted:
-            spent += 1
-            if r == 0:
+        cuts = _windows(len(p), window, window // 2 if done % 2 else 0)
+        ends = [tuple(int(v) for v in p[k]) for k in cuts]  # cells: they stay on the path
+        changed_here = False
+        for a, b in zip(ends[:-1], ends[1:], strict=True):
+            where = {tuple(int(v) for v in c): k for k, c in enumerate(p)}
+            while True:
+                res = refine_path(p, legal, problem, r, budget=budget, stretch=(where[a], where[b]))
+                searches += 1
+                seconds += res.seconds
+                expanded += res.expanded
+                cells = max(cells, res.tube_cells)
+                if not res.exhausted:
+                    break
+                spent += 1
+                if r == 0:
+                    break
+                r //= 2
+            if res.changed:
+                p, f1, changed_here = res.path, res.objective_after, True
+            else:
                 note = res.note
-                break
-            r //= 2
-            continue
         done += 1
-        if not res.changed:
-            note = res.note
-            break
-        changed += 1
-        p, f1 = res.path, res.objective_after
+        if changed_here:
+            changed += 1
+            idle = 0
+        else:
+            idle += 1
+            if idle >= (2 if windowed else 1):  # both cuts tried (windowed) without a change
+                break
     shrunk = f", shrunk to {r} when a search spent its budget of {budget} states" if spent else ""
+    unit = f"rounds over stretches of {window} moves" if windowed else "searches"
     if not changed:
         message = f"tube refinement (radius {radius}{shrunk}) kept the path: {note}"
     else:
         message = (
-            f"refined in its tube (radius {radius}{shrunk}; {changed} of {done} searches "
+            f"refined in its tube (radius {radius}{shrunk}; {changed} of {done} {unit} "
             f"changed it): f {f0:.6g} -> {f1:.6g}"
         )
     info = {
         "radius": int(radius),
         "radius_used": r,
+        "window": int(window),
         "rounds": done,
         "changed": changed,
+        "searches": searches,
         "budget_spent": spent,
         "colony_objective": f0,
         "expanded": expanded,
