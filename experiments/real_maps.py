@@ -179,6 +179,44 @@ def _level_lines(rows, runs, n_levels: int, n_queries: int) -> list[str]:
     return out
 
 
+def _exact_lines(rows) -> list[str]:
+    """Where the exact search stops being practical: its states and seconds on this map."""
+    ok = [r for r in rows if r["opt_success"]]
+    exp = np.array([r["opt_expanded"] for r in ok], float)
+    sec = np.array([r["opt_s"] for r in ok], float)
+    rate = float(exp.sum() / sec.sum())
+    out = [
+        "",
+        "## The exact search: what it costs",
+        "",
+        f"Over the {len(ok)} scenarios `optimal` expanded {np.median(exp):,.0f} states "
+        f"(median; at most {exp.max():,.0f}) at {rate / 1e3:,.0f} k states/s overall "
+        f"({1e6 / rate:.1f} µs a state, pure Python); time and expanded states correlate at "
+        f"{np.corrcoef(exp, sec)[0, 1]:.3f}. By the optimal path's length in cells:",
+        "",
+        "| path cells | scenarios | expanded median | expanded max | seconds median | seconds max |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    cells = np.array([r["opt_cells"] for r in ok])
+    for lo, hi in ((0, 15), (15, 25), (25, 35), (35, 10**9)):
+        sel = (cells >= lo) & (cells < hi)
+        if not sel.any():
+            continue
+        name = f"{lo}–{hi - 1}" if hi < 10**9 else f"{lo}+"
+        out.append(
+            f"| {name} | {int(sel.sum())} | {np.median(exp[sel]):,.0f} | {exp[sel].max():,.0f} | "
+            f"{np.median(sec[sel]):.3f} | {sec[sel].max():.2f} |"
+        )
+    out += [
+        "",
+        "With about 300 bytes a state touched (the dicts of the search), 10⁶ expanded states — "
+        f"about {1e6 / rate:.0f} s here — take some 0.3–1 GB: beyond that the exact search is "
+        "no longer practical, whatever the map's size (`planners/optimal.py`, "
+        "`experiments/bench_exact.py`: walls-30, a 27,000-cell maze, already takes 1.9 s).",
+    ]
+    return out
+
+
 def _refine_lines(runs) -> list[str]:
     """What the tube refinement did to TGACO-plus's path at each iteration count."""
     out = [
@@ -237,6 +275,8 @@ def main(argv=None) -> int:
             "f_opt": r.objective,
             "opt_s": r.runtime_s,
             "opt_success": r.success,
+            "opt_expanded": int(r.extras.get("expanded", 0)),
+            "opt_cells": len(r.path),
         }
         for k, r in zip(chosen, exact, strict=True)
     ]
@@ -381,6 +421,7 @@ def main(argv=None) -> int:
         ]
     else:
         lines.append("None of the sampled scenarios takes the exact search over 1 s.")
+    lines += _exact_lines(rows)
     # by cost bin
     lines += ["", "## By optimal cost (ten bins of the sample)", ""]
     bins = np.array_split(np.argsort([r["optimal_cost"] for r in rows], kind="stable"), 10)
