@@ -282,8 +282,8 @@ class Config:
     refine: str = "none"
     refine_radius: int = 4
     refine_rounds: int = 3
-    refine_budget: int = 20000
-    refine_window: int = 48
+    refine_budget: int = 10000
+    refine_window: int = 64
 
     def __post_init__(self):
         for name in (
