@@ -89,19 +89,49 @@ def level_queries(occ, n: int, seed: int, near: float = 5.0, min_octile: float =
     return np.stack([p[0] for p in pairs]), np.stack([p[1] for p in pairs])
 
 
+def refined_astar(world, starts, goals, rows) -> list[dict]:
+    """The strongest cheap peer: A*'s shortest path of each query refined in its tube exactly
+    as TGACO-plus's path is (the preset's radius, rounds, budget and stretches) — the
+    shortest path's corridor instead of the colony's. One row a query, as :func:`_row`."""
+    import tgaco_jax as tj
+    from tgaco_jax.metrics import path_metrics
+    from tgaco_jax.params import preset
+    from tgaco_jax.planners.refine import refine
+    from tgaco_jax.problem import make_problem
+
+    cfg, _ = preset("tgaco-plus")
+    prob = make_problem()
+    out = []
+    for row, r in zip(rows, tj.plan_many(world, starts, goals, algorithm="astar"), strict=True):
+        path, info = refine(
+            r.path,
+            world.legal,
+            prob,
+            cfg.refine_radius,
+            cfg.refine_rounds,
+            cfg.refine_budget,
+            cfg.refine_window,
+        )
+        f = path_metrics(path, problem=prob).objective
+        out.append(
+            {
+                "f": f,
+                "ratio": f / row["f_opt"] if row["opt_success"] else float("nan"),
+                "success": r.success,
+                "run_s": r.runtime_s + info["seconds"],
+                "geodesic_s": 0.0,
+            }
+        )
+    return out
+
+
 def generated_levels(n_levels: int, n_queries: int, seed: int):
     """TGACO-plus against the exact optimum on ``shells`` levels (thin-walled hollow boxes in
     open space, the look of the Warframe levels): rows per query, and the variants' results."""
     import tgaco_jax as tj
     from tgaco_jax.maps import shells
-    from tgaco_jax.metrics import path_metrics
-    from tgaco_jax.params import preset
-    from tgaco_jax.planners.refine import refine
-    from tgaco_jax.problem import make_problem
     from tgaco_jax.world import make_world
 
-    plus_cfg, _ = preset("tgaco-plus")
-    prob = make_problem()
     rows, runs = [], {}
     variants = [
         ("tgaco-plus/50", "tgaco-plus", {}),
@@ -123,27 +153,9 @@ def generated_levels(n_levels: int, n_queries: int, seed: int):
             runs.setdefault(key, []).extend(
                 _row(r, row) for row, r in zip(level_rows, res, strict=True)
             )
-        short = tj.plan_many(world, starts, goals, algorithm="astar")
-        for row, r in zip(level_rows, short, strict=True):
-            path, info = refine(
-                r.path,
-                world.legal,
-                prob,
-                plus_cfg.refine_radius,
-                plus_cfg.refine_rounds,
-                plus_cfg.refine_budget,
-                plus_cfg.refine_window,
-            )
-            f = path_metrics(path, problem=prob).objective
-            runs.setdefault("astar + refine tube", []).append(
-                {
-                    "f": f,
-                    "ratio": f / row["f_opt"] if row["opt_success"] else float("nan"),
-                    "success": r.success,
-                    "run_s": r.runtime_s + info["seconds"],
-                    "geodesic_s": 0.0,
-                }
-            )
+        runs.setdefault("astar + refine tube", []).extend(
+            refined_astar(world, starts, goals, level_rows)
+        )
         print(f"level {lv} done", flush=True)
     return rows, runs
 
@@ -295,38 +307,7 @@ def main(argv=None) -> int:
         res = tj.plan_many(world, starts, goals, algorithm=alg, config=cfg, seeds=a.seed)
         runs[key] = [_row(r, row) for row, r in zip(rows, res, strict=True)]
         print(key, "done", flush=True)
-    # The strongest cheap peer: A*'s shortest path refined in its tube as TGACO-plus's is
-    # (the same radius and rounds): the corridor of the shortest path instead of the colony's.
-    from tgaco_jax.metrics import path_metrics
-    from tgaco_jax.params import preset
-    from tgaco_jax.planners.refine import refine
-    from tgaco_jax.problem import make_problem
-
-    plus_cfg, _ = preset("tgaco-plus")
-    prob = make_problem()
-    short = tj.plan_many(world, starts, goals, algorithm="astar")
-    peer = []
-    for row, r in zip(rows, short, strict=True):
-        path, info = refine(
-            r.path,
-            world.legal,
-            prob,
-            plus_cfg.refine_radius,
-            plus_cfg.refine_rounds,
-            plus_cfg.refine_budget,
-            plus_cfg.refine_window,
-        )
-        f = path_metrics(path, problem=prob).objective
-        peer.append(
-            {
-                "f": f,
-                "ratio": f / row["f_opt"] if row["opt_success"] else float("nan"),
-                "success": r.success,
-                "run_s": r.runtime_s + info["seconds"],
-                "geodesic_s": 0.0,
-            }
-        )
-    runs["astar + refine tube"] = peer
+    runs["astar + refine tube"] = refined_astar(world, starts, goals, rows)
 
     # ---- the report
     lines = [
