@@ -282,7 +282,7 @@ class Config:
     refine: str = "none"
     refine_radius: int = 4
     refine_rounds: int = 3
-    refine_budget: int = 10000
+    refine_budget: int = 15000
     refine_window: int = 64
 
     def __post_init__(self):
