@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from tgaco_jax.api import plan
@@ -18,6 +18,15 @@ from tgaco_jax.world import CORNER_RULES, MOVES, corner_offsets
 
 SHAPE = (5, 5, 4)
 TINY = (4, 4, 3)
+_T, _F = True, False
+_LOOP_MAP = np.array(
+    [
+        [[_T, _F, _F], [_T, _T, _F], [_T, _F, _F], [_F, _F, _F]],
+        [[_F, _F, _F], [_F, _F, _F], [_T, _T, _T], [_T, _T, _T]],
+        [[_T] * 3] * 4,
+        [[_T] * 3] * 4,
+    ]
+)
 SETTINGS = settings(max_examples=30)
 
 
@@ -127,6 +136,13 @@ def test_optimum_is_no_worse_than_astar_path(prob):
     st.sampled_from([45.0, 90.0, 135.0, 180.0]),
     st.sampled_from([45.0, 90.0]),
 )
+@example(  # found by hypothesis: under a 45° pitch limit the cheapest route loops through (1,0,2)
+    prob=(_LOOP_MAP, (1, 0, 0), (0, 0, 1)),
+    rule="strict",
+    lambdas=(0.8, 0.2),
+    max_turn=90.0,
+    max_pitch=45.0,
+)
 def test_optimum_equals_brute_force_state_dijkstra(prob, rule, lambdas, max_turn, max_pitch):
     """On a tiny map, optimal() equals an independent Dijkstra over (cell, direction) states."""
     occ, s, g = prob
@@ -148,10 +164,14 @@ def test_optimum_equals_brute_force_state_dijkstra(prob, rule, lambdas, max_turn
     assert res.success, res.message
     assert abs(res.objective - ref) < 1e-9
     assert abs(path_metrics(res.path, l1, l2).objective - ref) < 1e-9
-    assert (
-        check_path(res.path, occ, s, g, rule=rule, max_turn_deg=max_turn, max_pitch_deg=max_pitch)
-        is None
-    )
+    why = check_path(res.path, occ, s, g, rule=rule, max_turn_deg=max_turn, max_pitch_deg=max_pitch)
+    # a tight turn or pitch limit can make a loop the cheapest way to turn: the raw search
+    # returns that route (plan() turns it into a failure with a lower bound, tested below);
+    # every other rule of a path holds either way
+    if first_revisit(res.path) is None:
+        assert why is None
+    else:
+        assert why is not None and "revisits cell" in why
 
 
 @pytest.mark.parametrize(

@@ -378,3 +378,51 @@ def test_a_long_path_refined_in_windows_stays_valid_and_gains():
         ValueError, match="refine_window must be 0 .the whole path. or an integer >= 3"
     ):
         Config(refine_window=2)
+
+
+def test_windows_edge_cases():
+    from tgaco_jax.planners.refine import _windows
+
+    assert _windows(5, 1, 0) == [0, 1, 2, 3, 4]  # a window of one move cuts at every cell
+    assert _windows(5, 4, 2) == [0, 4]  # last == window: one stretch, whatever the offset
+    assert _windows(10, 2, 1) == [0, 1, 3, 5, 7, 9]  # an offset of 1 is an offset
+
+
+def test_a_stretchs_tube_leaves_out_the_rest_of_the_path():
+    """A straight 7-cell path on an empty 7x3x1 map, radius 1: the stretch (0, 3) has a tube
+    of cells x ≤ 4 less the path's cells 4 (15 - 1 = 14); (1, 6) has x ≥ 0 less cell 0
+    (21 - 1 = 20)."""
+    world = make_world(np.zeros((7, 3, 1), bool), (0, 1, 0), (6, 1, 0), "strict")
+    line = np.array([[x, 1, 0] for x in range(7)])
+    prob = make_problem()
+    assert refine_path(line, world.legal, prob, 1, stretch=(0, 3)).tube_cells == 14
+    assert refine_path(line, world.legal, prob, 1, stretch=(1, 6)).tube_cells == 20
+
+
+def test_a_stretch_enters_by_the_paths_own_move():
+    """Rule none, no turn limit: the stretch (1, 4) starts at (3,1,0), entered by +y, and its
+    first move is charged the turn from +y; so charged, the best way on is (3,2,1) directly.
+    (Searched as if the stretch started with no move, the input comes out unchanged: the
+    mutant that drops the start direction for i = 1 survived every other test.)"""
+    world = make_world(np.zeros((4, 4, 5), bool), (3, 0, 0), (2, 2, 2), "none")
+    path = np.array([[3, 0, 0], [3, 1, 0], [3, 2, 0], [3, 2, 1], [2, 2, 2]])
+    prob = make_problem(lambda1=1.0, lambda2=0.2, max_turn_deg=180.0)
+    r = refine_path(path, world.legal, prob, 2, stretch=(1, 4))
+    assert r.changed and r.path.tolist() == [[3, 0, 0], [3, 1, 0], [3, 2, 1], [2, 2, 2]]
+
+
+def test_a_stretch_ending_at_state_zero_keeps_its_entering_move():
+    """The stretch (0, 3) ends at cell 0 = (0,0,0), entered by move 0 = (-1,-1,-1): goal state
+    index 0 must still demand that move (the rest of the path leaves (0,0,0) by +y)."""
+    world = make_world(np.zeros((3, 3, 3), bool), (2, 0, 0), (0, 2, 0), "none")
+    path = np.array([[2, 0, 0], [2, 1, 1], [1, 1, 1], [0, 0, 0], [0, 1, 0], [0, 2, 0]])
+    r = refine_path(path, world.legal, make_problem(max_turn_deg=180.0), 1, stretch=(0, 3))
+    assert r.changed and r.path.tolist() == [[2, 0, 0], [1, 1, 1], [0, 0, 0], [0, 1, 0], [0, 2, 0]]
+
+
+def test_no_route_in_the_tube_is_not_a_spent_budget():
+    """The zigzag breaks a 45° turn limit: its own tube (radius 0) has no route, which is told
+    apart from a search that spent its budget."""
+    r = refine_path(ZIGZAG, _zigzag_world().legal, make_problem(max_turn_deg=45.0), 0)
+    assert not r.exhausted and not r.changed
+    assert r.note == "the tube search found no route (the input breaks a limit)"
