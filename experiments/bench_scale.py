@@ -74,6 +74,7 @@ def child(map_file: str, goal: str, algorithm: str) -> None:
                 "objective": res.objective if res.success else None,
                 "message": res.message[:200],
                 "wall_s": time.perf_counter() - t0,
+                "geodesic": res.extras.get("geodesic"),
                 "rss_gib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20,
                 **{k: float(v) for k, v in times.items()},
             }
@@ -90,7 +91,8 @@ def run_one(map_file: str, goal, algorithm: str, timeout: float) -> dict:
         return {"timeout": timeout, "wall_s": time.perf_counter() - t0}
     if p.returncode != 0:
         return {"error": (p.stderr.strip().splitlines() or ["?"])[-1][:300]}
-    return json.loads(p.stdout.strip().splitlines()[-1])
+    # command_s: the whole command, the interpreter and the imports included
+    return {**json.loads(p.stdout.strip().splitlines()[-1]), "command_s": time.perf_counter() - t0}
 
 
 def _cell(d: dict) -> str:
@@ -102,8 +104,16 @@ def _cell(d: dict) -> str:
     return (
         f"{ok}; prep {d.get('prepare_s', 0):.2f}, geo {d.get('geodesic_s', 0):.2f}, "
         f"compile {d.get('compile_s', 0):.2f}, run {d.get('run_s', 0):.2f} s; "
-        f"peak RSS {d['rss_gib']:.2f} GiB"
+        f"wall {d['wall_s']:.2f} s (command {d.get('command_s', 0):.2f} s); "
+        f"peak RSS {d['rss_gib']:.2f} GiB{_field(d.get('geodesic'))}"
     )
+
+
+def _field(g) -> str:
+    if not g:
+        return ""
+    r = "whole map" if g["radius"] == float("inf") else f"radius {g['radius']:.3f}"
+    return f"; field {g['cells'] / 1e6:.2f} M cells, {r}"
 
 
 def main(argv=None) -> int:

@@ -376,10 +376,19 @@ def test_geodesic_field_equals_a_dijkstra_to_the_goal(rule):
     np.testing.assert_allclose(got, want, rtol=1e-6)
 
 
-def test_geodesic_field_stops_at_its_radius_and_is_exact_inside():
-    """With the query's start, the field is exact for every cell within GEO_RADIUS times the
-    start's distance of the goal (and bit for bit the whole-map field there), the stand-in
-    beyond; on a map the ball covers (paper-20) it is the whole-map field exactly."""
+def _octile_to(start, shape):
+    """float32 octile distance of every cell to ``start`` (flattened), written out here."""
+    idx = np.indices(shape).reshape(3, -1).T
+    a = np.sort(np.abs(idx - np.asarray(start)), axis=1).astype(np.float64)
+    return (np.sqrt(3) * a[:, 0] + np.sqrt(2) * (a[:, 1] - a[:, 0]) + (a[:, 2] - a[:, 1])).astype(
+        np.float32
+    )
+
+
+def test_geodesic_field_is_exact_on_the_region_of_short_paths():
+    """With the query's start, the field keeps the cells x with D(x) + octile(x, start) <= L,
+    L = 2·D(start): each with its whole-map value bit for bit, the stand-in beyond; so every
+    path at most twice the shortest lies inside. On paper-20 that is the whole map."""
     from tgaco_jax.api import prepare_world
     from tgaco_jax.engine.geodesic import GEO_RADIUS, geodesic_field, unreachable_value
 
@@ -388,18 +397,75 @@ def test_geodesic_field_stops_at_its_radius_and_is_exact_inside():
     start, goal = (15, 2, 10), (25, 2, 10)
     legal = legal_move_mask(occ)
     full = np.asarray(geodesic_field(legal, goal))
-    ball = np.asarray(geodesic_field(legal, goal, [start]))
-    limit = GEO_RADIUS * full[np.ravel_multi_index(start, occ.shape)]
-    inside = full <= limit
-    np.testing.assert_array_equal(ball[inside], full[inside])
-    far = full > limit + 1.0  # beyond the last bucket expanded
-    assert far.any() and np.all(ball[far] == np.float32(unreachable_value(occ.shape)))
+    reg, info = geodesic_field(legal, goal, [start], with_info=True)
+    reg = np.asarray(reg)
+    d_star = float(full[np.ravel_multi_index(start, occ.shape)])
+    assert info.bound == pytest.approx(GEO_RADIUS * d_star) and info.passes == 1  # D = octile
+    assert info.radius == pytest.approx(GEO_RADIUS)
+    key = full.astype(np.float64) + _octile_to(start, occ.shape)
+    inside, far = key <= info.bound - 1e-3, key > info.bound + 1e-3
+    stand_in = np.float32(unreachable_value(occ.shape))
+    assert inside.sum() == info.cells - np.sum(~inside & ~far & (reg < stand_in))
+    np.testing.assert_array_equal(reg[inside], full[inside])
+    assert far.any() and np.all(reg[far] == stand_in)
+    kept = reg < stand_in  # every kept cell is exact
+    np.testing.assert_array_equal(reg[kept], full[kept])
+    assert kept.sum() == info.cells
 
     _, world = prepare_world("paper-20")
+    whole, info = geodesic_field(world.legal, world.goal, [world.start], with_info=True)
     np.testing.assert_array_equal(
-        np.asarray(geodesic_field(world.legal, world.goal, [world.start])),
-        np.asarray(geodesic_field(world.legal, world.goal)),
+        np.asarray(whole), np.asarray(geodesic_field(world.legal, world.goal))
     )
+    assert info.cells == int(
+        (np.asarray(whole) < np.float32(unreachable_value((20, 20, 20)))).sum()
+    )
+
+
+def test_geodesic_field_fits_its_budget_by_a_smaller_radius():
+    """A budget below the map's cells: the radius drops below 2 (not under 1.05 / 1.02),
+    about that many cells are kept, each exact; a budget the map fits changes nothing."""
+    from tgaco_jax.engine.geodesic import GEO_MIN_RADIUS, geodesic_field, unreachable_value
+
+    shape = (120, 60, 60)
+    occ = np.zeros(shape, bool)
+    occ[50:70, 10:50, 0:40] = True  # a block in the way: a detour of a few cells
+    start, goal = (2, 30, 30), (117, 30, 30)
+    legal = legal_move_mask(occ)
+    full = np.asarray(geodesic_field(legal, goal))
+    stand_in = np.float32(unreachable_value(shape))
+    for budget in (150_000, 60_000):
+        reg, info = geodesic_field(legal, goal, [start], max_cells=budget, with_info=True)
+        reg = np.asarray(reg)
+        assert GEO_MIN_RADIUS / 1.02 <= info.radius < 2.0
+        assert 0.3 * budget <= info.cells <= 2.0 * budget
+        kept = reg < stand_in
+        assert kept.sum() == info.cells
+        np.testing.assert_array_equal(reg[kept], full[kept])
+        assert kept[np.ravel_multi_index(start, shape)]
+    tiny, info = geodesic_field(legal, goal, [start], max_cells=1, with_info=True)
+    # the least radius, or a little more: the first bound (free space) fell short of the
+    # detour, and the second one's guess of 10 % beyond it overshoots a little
+    assert GEO_MIN_RADIUS / 1.02 <= info.radius <= 1.25 and info.passes >= 2
+    roomy, info2 = geodesic_field(legal, goal, [start], max_cells=occ.size, with_info=True)
+    np.testing.assert_array_equal(
+        np.asarray(roomy), np.asarray(geodesic_field(legal, goal, [start]))
+    )
+    assert info2.radius >= 2.0 / 1.02 and info.cells < info2.cells  # inf: the whole map
+
+
+def test_geodesic_field_of_a_walled_in_start_covers_the_goals_component():
+    """A start that cannot reach the goal: the bound grows until nothing is left out, and the
+    field is the whole-map one (radius inf), not a hang."""
+    from tgaco_jax.engine.geodesic import geodesic_field
+
+    occ = np.zeros((60, 10, 8), bool)
+    occ[1:4, 1:4, 1:4] = True
+    occ[2, 2, 2] = False  # the start, sealed in
+    legal = legal_move_mask(occ)  # a small budget: the first bound leaves much out
+    reg, info = geodesic_field(legal, (57, 8, 6), [(2, 2, 2)], max_cells=100, with_info=True)
+    assert info.radius == np.inf and info.passes >= 2
+    np.testing.assert_array_equal(np.asarray(reg), np.asarray(geodesic_field(legal, (57, 8, 6))))
 
 
 def test_turn_penalty_lowers_each_logit_by_its_turn_angle_over_90_degrees():
@@ -427,3 +493,29 @@ def test_turn_penalty_lowers_each_logit_by_its_turn_angle_over_90_degrees():
         drop = logits(0.0, jnp.int32(prev)) - logits(2.5, jnp.int32(prev))
         np.testing.assert_allclose(drop, 2.5 * TURN_DEG[prev] / 90.0, rtol=1e-5, atol=1e-5)
     np.testing.assert_array_equal(logits(0.0, jnp.int32(NO_MOVE)), logits(2.5, jnp.int32(NO_MOVE)))
+
+
+def test_geo_cells_is_a_host_budget_that_never_recompiles():
+    """config.geo_cells: validated, dropped from the compiled program's key (a new budget
+    changes the field, not the program), and each run says what its field covered."""
+    from tgaco_jax.engine.geodesic import GEO_CELLS
+    from tgaco_jax.params import Config
+
+    assert Config().geo_cells == GEO_CELLS
+    with pytest.raises(ValueError, match="geo_cells must be an integer >= 0"):
+        Config(geo_cells=-1)
+    assert Config(geo_cells=5, n_ants=3).engine() == Config(n_ants=3)
+    occ = np.zeros((40, 12, 10), bool)
+    occ[20, :10, :] = True  # a wall with a gap at the top: the way bends
+    kw = dict(algorithm="tgaco-plus", seed=2)
+    wide = tgaco_jax.plan(
+        occ, (1, 1, 1), (38, 1, 1), config={"n_ants": 8, "n_iters": 4, "geo_cells": 0}, **kw
+    )
+    assert wide.extras["geodesic"]["radius"] >= 2.0 / 1.02
+    narrow = tgaco_jax.plan(
+        occ, (1, 1, 1), (38, 1, 1), config={"n_ants": 8, "n_iters": 4, "geo_cells": 500}, **kw
+    )
+    assert narrow.extras["traces"] == 0 and narrow.compile_s == 0.0
+    g = narrow.extras["geodesic"]
+    assert 1.0 < g["radius"] < 2.0 and g["cells"] < wide.extras["geodesic"]["cells"]
+    assert narrow.success and check_path(narrow.path, occ, problem=tgaco_jax.Problem()) is None

@@ -189,7 +189,11 @@ def query_chunk(q: _Queries, lo: int, devices, base) -> list[PlanResult]:
     n = len(q.worlds)
     hi = min(lo + q.chunk, n)
     t_geo = time.perf_counter()
-    geos = [world_geo(w, q.cfg, [float(q.colony_params.geodesic)]) for w in q.worlds[lo:hi]]
+    made = [
+        world_geo(w, q.cfg, [float(q.colony_params.geodesic)], with_info=True)
+        for w in q.worlds[lo:hi]
+    ]
+    geos, infos = [g for g, _ in made], [i for _, i in made]
     t_geo = time.perf_counter() - t_geo
     dev, geo_idx = base, np.zeros(n, np.int32)
     if geos[0] is not None:
@@ -217,14 +221,15 @@ def query_chunk(q: _Queries, lo: int, devices, base) -> list[PlanResult]:
         r = chunk_results(q.algorithm, out_j, w, q.cfg, [q.prob], runtime_s=dt / (hi - lo))[0]
         r.compile_s = cs if j == 0 else 0.0
         r.extras["traces"] = tr if j == 0 else 0
-        r.extras["times"] = {
+        if infos[j] is not None:
+            r.extras["geodesic"] = infos[j].as_dict()
+        own = r.extras.get("times", {})  # refine_s, when the path was refined
+        r.extras["times"] = {  # run_s: the colony's share of the chunk; then its refinement
             "geodesic_s": t_geo / (hi - lo),
             "compile_s": r.compile_s,
-            "run_s": r.runtime_s,
+            "run_s": r.runtime_s - own.get("refine_s", 0.0),
+            **own,
         }
-        if "refine" in r.extras:  # run_s: the colony's share of the chunk; then its refinement
-            r.extras["times"]["run_s"] -= r.extras["refine"]["seconds"]
-            r.extras["times"]["refine_s"] = r.extras["refine"]["seconds"]
         results.append(r)
     return results
 

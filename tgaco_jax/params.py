@@ -151,6 +151,8 @@ CONFIG_HELP: dict[str, str] = {
     "postopt": "TGACO-plus: shortcut loops and detours of every returned path",
     "geo_field": "TGACO-plus: compute the geodesic distance-to-goal field (needed by geodesic)",
     "geo_scale": "fixed or detour: how the geodesic weight is scaled",
+    "geo_cells": "budget of the geodesic field in cells: on a bigger map it covers the paths "
+    "up to a radius (2 at most, 1.05 at least) whose region fits it (0 = no budget)",
     "refine": "none or tube: refine the returned path by the exact search of f in its tube "
     "(host, after the colony; never makes f worse)",
     "refine_radius": "the tube's Chebyshev radius in cells (refine = tube)",
@@ -167,7 +169,14 @@ DEPOSITS = ("tgaco", "ant_system")
 GEO_SCALES = ("fixed", "detour")
 REFINES = ("none", "tube")
 #: Config fields that act on the host after the compiled colony: not part of its program.
-HOST_FIELDS = ("refine", "refine_radius", "refine_rounds", "refine_budget", "refine_window")
+HOST_FIELDS = (
+    "geo_cells",
+    "refine",
+    "refine_radius",
+    "refine_rounds",
+    "refine_budget",
+    "refine_window",
+)
 
 
 #: The planners that come with the package (``tgaco_jax.api.ALGORITHMS`` is the registry,
@@ -202,7 +211,7 @@ def key_table() -> list[tuple[str, str, str, str, str]]:
             allowed = "true | false"
         elif f.name == "early_fraction":
             allowed = "[0, 1]"
-        elif f.name in ("max_steps", "refine_radius"):
+        elif f.name in ("max_steps", "refine_radius", "geo_cells"):
             allowed = "integer >= 0"
         elif f.name == "refine_window":
             allowed = "0 | integer >= 3"
@@ -250,6 +259,14 @@ class Config:
       geo_scale: ``fixed`` (the pull's weight is ``geodesic``) or ``detour`` (it is
         ``geodesic × (D(start)/octile(start, goal) − 1)``: no pull where the obstacles do not
         bend the way, a strong one through a maze).
+      geo_cells: the geodesic field's budget of cells (a host step: never recompiles). The
+        field covers the cells on the paths from the start at most a radius times the
+        shortest (cells outside count as unable to reach the goal: a wall to the ants); the
+        radius is 2 where the map has at most ``geo_cells`` cells or the radius-2 region
+        fits them, and shrinks (to 1.05 at least) until it does on a bigger one — so a long
+        query of a big map costs about ``geo_cells`` cells of search, not the map's. 0: no
+        budget. ``extras["geodesic"]`` says what a run's field covered; see
+        :func:`tgaco_jax.engine.geodesic.geodesic_field`.
       refine: ``none`` or ``tube``: after the colony, replace its best path by the least-f
         path among the cells within ``refine_radius`` of it (the exact search of
         ``planners/optimal.py`` restricted to that tube; never makes f worse; see
@@ -279,6 +296,7 @@ class Config:
     postopt: bool = False
     geo_field: bool = False
     geo_scale: str = "fixed"
+    geo_cells: int = 8388608  # 2**23, engine.geodesic.GEO_CELLS
     refine: str = "none"
     refine_radius: int = 4
     refine_rounds: int = 3
@@ -291,6 +309,7 @@ class Config:
             "n_iters",
             "chunk",
             "max_steps",
+            "geo_cells",
             "refine_radius",
             "refine_rounds",
             "refine_budget",
@@ -311,6 +330,11 @@ class Config:
         ):
             raise InputError(
                 f"config.max_steps must be an integer >= 0 (0 = automatic), got {self.max_steps!r}"
+            )
+        gc = self.geo_cells
+        if not isinstance(gc, int) or isinstance(gc, bool) or gc < 0:
+            raise InputError(
+                f"config.geo_cells must be an integer >= 0 (cells; 0 = no budget), got {gc!r}"
             )
         r = self.refine_radius
         if not isinstance(r, int) or isinstance(r, bool) or r < 0:

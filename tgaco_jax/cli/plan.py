@@ -155,6 +155,14 @@ def _plan_rows(res, md, world, cfg, prob, args, smooth_res) -> list[tuple[str, o
     times = res.extras.get("times")
     if times:
         rows.append(("times (s)", ", ".join(f"{k[:-2]} {v:.3g}" for k, v in times.items())))
+    geo = res.extras.get("geodesic")
+    if geo:
+        covers = (
+            "the whole map"
+            if geo["radius"] == float("inf")
+            else f"paths up to {geo['radius']:.3g}x the shortest"
+        )
+        rows.append(("geodesic field", f"{geo['cells']} cells: {covers}"))
     if cfg is not None:
         rows.insert(4, ("seed", args.seed))
         rows.append(("ants x iterations", f"{cfg.n_ants} x {cfg.n_iters}"))

@@ -59,7 +59,7 @@ def _digest(legal) -> str:
     return d
 
 
-def _per_map(what: str, world: World, compute):
+def _per_map(what, world: World, compute):
     """``compute()`` once per map and endpoints (a few kept): the geodesic field, and
     whether the goal is reachable at all (asked for every failed run of a sweep)."""
     key = (
@@ -215,28 +215,38 @@ def check_time_limit(time_limit) -> float | None:
     return float(time_limit)
 
 
-def world_geo(world: World, cfg: Config, geodesic_weights):
+def world_geo(world: World, cfg: Config, geodesic_weights, *, with_info: bool = False):
     """The geodesic field when ``cfg.geo_field`` (else None); a nonzero weight needs it.
 
-    The field covers :data:`~tgaco_jax.engine.geodesic.GEO_RADIUS` times the distance of the
-    world's start from its goal (so it is a function of both, cached by both)."""
+    The field covers the paths from the world's start at most
+    :data:`~tgaco_jax.engine.geodesic.GEO_RADIUS` times the shortest, or a smaller radius
+    that fits ``cfg.geo_cells`` (so it is a function of the start, the goal and the budget,
+    cached by all three). ``with_info``: ``(field, FieldInfo or None)``."""
     if cfg.geo_field:
         from ..engine.geodesic import geodesic_field
 
         # waited for here, so that it is never part of a run's runtime_s
-        return _per_map(
-            "geo",
+        field, info = _per_map(
+            ("geo", cfg.geo_cells),
             world,
             lambda: jax.block_until_ready(
-                geodesic_field(world.legal, world.goal, [world.start], rule=world.rule)
+                geodesic_field(
+                    world.legal,
+                    world.goal,
+                    [world.start],
+                    rule=world.rule,
+                    max_cells=cfg.geo_cells or None,
+                    with_info=True,
+                )
             ),
         )
+        return (field, info) if with_info else field
     if any(float(w) != 0.0 for w in np.ravel(geodesic_weights)):
         raise InputError(
             "parameter 'geodesic' is nonzero but config.geo_field is false; set geo_field = true "
             "(a Config object is used as given: pass a dict of changes to keep an algorithm's preset)"
         )
-    return None
+    return (None, None) if with_info else None
 
 
 def output_path(out: ColonyOutput, shape) -> np.ndarray:
@@ -283,7 +293,9 @@ def plan_colony(
     cfg, p, prob = resolve(algorithm, params, config, problem)
     check_colony_memory(world.occupancy.shape, cfg, memory_budget_mb)
     t_geo = time.perf_counter()
-    geo = world_geo(world, cfg, [float(p.geodesic)]) if geo is None else geo
+    geo_info = None
+    if geo is None:
+        geo, geo_info = world_geo(world, cfg, [float(p.geodesic)], with_info=True)
     t_geo = time.perf_counter() - t_geo
     dev = device_world(world, geo)
     key = jax.random.key(int(seed)) if key is None else run_key(key)
@@ -301,6 +313,8 @@ def plan_colony(
         algorithm, out, world, prob, cfg, runtime_s=runtime_s, compile_s=compile_s, iters=done
     )
     res.extras["traces"] = traces
+    if geo_info is not None:
+        res.extras["geodesic"] = geo_info.as_dict()
     if time_limit is not None:
         res.extras.update(
             time_limit_s=time_limit, iterations_run=done, block_iterations=anytime_blocks(cfg)
@@ -310,9 +324,12 @@ def plan_colony(
                 f"; stopped by the time limit of {time_limit:g} s after {done} of "
                 f"{cfg.n_iters} iterations"
             )
-    res.extras["times"] = {"geodesic_s": t_geo, "compile_s": compile_s, "run_s": runtime_s}
-    if "refine" in res.extras:  # runtime_s = the colony's run + its tube refinement
-        res.extras["times"]["refine_s"] = res.extras["refine"]["seconds"]
+    res.extras["times"] = {  # runtime_s = the colony's run + its tube refinement (refine_s)
+        "geodesic_s": t_geo,
+        "compile_s": compile_s,
+        "run_s": runtime_s,
+        **res.extras.get("times", {}),
+    }
     return res
 
 
@@ -451,8 +468,9 @@ def colony_result(
         )
         refine_s = info["seconds"]
         extras["refine"] = info
+        extras["times"] = {"refine_s": refine_s}  # the callers add the colony's own times
         msg += "; " + info["message"]
-    res = result_from_path(
+    return result_from_path(
         algorithm,
         path,
         problem=problem,
@@ -462,4 +480,3 @@ def colony_result(
         history=hist,
         extras=extras,
     )
-    return res

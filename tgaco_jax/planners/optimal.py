@@ -65,22 +65,22 @@ from ..problem import make_problem, pitch_mask, turn_mask
 from ..result import PlanResult, failed_result, result_from_path
 from .astar import prepare_query, search_cells
 
-__all__ = ["optimal", "plan_optimal"]
+__all__ = ["N_DIRS", "allowed_masks", "optimal", "plan_optimal", "state_search"]
 
 _NO_DIR = NO_MOVE  # the direction index of the start state (no incoming move)
 #: The largest closed set kept as one byte a state (27 a cell); larger maps use a dict, whose
 #: memory grows with the states touched (about 100 bytes each) instead of with the map.
 CLOSED_BYTES = 1 << 28
-_N_DIRS = N_MOVES + 1
+N_DIRS = N_MOVES + 1
 
 
-def _allowed_masks(max_turn_deg: float, max_pitch_deg: float) -> list[int]:
+def allowed_masks(max_turn_deg: float, max_pitch_deg: float) -> list[int]:
     """For each incoming direction (and the start's "none"), the bit mask of next moves
     within the pitch limit (Eq. 3) and the turn limit (Eq. 2)."""
     pitch_ok = pitch_mask(max_pitch_deg)  # (26,)
     turn_ok = turn_mask(max_turn_deg)  # (26, 26)
     out = []
-    for d in range(_N_DIRS):
+    for d in range(N_DIRS):
         ok = pitch_ok.copy()
         if d != _NO_DIR:
             ok &= turn_ok[d]
@@ -91,7 +91,7 @@ def _allowed_masks(max_turn_deg: float, max_pitch_deg: float) -> list[int]:
 def _move_costs(lambda1: float, lambda2: float) -> list[list[float]]:
     """``cost[d][m] = λ1·l_m + λ2·θ(d, m)`` of Eq. (1); no turn term from the start state."""
     out = []
-    for d in range(_N_DIRS):
+    for d in range(N_DIRS):
         turn = np.zeros(N_MOVES) if d == _NO_DIR else TURN_DEG[d]
         out.append((lambda1 * MOVE_LENGTHS + lambda2 * turn).tolist())
     return out
@@ -105,12 +105,12 @@ def _successor_table(shape, lambda1: float, lambda2: float):
     table: dict[int, tuple[tuple[int, int, float, int], ...]] = {}
 
     def successors(bits: int, d: int) -> tuple[tuple[int, int, float, int], ...]:
-        key = bits * _N_DIRS + d
+        key = bits * N_DIRS + d
         out = table.get(key)
         if out is None:
             cd = costs[d]
             out = table[key] = tuple(
-                (offsets[m] * _N_DIRS + m - d, offsets[m], cd[m], m)
+                (offsets[m] * N_DIRS + m - d, offsets[m], cd[m], m)
                 for m in range(N_MOVES)
                 if bits >> m & 1
             )
@@ -151,7 +151,7 @@ def _state_heuristic(shape, goal, lambda1: float, lambda2: float):
     return heuristic
 
 
-def _state_search(
+def state_search(
     lg: np.ndarray,
     start: np.ndarray,
     goal: np.ndarray,
@@ -185,8 +185,8 @@ def _state_search(
     heuristic = _state_heuristic(shape, goal, lambda1, lambda2)
     start_c = (sx * Y + sy) * Z + sz
     goal_c = (gx * Y + gy) * Z + gz
-    start_s = start_c * _N_DIRS + start_dir
-    goal_s = -1 if goal_dir is None else goal_c * _N_DIRS + goal_dir
+    start_s = start_c * N_DIRS + start_dir
+    goal_s = -1 if goal_dir is None else goal_c * N_DIRS + goal_dir
     inf = math.inf
 
     # Sparse per-query state (dicts): memory grows with the states touched, not 27·X·Y·Z.
@@ -195,8 +195,8 @@ def _state_search(
     parent: dict[int, int] = {}
     # 27 bytes a cell of the map, unless that is over CLOSED_BYTES (a 62 M-cell map: 1.7 GB)
     # or the search is held within a few thousand cells: then a dict of the states seen
-    dense = within is None and lg.size * _N_DIRS <= CLOSED_BYTES
-    closed: Any = bytearray(lg.size * _N_DIRS) if dense else defaultdict(int)
+    dense = within is None and lg.size * N_DIRS <= CLOSED_BYTES
+    closed: Any = bytearray(lg.size * N_DIRS) if dense else defaultdict(int)
     h0 = heuristic(start_c, start_dir)
     heap = [(h0, h0, start_s)]
     push, pop = heapq.heappush, heapq.heappop
@@ -205,7 +205,7 @@ def _state_search(
         _, _, cur = pop(heap)
         if closed[cur]:
             continue
-        cell, d = divmod(cur, _N_DIRS)
+        cell, d = divmod(cur, N_DIRS)
         if cell == goal_c:
             if goal_s < 0 or cur == goal_s:
                 return cur, parent, expanded
@@ -288,13 +288,13 @@ def optimal(
         where="optimal",
     )
     occ, s, g, lg = prepare_query(occupancy, start, goal, rule, legal)
-    allowed = _allowed_masks(prob.max_turn_deg, prob.max_pitch_deg)
+    allowed = allowed_masks(prob.max_turn_deg, prob.max_pitch_deg)
     # Cheap pre-check on cells (pitch limit only): an unreachable goal fails at once
     # instead of after exhausting all 27 states of every reachable cell.
     if search_cells(lg, s, g, allowed[_NO_DIR])[0] is None:
         why = f"max_pitch_deg {prob.max_pitch_deg:g}"
         return _unreachable(s, g, rule, why, time.perf_counter() - t0, 0)
-    found, parent, expanded = _state_search(lg, s, g, prob.lambda1, prob.lambda2_per_deg, allowed)
+    found, parent, expanded = state_search(lg, s, g, prob.lambda1, prob.lambda2_per_deg, allowed)
     runtime = time.perf_counter() - t0
     if found < 0:
         why = f"max_turn_deg {prob.max_turn_deg:g} and max_pitch_deg {prob.max_pitch_deg:g}"
@@ -302,7 +302,7 @@ def optimal(
     states = [found]
     while states[-1] in parent:
         states.append(parent[states[-1]])
-    path = unflatten([st // _N_DIRS for st in states[::-1]], occ.shape)
+    path = unflatten([st // N_DIRS for st in states[::-1]], occ.shape)
     return result_from_path(
         "optimal",
         path,

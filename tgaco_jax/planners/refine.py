@@ -34,8 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..grid import MOVE_LOOKUP, MOVES, NO_MOVE, flat_offsets, unflatten
-from ..metrics import first_revisit, path_metrics
+from ..grid import MOVES, NO_MOVE, flat_offsets, unflatten
+from ..metrics import first_revisit, move_indices, path_metrics
 from ..problem import Problem
 
 __all__ = ["Refined", "tube_cells", "tube_moves", "refine_path", "refine"]
@@ -91,12 +91,6 @@ class Refined:
     exhausted: bool = False  # the search spent its budget of expanded states
 
 
-def _move_into(p: np.ndarray, k: int) -> int:
-    """The move index that enters ``p[k]`` from ``p[k - 1]``."""
-    dx, dy, dz = (int(v) + 1 for v in p[k] - p[k - 1])
-    return int(MOVE_LOOKUP[dx, dy, dz])
-
-
 def refine_path(
     path,
     legal: np.ndarray,
@@ -121,7 +115,7 @@ def refine_path(
     stretch meets the rest stay what they were and the whole stays one valid path (how
     :func:`refine` walks a long path window by window).
     """
-    from .optimal import _N_DIRS, _allowed_masks, _state_search
+    from .optimal import N_DIRS, allowed_masks, state_search
 
     t0 = time.perf_counter()
     p = np.asarray(path, dtype=np.int64).reshape(-1, 3)
@@ -137,8 +131,9 @@ def refine_path(
         rest = np.ravel_multi_index(np.concatenate([p[:i], p[j + 1 :]]).T, legal.shape)
         tube = np.setdiff1d(tube, rest, assume_unique=True)
     within = tube_moves(legal, tube)
-    allowed = _allowed_masks(problem.max_turn_deg, problem.max_pitch_deg)
-    found, parent, expanded = _state_search(
+    allowed = allowed_masks(problem.max_turn_deg, problem.max_pitch_deg)
+    moves = move_indices(p)  # moves[k - 1] enters p[k]
+    found, parent, expanded = state_search(
         legal,
         p[i],
         p[j],
@@ -147,8 +142,8 @@ def refine_path(
         allowed,
         within=within,
         max_expanded=budget,
-        start_dir=_move_into(p, i) if i > 0 else NO_MOVE,
-        goal_dir=_move_into(p, j) if j < last else None,
+        start_dir=int(moves[i - 1]) if i > 0 else NO_MOVE,
+        goal_dir=int(moves[j - 1]) if j < last else None,
     )
 
     def kept(note: str, exhausted: bool = False) -> Refined:
@@ -162,7 +157,7 @@ def refine_path(
     states = [found]
     while states[-1] in parent:
         states.append(parent[states[-1]])
-    seg = unflatten([st // _N_DIRS for st in states[::-1]], legal.shape)
+    seg = unflatten([st // N_DIRS for st in states[::-1]], legal.shape)
     new = np.concatenate([p[:i], seg, p[j + 1 :]])
     if first_revisit(new) is not None:
         return kept("the tube's optimal route passes a cell twice")
