@@ -519,3 +519,24 @@ def test_geo_cells_is_a_host_budget_that_never_recompiles():
     g = narrow.extras["geodesic"]
     assert 1.0 < g["radius"] < 2.0 and g["cells"] < wide.extras["geodesic"]["cells"]
     assert narrow.success and check_path(narrow.path, occ, problem=tgaco_jax.Problem()) is None
+
+
+def test_geodesic_field_with_two_starts_keeps_the_short_paths_of_both():
+    """Several starts: h is the octile distance to the nearest one and the bound is the
+    radius times the farther one's D, so both starts and every cell kept are exact."""
+    from tgaco_jax.engine.geodesic import geodesic_field, unreachable_value
+
+    occ = np.zeros((50, 20, 12), bool)
+    occ[25, 3:, :] = True
+    starts, goal = [(2, 10, 6), (40, 15, 6)], (47, 2, 6)
+    legal = legal_move_mask(occ)
+    full = np.asarray(geodesic_field(legal, goal))
+    reg, info = geodesic_field(legal, goal, starts, radius=1.3, with_info=True)
+    reg = np.asarray(reg)
+    far = max(float(full[np.ravel_multi_index(s, occ.shape)]) for s in starts)
+    assert info.radius == pytest.approx(info.bound / far) and info.radius >= 1.3 / 1.02
+    kept = reg < np.float32(unreachable_value(occ.shape))
+    np.testing.assert_array_equal(reg[kept], full[kept])
+    h = np.minimum(*(_octile_to(s, occ.shape) for s in starts))
+    inside = full.astype(np.float64) + h <= info.bound - 1e-3
+    assert inside.any() and kept[inside].all() and not kept.all()

@@ -175,15 +175,15 @@ def _budget_bound(lg, goal, starts, max_cells: int) -> float:
 
 def _nearest_octile(x, y, z, starts) -> np.ndarray:
     """The octile distance from cells ``(x, y, z)`` (broadcastable arrays) to the nearest start."""
-    h = None
-    for s in starts:
-        o = octile_xyz(
+    dists = [
+        octile_xyz(
             (x - s[0]).astype(np.float32),
             (y - s[1]).astype(np.float32),
             (z - s[2]).astype(np.float32),
         )
-        h = o if h is None else np.minimum(h, o)
-    return h
+        for s in starts
+    ]
+    return dists[0] if len(dists) == 1 else np.minimum.reduce(np.broadcast_arrays(*dists))
 
 
 def _bucketed_dijkstra(
