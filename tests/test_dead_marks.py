@@ -18,13 +18,16 @@ import hypothesis.extra.numpy as hnp
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 from hypothesis import given, settings
 
 import tgaco_jax as tj
 from tgaco_jax.engine import pheromone as ph
 from tgaco_jax.engine.plugins import plugins_for
 from tgaco_jax.engine.walk import (
+    DEAD_LIST,
     FAILED,
+    NO_MOVE,
     WALKING,
     init_ant,
     make_choice,
@@ -42,24 +45,38 @@ P, D, E, G = (0, 0, 0), (1, 0, 0), (0, 1, 0), (2, 1, 0)
 N_STEPS = 40
 
 
-def flat(c):
-    return int(np.ravel_multi_index(c, OCC.shape))
+def flat(c, occ=OCC):
+    return int(np.ravel_multi_index(c, occ.shape))
 
 
-def blocked(ant, c) -> bool:
-    f = flat(c)
+def blocked(ant, c, occ=OCC) -> bool:
+    f = flat(c, occ)
     return bool((int(ant.visited[f >> 5]) >> (f & 31)) & 1)
 
 
-def trace(dead_marks: str):
-    world = make_world(OCC, P, G)
+def far_layout():
+    """The same four cells in the last of 70 layers (every other cell blocked): their flat
+    indices 69, 139, 209, 349 lie in four different bitset words (2, 4, 6, 10)."""
+    occ = np.ones((3, 2, 70), bool)
+    cells = [(x, y, 69) for x, y, _ in (P, D, E, G)]
+    for c in cells:
+        occ[c] = False
+    return occ, cells
+
+
+def trace(dead_marks: str, occ=None, cells=None):
+    occ = OCC if occ is None else occ
+    start, _, _, goal = (P, D, E, G) if cells is None else cells
+    world = make_world(occ, start, goal)
     cfg = Config(dead_marks=dead_marks)
     plugins = plugins_for(cfg)
-    tab = make_tables(jnp.asarray(world.legal), jnp.asarray(G, jnp.int32), make_problem().device())
+    tab = make_tables(
+        jnp.asarray(world.legal), jnp.asarray(goal, jnp.int32), make_problem().device()
+    )
     ch = make_choice(make_colony_params({"beta": 50.0}), plugins)
-    tau = ph.init_state(jnp.ones((OCC.size,), jnp.float32))
+    tau = ph.init_state(jnp.ones((occ.size,), jnp.float32))
     step = jax.jit(lambda a: walk_step(a, jnp.float32(0.5), tab, ch, tau, plugins, N_STEPS))
-    ant = init_ant(jnp.asarray(P, jnp.int32), OCC.shape, N_STEPS, dead_marks)
+    ant = init_ant(jnp.asarray(start, jnp.int32), occ.shape, N_STEPS, dead_marks)
     states = [ant]
     while int(ant.status) == WALKING:
         ant = step(ant)
@@ -75,19 +92,54 @@ def test_walk_marks_last_the_whole_walk():
     assert s[-1].killed is None  # no release state carried in the default mode
 
 
-def test_release_frees_a_dead_end_at_the_next_forward_move_and_a_second_death_is_final():
-    s = trace("release")
+@pytest.mark.parametrize("layout", ["one word", "four words"])
+def test_release_frees_a_dead_end_at_the_next_forward_move_and_a_second_death_is_final(layout):
+    occ, cells = (OCC, (P, D, E, G)) if layout == "one word" else far_layout()
+    p, d, e, _ = cells
+    s = trace("release", occ, cells)
     cells = [int(a.pos) for a in s]
-    assert cells == [flat(c) for c in (P, D, P, E, P, D, P, E, P, P)]
+    assert cells == [flat(c, occ) for c in (p, d, p, e, p, d, p, e, p, p)]
     assert int(s[-1].status) == FAILED and int(s[-1].steps) == 9
-    # after the first backtrack D is dead (blocked, on the dead list) ...
-    assert blocked(s[2], D) and int(s[2].n_dead) == 1 and int(s[2].dead[0]) == flat(D)
-    # ... and the forward move to E releases it
-    assert not blocked(s[3], D) and int(s[3].n_dead) == 0 and blocked(s[3], E)
-    # D's second death (step 6) is final: not on the dead list, still blocked after P→E
-    assert int(s[6].n_dead) == 0 and blocked(s[6], D)
-    assert blocked(s[7], D) and blocked(s[7], E)
-    assert blocked(s[8], E) and int(s[8].n_dead) == 0  # E's second death: final too
+    # the start stays blocked: it is on the path, never released
+    assert all(blocked(a, p, occ) for a in s)
+    # after the first backtrack d is dead (blocked, on the dead list) ...
+    assert blocked(s[2], d, occ) and int(s[2].n_dead) == 1 and int(s[2].dead[0]) == flat(d, occ)
+    # ... and the forward move to e releases it, and only it
+    assert not blocked(s[3], d, occ) and int(s[3].n_dead) == 0 and blocked(s[3], e, occ)
+    bits = [bin(int(w)).count("1") for w in s[3].visited]
+    assert sum(bits) == 2  # p and e: nothing else set, nothing else cleared
+    # d's second death (step 6) is final: not on the dead list, still blocked after p→e
+    assert int(s[6].n_dead) == 0 and blocked(s[6], d, occ)
+    assert blocked(s[7], d, occ) and blocked(s[7], e, occ)
+    assert blocked(s[8], e, occ) and int(s[8].n_dead) == 0  # e's second death: final too
+    assert bool(s[-1].killed[flat(d, occ) >> 5]) and int(s[-1].n_entered) == 4
+
+
+@pytest.mark.parametrize("dead_marks", ["walk", "release"])
+def test_a_new_ant_stands_on_its_start_with_only_the_start_blocked(dead_marks):
+    """init_ant anywhere in the map (not only at cell 0): its flat index, its cell, depth 0,
+    a stack and move list of budget + 1 entries, exactly one bit set (the start's), no
+    moves, no turns, nothing entered or dead yet."""
+    shape, n_steps = (5, 6, 7), 11
+    for start in [(2, 3, 4), (4, 5, 6), (0, 0, 1), (1, 0, 0)]:
+        ant = init_ant(jnp.asarray(start, jnp.int32), shape, n_steps, dead_marks)
+        f = flat(start, np.zeros(shape))
+        assert int(ant.pos) == f and tuple(int(v) for v in ant.xyz) == start
+        assert int(ant.depth) == 0 and int(ant.stack[0]) == f
+        assert ant.stack.shape == ant.moves.shape == ant.entered.shape == (n_steps + 1,)
+        assert ant.visited.shape == (-(-210 // 32),)
+        assert [bin(int(w)).count("1") for w in ant.visited] == [
+            int(i == f >> 5) for i in range(ant.visited.shape[0])
+        ]
+        assert blocked(ant, start, np.zeros(shape))
+        assert np.all(np.asarray(ant.moves) == NO_MOVE)
+        assert not np.any(ant.counts) and not np.any(ant.turns)
+        assert int(ant.status) == WALKING and int(ant.steps) == 0 and int(ant.n_entered) == 0
+        if dead_marks == "release":
+            assert not np.any(ant.killed) and int(ant.n_dead) == 0
+            assert ant.dead.shape == (DEAD_LIST,)
+        else:
+            assert ant.killed is None and ant.dead is None
 
 
 @settings(max_examples=30, deadline=None)

@@ -296,7 +296,7 @@ class Config:
     postopt: bool = False
     geo_field: bool = False
     geo_scale: str = "fixed"
-    geo_cells: int = 8388608  # 2**23, engine.geodesic.GEO_CELLS
+    geo_cells: int = 4194304  # 2**22, engine.geodesic.GEO_CELLS
     refine: str = "none"
     refine_radius: int = 4
     refine_rounds: int = 3

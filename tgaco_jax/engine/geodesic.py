@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -48,8 +49,9 @@ def unreachable_value(shape) -> float:
 GEO_RADIUS = 2.0
 #: The least radius whatever the budget: every path within 5 % of the shortest is inside.
 GEO_MIN_RADIUS = 1.05
-#: The default budget of cells (``Config.geo_cells``): about 3 s of search on one core.
-GEO_CELLS = 2**23
+#: The default budget of cells (``Config.geo_cells``): about 2 s of search on one core, about
+#: what a colony's own run costs on a big map.
+GEO_CELLS = 2**22
 #: A search whose bound falls short of ``radius·D(start)`` by less than this factor is kept
 #: (its actual radius is reported) instead of run again with the exact bound.
 _BOUND_TOLERANCE = 1.02
@@ -104,7 +106,7 @@ def geodesic_field(
     the map, holds at most this many cells; obstacles that lengthen the way can make it
     bigger. On the paper's maps nothing changes (they are smaller than the default budget
     and the radius-2 region covers every cell there); on a long query of a 62 M-cell map the
-    radius comes out near 1.08 (BENCHMARKS.md).
+    radius comes out near 1.04 (BENCHMARKS.md).
 
     ``rule``: the corner rule ``legal`` was made under, when known. Under a rule whose
     moves are reversible (:data:`~tgaco_jax.grid.SYMMETRIC_RULES`) the search reads each
@@ -122,7 +124,7 @@ def geodesic_field(
         info = FieldInfo(np.inf, cells, np.inf, 1)
     else:
         d, info = _pruned_field(lg, goal, st, float(radius), max_cells, sym)
-    field = jnp.asarray(d)
+    field = jax.device_put(d)  # one copy (jnp.asarray makes a slower one)
     return (field, info) if with_info else field
 
 
