@@ -400,8 +400,12 @@ def test_geodesic_field_is_exact_on_the_region_of_short_paths():
     reg, info = geodesic_field(legal, goal, [start], with_info=True)
     reg = np.asarray(reg)
     d_star = float(full[np.ravel_multi_index(start, occ.shape)])
-    assert info.bound == pytest.approx(GEO_RADIUS * d_star) and info.passes == 1  # D = octile
-    assert info.radius == pytest.approx(GEO_RADIUS)
+    # the documented radius, 2, written out: twice the start's distance
+    assert GEO_RADIUS == 2.0
+    assert info.bound == pytest.approx(2.0 * d_star) and info.passes == 1  # D = octile
+    assert info.radius == pytest.approx(2.0)
+    # the stand-in: 4·√3·(X + Y + Z), above every path of at most 4·(X + Y + Z) body diagonals
+    assert unreachable_value(occ.shape) == pytest.approx(4 * np.sqrt(3) * 90)
     key = full.astype(np.float64) + _octile_to(start, occ.shape)
     inside, far = key <= info.bound - 1e-3, key > info.bound + 1e-3
     stand_in = np.float32(unreachable_value(occ.shape))
@@ -540,3 +544,27 @@ def test_geodesic_field_with_two_starts_keeps_the_short_paths_of_both():
     h = np.minimum(*(_octile_to(s, occ.shape) for s in starts))
     inside = full.astype(np.float64) + h <= info.bound - 1e-3
     assert inside.any() and kept[inside].all() and not kept.all()
+
+
+def test_geodesic_field_runs_again_when_the_free_space_guess_falls_short():
+    """A wall that lengthens the way by 60 %: the first bound (twice the octile distance)
+    reaches the start but falls short of twice its distance, so a second search runs with
+    the exact bound; a start next to the goal gets the bound 2 (twice its one move); the
+    whole-map field is one search with no bound."""
+    from tgaco_jax.engine.geodesic import geodesic_field, unreachable_value
+
+    occ = np.zeros((40, 30, 20), bool)
+    occ[20, :8, :] = True
+    start, goal = (15, 2, 10), (25, 2, 10)
+    legal = legal_move_mask(occ)
+    full, whole = geodesic_field(legal, goal, with_info=True)
+    full = np.asarray(full)
+    assert (whole.radius, whole.bound, whole.passes) == (np.inf, np.inf, 1)
+    assert whole.cells == int((full < np.float32(unreachable_value(occ.shape))).sum())
+    d_star = float(full[np.ravel_multi_index(start, occ.shape)])
+    assert 1.4 * 10 < d_star < 1.9 * 10  # octile 10: the first bound 20 reaches the start
+    _, info = geodesic_field(legal, goal, [start], with_info=True)
+    assert info.passes == 2 and info.bound == pytest.approx(2.0 * d_star)
+    assert info.radius == pytest.approx(2.0)
+    _, near = geodesic_field(legal, goal, [(24, 2, 10)], with_info=True)
+    assert near.passes == 1 and near.bound == pytest.approx(2.0) and near.radius == 2.0
