@@ -450,7 +450,11 @@ def test_geodesic_field_fits_its_budget_by_a_smaller_radius():
     tiny, info = geodesic_field(legal, goal, [start], max_cells=1, with_info=True)
     # the least radius, or a little more: the first bound (free space) fell short of the
     # detour, and the second one's guess of 10 % beyond it overshoots a little
-    assert GEO_MIN_RADIUS / 1.02 <= info.radius <= 1.25 and info.passes >= 2
+    assert GEO_MIN_RADIUS / 1.02 <= info.radius <= 1.25 and info.passes == 2
+    # the first bound 1.05·octile fell short of the start; the second guesses 10 % beyond
+    # it at the least radius: 1.05 · 1.1 · (1.05 · octile)
+    free_space = 115.0  # start and goal differ along x only: 117 - 2
+    assert info.bound == pytest.approx(1.05 * 1.1 * 1.05 * free_space)
     roomy, info2 = geodesic_field(legal, goal, [start], max_cells=occ.size, with_info=True)
     np.testing.assert_array_equal(
         np.asarray(roomy), np.asarray(geodesic_field(legal, goal, [start]))
@@ -568,3 +572,21 @@ def test_geodesic_field_runs_again_when_the_free_space_guess_falls_short():
     assert info.radius == pytest.approx(2.0)
     _, near = geodesic_field(legal, goal, [(24, 2, 10)], with_info=True)
     assert near.passes == 1 and near.bound == pytest.approx(2.0) and near.radius == 2.0
+
+
+def test_geodesic_budget_is_met_in_free_space():
+    """On an empty map the region is exactly the free-space region the budget estimates
+    (D = octile there), so the kept cells come within a few per cent of the budget —
+    sampled every cell (64³ = 2^18 cells) and every second cell (96³)."""
+    from tgaco_jax.engine.geodesic import geodesic_field
+
+    cases = [
+        ((64, 64, 64), (3, 5, 9), (60, 41, 30), (60_000, 120_000)),
+        ((96, 96, 96), (4, 6, 2), (90, 70, 50), (150_000, 300_000)),
+    ]
+    for shape, start, goal, budgets in cases:
+        legal = legal_move_mask(np.zeros(shape, bool))
+        for budget in budgets:
+            _, info = geodesic_field(legal, goal, [start], max_cells=budget, with_info=True)
+            assert 1.05 / 1.02 < info.radius < 2.0
+            assert abs(info.cells - budget) <= 0.04 * budget, (shape, budget, info)
