@@ -590,3 +590,14 @@ def test_geodesic_budget_is_met_in_free_space():
             _, info = geodesic_field(legal, goal, [start], max_cells=budget, with_info=True)
             assert 1.05 / 1.02 < info.radius < 2.0
             assert abs(info.cells - budget) <= 0.04 * budget, (shape, budget, info)
+
+
+def test_geodesic_field_refuses_a_radius_below_one():
+    from tgaco_jax.engine.geodesic import geodesic_field
+
+    legal = legal_move_mask(np.zeros((4, 4, 4), bool))
+    for bad in (0.5, float("nan")):
+        with pytest.raises(ValueError, match="radius must be a number >= 1"):
+            geodesic_field(legal, (3, 3, 3), [(0, 0, 0)], radius=bad)
+    with pytest.raises(ValueError, match="max_cells must be an integer >= 0"):
+        geodesic_field(legal, (3, 3, 3), [(0, 0, 0)], max_cells=-1)

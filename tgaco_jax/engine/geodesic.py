@@ -18,6 +18,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..errors import InputError
 from ..grid import (
     MOVE_LENGTHS,
     MOVES,
@@ -115,6 +116,12 @@ def geodesic_field(
 
     ``with_info``: return ``(field, FieldInfo)``.
     """
+    if not float(radius) >= 1.0:  # NaN too
+        raise InputError(
+            f"geodesic_field: radius must be a number >= 1 (times the shortest path), got {radius!r}"
+        )
+    if max_cells is not None and (isinstance(max_cells, bool) or int(max_cells) < 0):
+        raise InputError(f"geodesic_field: max_cells must be an integer >= 0, got {max_cells!r}")
     lg = np.ascontiguousarray(np.asarray(legal, np.uint32))
     goal = np.asarray(goal, np.int64).reshape(3)
     sym = rule is not None and check_rule(rule) in SYMMETRIC_RULES
