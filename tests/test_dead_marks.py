@@ -54,11 +54,12 @@ def blocked(ant, c, occ=OCC) -> bool:
     return bool((int(ant.visited[f >> 5]) >> (f & 31)) & 1)
 
 
-def far_layout():
-    """The same four cells in the last of 70 layers (every other cell blocked): their flat
-    indices 69, 139, 209, 349 lie in four different bitset words (2, 4, 6, 10)."""
-    occ = np.ones((3, 2, 70), bool)
-    cells = [(x, y, 69) for x, y, _ in (P, D, E, G)]
+def far_layout(depth: int = 70, z: int = 69):
+    """The same four cells in layer ``z`` of ``depth`` (every other cell blocked): by default
+    their flat indices 69, 139, 209, 349 lie in four different bitset words (2, 4, 6, 10);
+    ``(64, 31)`` puts every one on bit 31 of its word (31, 159, 95, 351)."""
+    occ = np.ones((3, 2, depth), bool)
+    cells = [(x, y, z) for x, y, _ in (P, D, E, G)]
     for c in cells:
         occ[c] = False
     return occ, cells
@@ -92,9 +93,13 @@ def test_walk_marks_last_the_whole_walk():
     assert s[-1].killed is None  # no release state carried in the default mode
 
 
-@pytest.mark.parametrize("layout", ["one word", "four words"])
+@pytest.mark.parametrize("layout", ["one word", "four words", "bit 31"])
 def test_release_frees_a_dead_end_at_the_next_forward_move_and_a_second_death_is_final(layout):
-    occ, cells = (OCC, (P, D, E, G)) if layout == "one word" else far_layout()
+    occ, cells = {
+        "one word": lambda: (OCC, (P, D, E, G)),
+        "four words": far_layout,
+        "bit 31": lambda: far_layout(64, 31),
+    }[layout]()
     p, d, e, _ = cells
     s = trace("release", occ, cells)
     cells = [int(a.pos) for a in s]
