@@ -20,6 +20,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import tgaco_jax as tj
 from tgaco_jax.engine import pheromone as ph
@@ -32,8 +33,10 @@ from tgaco_jax.engine.walk import (
     init_ant,
     make_choice,
     make_tables,
+    path_turns,
     walk_step,
 )
+from tgaco_jax.grid import MOVES
 from tgaco_jax.params import Config, make_colony_params
 from tgaco_jax.problem import make_problem
 from tgaco_jax.world import make_world
@@ -187,3 +190,68 @@ def test_unknown_dead_marks_is_refused():
         ValueError, match="dead_marks = 'forever' is not allowed; allowed: walk, release"
     ):
         Config(dead_marks="forever")
+
+
+def test_a_run_of_deaths_longer_than_the_dead_list_keeps_the_oldest_blocked():
+    """DEAD_LIST (16) cells of a run of backtracks are released, the 17th stays dead.
+
+    The map (x, z; one layer): P = (1, 0) at the foot of a dead-end corridor (1, 1..17) that
+    points at the goal G = (1, 19) behind a wall; the way round leaves from E = (2, 0) (which
+    leaves the goal's plane, so the pull takes the corridor first) along x = 3. The ant walks
+    the corridor to its end, 17 deaths take it back to P, and P→E releases the 16 cells that
+    died first (z = 17 down to 2): (1, 1), the 17th, stays blocked for the walk."""
+    occ = np.ones((4, 1, 20), bool)
+    p, e, g = (1, 0, 0), (2, 0, 0), (1, 0, 19)
+    corridor = [(1, 0, z) for z in range(1, 18)]
+    for c in [p, e, g, (2, 0, 19), *corridor, *((3, 0, z) for z in range(20))]:
+        occ[c] = False
+    s = trace("release", occ, (p, None, None, g))
+    cells = [int(a.pos) for a in s]
+    assert cells[:36] == [flat(c, occ) for c in [p, *corridor, *corridor[-2::-1], p, e]]
+    before, after = s[34], s[35]  # back at P with 17 dead; the forward move to E
+    assert int(before.n_dead) == DEAD_LIST == 16
+    assert [int(c) for c in before.dead] == [flat(c, occ) for c in corridor[:0:-1]]
+    assert all(blocked(before, c, occ) for c in corridor)
+    assert int(after.n_dead) == 0 and blocked(after, corridor[0], occ)
+    assert not any(blocked(after, c, occ) for c in corridor[1:])
+    assert blocked(after, p, occ) and blocked(after, e, occ)
+
+
+_PLUGINS = {m: plugins_for(Config(dead_marks=m)) for m in ("walk", "release")}
+_STEPS = {
+    m: jax.jit(lambda a, u, tab, ch, tau, m=m: walk_step(a, u, tab, ch, tau, _PLUGINS[m], N_STEPS))
+    for m in _PLUGINS
+}
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**16), mode=st.sampled_from(["walk", "release"]))
+def test_the_running_counts_are_the_counts_of_the_path_after_every_step(seed, mode):
+    """After every step, forward or back: the move-type counts (Σ l) and the turn counts
+    (Σ θ) the walk keeps are those of the path on its stack, recomputed from its moves; the
+    cell, its coordinates and the top of the stack agree. Half the cells blocked at random
+    (from the seed: hypothesis's own boolean arrays are mostly empty maps), so walks back up
+    often, at every depth."""
+    rng = np.random.default_rng(seed)
+    occ = rng.random((4, 4, 3)) < 0.5
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return
+    start, goal = tuple(free[0]), tuple(free[-1])
+    world = make_world(occ, start, goal)
+    tab = make_tables(
+        jnp.asarray(world.legal), jnp.asarray(goal, jnp.int32), make_problem().device()
+    )
+    ch = make_choice(make_colony_params({}), _PLUGINS[mode])
+    tau = ph.init_state(jnp.ones((occ.size,), jnp.float32))
+    ant = init_ant(jnp.asarray(start, jnp.int32), occ.shape, N_STEPS, mode)
+    while int(ant.status) == WALKING:
+        ant = _STEPS[mode](ant, jnp.float32(rng.random()), tab, ch, tau)
+        d = int(ant.depth)
+        moves = np.asarray(ant.moves)
+        kinds = np.abs(MOVES[moves[1 : d + 1]]).sum(-1) - 1
+        np.testing.assert_array_equal(ant.counts, np.bincount(kinds, minlength=3))
+        np.testing.assert_array_equal(ant.turns, path_turns(ant.moves, ant.depth))
+        xyz = np.unravel_index(int(ant.pos), occ.shape)
+        assert tuple(int(v) for v in ant.xyz) == tuple(int(v) for v in xyz)
+        assert int(ant.stack[d]) == int(ant.pos)

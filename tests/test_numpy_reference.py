@@ -41,6 +41,9 @@ PARAM_SETS = [
     {"max_turn_deg": 45.0, "max_pitch_deg": 40.0},
     {"alpha": 2.0, "beta": 5.0, "mu1": 0.3, "mu2": 0.7},
     {"l_max": 10.5, "max_turn_deg": 60.0},
+    # logits far from 0 (the best move's from about −40 to +6 in these states): the weights
+    # are exp(logit − best), so the best is 1 and no candidate underflows to 0 in float32
+    {"alpha": 8.0, "beta": 40.0},
 ]
 
 PLUG = plugins_for(Config())  # TGACO: target heuristic, node pheromone, backtracking

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import tgaco_jax as tj
+from tgaco_jax.grid import octile
 
 
 @pytest.mark.parametrize("length", [11, 16])  # the goal reached mid-chunk, and at a chunk's end
@@ -37,3 +38,22 @@ def test_an_ant_reaching_the_goal_on_its_last_step_returns_the_whole_corridor(le
         seed=5,
     )
     assert not short.success and np.all(short.history["exhausted_rate"] == 1.0)
+
+
+@pytest.mark.parametrize("offset", [(4, 0, 0), (4, 2, 1)])
+def test_l_max_exactly_the_shortest_distance_admits_only_shortest_paths(offset):
+    """Eq. (4) at its boundary: with L_max equal to the octile distance on an empty map, a
+    move is a candidate only if it starts a shortest path, so every ant walks one (the same
+    number of moves, 4 here: one of each diagonal kind and two axis moves for (4, 2, 1)) and
+    none is stuck; 0.001 less (below the tolerance) and the straight path is cut too."""
+    occ = np.zeros((7, 7, 7), bool)
+    start = (1, 2, 3)
+    goal = tuple(s + o for s, o in zip(start, offset, strict=True))
+    d = float(octile(np.subtract(goal, start)))
+    cfg = {"n_ants": 8, "n_iters": 2}
+    res = tj.plan(occ, start, goal, config=cfg, problem={"l_max": d}, seed=1)
+    assert res.success and res.distance == pytest.approx(d, abs=1e-5)
+    assert np.all(res.history["success_rate"] == 1.0)
+    np.testing.assert_array_equal(res.history["ant_steps"], [8 * 4, 8 * 4])
+    cut = tj.plan(occ, start, goal, config=cfg, problem={"l_max": d - 2e-3}, seed=1)
+    assert not cut.success and np.all(cut.history["stuck_rate"] == 1.0)
