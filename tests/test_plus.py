@@ -278,6 +278,32 @@ def test_postopt_shortcuts_a_detour():
     assert objective(new) == pytest.approx(0.8 * 4)
 
 
+@pytest.mark.parametrize("stale", ["none", "a reversal"])
+def test_postopt_cuts_a_corner_into_the_goal_whatever_lies_past_it(stale):
+    """The last stretch counts in full: (0,0,0)→(1,0,0)→(1,1,0) = goal costs 2 against the
+    diagonal's √2 under λ = (1, 0), so it is cut — the goal's own move is part of the
+    stretch, and what lies past the goal on the stack (a stale move the walk left when it
+    backtracked, here one that would turn 180° under a 90° turn limit) is never read as a
+    move out of it."""
+    occ = np.zeros(PO_SHAPE, bool)
+    path = np.array([(0, 0, 0), (1, 0, 0), (1, 1, 0)])
+    tab = make_tables(
+        jnp.asarray(legal_move_mask(occ, "strict")),
+        jnp.asarray(path[-1]),
+        make_problem(max_turn_deg=90.0, lambda1=1.0, lambda2=0.0).device(),
+    )
+    cells, moves, depth = engine_stacks(path, np.random.default_rng(0))
+    back = int(np.flatnonzero((MOVES == (-1, -1, 0)).all(1))[0])
+    moves[depth + 1] = NO_MOVE if stale == "none" else back
+    oc, om, od, cnt, _ = _shortcut(
+        jnp.asarray(cells), jnp.asarray(moves), jnp.int32(depth), tab, 1.0, 0.0
+    )
+    assert int(od) == 1
+    new = np.stack(np.unravel_index(np.asarray(oc)[:2], PO_SHAPE), -1)
+    np.testing.assert_array_equal(new, [(0, 0, 0), (1, 1, 0)])
+    np.testing.assert_array_equal(np.asarray(cnt), [0, 1, 0])
+
+
 # ----------------------------------------------------------------- the ablation script
 
 
