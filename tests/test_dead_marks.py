@@ -34,6 +34,7 @@ from tgaco_jax.engine.walk import (
     make_choice,
     make_tables,
     path_turns,
+    reset_ants,
     walk_step,
 )
 from tgaco_jax.grid import MOVES
@@ -255,3 +256,54 @@ def test_the_running_counts_are_the_counts_of_the_path_after_every_step(seed, mo
         xyz = np.unravel_index(int(ant.pos), occ.shape)
         assert tuple(int(v) for v in ant.xyz) == tuple(int(v) for v in xyz)
         assert int(ant.stack[d]) == int(ant.pos)
+
+
+@pytest.mark.parametrize("mode", ["walk", "release"])
+@pytest.mark.parametrize("case", ["goal next door", "dead end next door", "goal far"])
+def test_reset_ants_puts_every_ant_back_to_a_new_ant(mode, case):
+    """After an iteration, reset_ants returns each ant to init_ant's state exactly — its
+    bitsets cleared where it went (the start's bit set again, in a word other than 0 here:
+    flat index 72) and nothing else left — whether the longest walk entered one cell (the
+    first column of the first block: the goal next door, in another bitset word, or a dead
+    end next door, which dies) or many (a death on some walk, in release mode)."""
+    rng = np.random.default_rng(3)
+    start, goal = (2, 1, 0), (0, 3, 7)
+    if case == "goal far":
+        occ = rng.random((3, 4, 8)) < 0.3
+    else:
+        occ = np.ones((3, 4, 8), bool)
+        occ[1, 1, 0] = False  # flat index 40, bitset word 1
+        if case == "goal next door":
+            goal = (1, 1, 0)
+    occ[start] = occ[goal] = False
+    world = make_world(occ, start, goal)
+    tab = make_tables(
+        jnp.asarray(world.legal), jnp.asarray(goal, jnp.int32), make_problem().device()
+    )
+    ch = make_choice(make_colony_params({}), _PLUGINS[mode])
+    tau = ph.init_state(jnp.ones((occ.size,), jnp.float32))
+    ant0 = init_ant(jnp.asarray(start, jnp.int32), occ.shape, N_STEPS, mode)
+    assert int(ant0.pos) == 72
+    ants = []
+    for _ in range(4):
+        ant = ant0
+        while int(ant.status) == WALKING:
+            ant = _STEPS[mode](ant, jnp.float32(rng.random()), tab, ch, tau)
+        ants.append(ant)
+    entered = [int(a.n_entered) for a in ants]
+    assert entered == [1, 1, 1, 1] if case != "goal far" else max(entered) > 10
+    if mode == "release" and case == "dead end next door":
+        assert all(np.any(a.killed) for a in ants)  # the dead end died on every walk
+    if mode == "release" and case == "goal far":
+        assert any(np.any(a.killed) for a in ants)  # some walk had a death
+    batch = jax.tree.map(lambda *xs: jnp.stack(xs), *ants)
+    fresh = reset_ants(batch, ant0)
+    for i in range(4):
+        for name in ant0._fields:
+            if name in ("stack", "moves", "entered"):  # kept: nothing reads past depth 0
+                continue
+            want = getattr(ant0, name)
+            if want is None:
+                assert getattr(fresh, name) is None
+            else:
+                np.testing.assert_array_equal(getattr(fresh, name)[i], want, err_msg=name)
