@@ -201,6 +201,47 @@ def engine_stacks(path, rng):
     return cells, moves, depth
 
 
+def reference_shortcut(path, legal, turn_ok, pitch_ok, lam1, lam2, window=PO_WINDOW):
+    """The shortcut rule written out in float64 over a list of cells: from cell j, jump to
+    the farthest cell k ≤ j + window of the path that is one legal move away, within the
+    limits (into k and out of it), and strictly cheaper under Eq. (1) than the stretch j → k
+    it replaces (the turns at j and at k included), else step to j + 1. Returns the new
+    cells and the smallest distance of any decision from its threshold."""
+    moves = [NO_MOVE] + [int(m) for m in move_indices(path)]
+    depth = len(path) - 1
+    nxt = [moves[c + 1] if c + 1 <= depth else NO_MOVE for c in range(depth + 1)]
+
+    def turn(a, b):
+        return 0.0 if NO_MOVE in (a, b) else float(TURN_DEG[a, b])
+
+    def length(m):
+        return 0.0 if m == NO_MOVE else float(np.linalg.norm(MOVES[m]))
+
+    j, m_in, out, slack = 0, NO_MOVE, [tuple(path[0])], math.inf
+    while j < depth:
+        best_k, best_m = j + 1, moves[j + 1]
+        for k in range(j + 2, min(j + window, depth) + 1):
+            d = np.asarray(path[k]) - np.asarray(path[j])
+            if np.abs(d).max() > 1:
+                continue
+            m = int(np.flatnonzero((MOVES == d).all(1))[0])
+            if not (int(legal[tuple(path[j])]) >> m) & 1 or not pitch_ok[m] or not turn_ok[m_in, m]:
+                continue
+            if nxt[k] != NO_MOVE and not turn_ok[m, nxt[k]]:
+                continue
+            old = lam1 * sum(length(moves[c]) for c in range(j + 1, k + 1)) + lam2 * (
+                turn(m_in, moves[j + 1]) + sum(turn(moves[c], nxt[c]) for c in range(j + 1, k + 1))
+            )
+            new = lam1 * length(m) + lam2 * (turn(m_in, m) + turn(m, nxt[k]))
+            threshold = old - 1e-5 * (1.0 + abs(old))
+            slack = min(slack, abs(new - threshold) / (1.0 + abs(old)))
+            if new <= threshold:
+                best_k, best_m = k, m
+        out.append(tuple(path[best_k]))
+        j, m_in = best_k, best_m
+    return np.array(out), slack
+
+
 @settings(max_examples=40)
 @given(
     seed=st.integers(0, 2**32 - 1),
@@ -255,6 +296,55 @@ def test_postopt_never_worsens_f_nor_breaks_the_path(
         path_angle(jnp.asarray(om), jnp.int32(od))
     )
     assert math.isclose(f_engine, objective(new, lam1, lam2), rel_tol=1e-5, abs_tol=1e-4)
+    # and exactly the path of the rule written out (unless a decision lies within float32
+    # noise of its threshold, which these lattice values practically never do)
+    want, slack = reference_shortcut(
+        path,
+        legal_move_mask(occ, "strict"),
+        np.asarray(tab.turn_ok),
+        np.asarray(tab.pitch_ok),
+        lam1,
+        lam2,
+    )
+    if slack > 1e-6:
+        np.testing.assert_array_equal(new, want)
+
+
+def test_postopt_follows_the_rule_on_a_path_that_fills_the_whole_stack():
+    """A serpentine of PO_S1 cells (depth = S: the stack's last entry is the goal) on two
+    layers of the empty map: the shortcut is the written-out rule's, down to 7 cells."""
+    occ = np.zeros(PO_SHAPE, bool)
+    X, Y, _ = PO_SHAPE
+    cells = []
+    for z in range(2):
+        for i, y in enumerate(range(Y) if z == 0 else range(Y - 1, -1, -1)):
+            row = [(x, y, z) for x in range(X)]
+            cells += row if (i + z * Y) % 2 == 0 else row[::-1]
+    path = np.array(cells[:PO_S1])
+    assert check_path(path, occ, max_turn_deg=180.0) is None
+    assert tuple(path[-3]) == (1, 2, 1) and tuple(path[-1]) == (0, 1, 1)  # a corner into the goal
+    tab = make_tables(
+        jnp.asarray(legal_move_mask(occ, "strict")),
+        jnp.asarray(path[-1]),
+        make_problem(max_turn_deg=180.0).device(),
+    )
+    cells, moves, depth = engine_stacks(path, np.random.default_rng(1))
+    assert depth == PO_S1 - 1
+    oc, _, od, _, _ = _shortcut(
+        jnp.asarray(cells), jnp.asarray(moves), jnp.int32(depth), tab, 0.8, 0.2
+    )
+    new = np.stack(np.unravel_index(np.asarray(oc)[: int(od) + 1], PO_SHAPE), -1)
+    want, slack = reference_shortcut(
+        path,
+        legal_move_mask(occ, "strict"),
+        np.asarray(tab.turn_ok),
+        np.asarray(tab.pitch_ok),
+        0.8,
+        0.2,
+    )
+    assert slack > 1e-6
+    np.testing.assert_array_equal(new, want)
+    assert len(new) == 7  # 61 cells cut to 7, the last jump into the goal included
 
 
 def test_postopt_shortcuts_a_detour():
