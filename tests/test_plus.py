@@ -717,3 +717,8 @@ def test_geodesic_field_refuses_a_radius_below_one():
             geodesic_field(legal, (3, 3, 3), [(0, 0, 0)], radius=bad)
     with pytest.raises(ValueError, match="max_cells must be an integer >= 0"):
         geodesic_field(legal, (3, 3, 3), [(0, 0, 0)], max_cells=-1)
+    # 0 is no budget (as config.geo_cells = 0), like None: the radius-2 field
+    none, info = geodesic_field(legal, (3, 3, 3), [(0, 0, 0)], max_cells=0, with_info=True)
+    want = geodesic_field(legal, (3, 3, 3), [(0, 0, 0)])
+    np.testing.assert_array_equal(np.asarray(none), np.asarray(want))
+    assert info.passes == 1
