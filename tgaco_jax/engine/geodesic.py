@@ -104,8 +104,8 @@ def geodesic_field(
 
     ``max_cells``: a budget (``None`` or 0: none). When the map has more cells, ``radius``
     is lowered (not below :data:`GEO_MIN_RADIUS`) until the kept region, estimated in free
-    space from a sample of the map, holds at most this many cells; obstacles that lengthen the way can make it
-    bigger. On the paper's maps nothing changes (they are smaller than the default budget
+    space from a sample of the map, holds at most this many cells; obstacles that lengthen
+    the way can make it bigger. On the paper's maps nothing changes (they are smaller than the default budget
     and the radius-2 region covers every cell there); on a long query of a 62 M-cell map the
     radius comes out near 1.04 (BENCHMARKS.md).
 
