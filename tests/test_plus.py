@@ -24,8 +24,17 @@ from hypothesis import strategies as st
 
 import tgaco_jax
 from tgaco_jax.cli import main as cli_main
-from tgaco_jax.engine.postopt import shortcut_path
-from tgaco_jax.engine.walk import NO_MOVE, make_tables, path_angle, path_distance, path_turns
+from tgaco_jax.engine.postopt import shortcut_colony, shortcut_path
+from tgaco_jax.engine.walk import (
+    FAILED,
+    NO_MOVE,
+    REACHED,
+    init_ant,
+    make_tables,
+    path_angle,
+    path_distance,
+    path_turns,
+)
 from tgaco_jax.metrics import check_path, move_indices, objective
 from tgaco_jax.params import Config
 from tgaco_jax.problem import make_problem
@@ -330,7 +339,7 @@ def test_postopt_follows_the_rule_on_a_path_that_fills_the_whole_stack():
     )
     cells, moves, depth = engine_stacks(path, np.random.default_rng(1))
     assert depth == PO_S1 - 1
-    oc, _, od, _, _ = _shortcut(
+    oc, om, od, _, _ = _shortcut(
         jnp.asarray(cells), jnp.asarray(moves), jnp.int32(depth), tab, 0.8, 0.2
     )
     new = np.stack(np.unravel_index(np.asarray(oc)[: int(od) + 1], PO_SHAPE), -1)
@@ -345,6 +354,51 @@ def test_postopt_follows_the_rule_on_a_path_that_fills_the_whole_stack():
     assert slack > 1e-6
     np.testing.assert_array_equal(new, want)
     assert len(new) == 7  # 61 cells cut to 7, the last jump into the goal included
+    om = np.asarray(om)
+    np.testing.assert_array_equal(om[1 : int(od) + 1], move_indices(new))
+
+
+def test_shortcut_colony_rebuilds_the_ants_that_arrived_within_32_cells():
+    """shortcut_colony rewrites the stacks of the ants that reached the goal — and only
+    theirs — with a window of 32 cells (on this 45-cell walk a window of 33 gives another
+    path)."""
+    occ = np.zeros(PO_SHAPE, bool)
+    path = random_walk(
+        occ, np.random.default_rng(42), (0, 0, 0), max_turn=90.0, max_pitch=90.0, n_steps=60
+    )
+    assert len(path) == 45
+    problem = make_problem().device()
+    tab = make_tables(jnp.asarray(legal_move_mask(occ, "strict")), jnp.asarray(path[-1]), problem)
+    cells, moves, depth = engine_stacks(path, np.random.default_rng(2))
+    ant = init_ant(jnp.asarray(path[0], jnp.int32), PO_SHAPE, PO_S1 - 1)
+    lengths = np.abs(MOVES[move_indices(path)]).sum(1) - 1
+    ant = ant._replace(
+        stack=jnp.asarray(cells),
+        moves=jnp.asarray(moves),
+        depth=jnp.int32(depth),
+        counts=jnp.asarray(np.bincount(lengths, minlength=3), jnp.int32),
+        turns=path_turns(jnp.asarray(moves), jnp.int32(depth)),
+    )
+    ants = jax.tree.map(lambda *xs: jnp.stack(xs), *[ant, ant])
+    ants = ants._replace(status=jnp.asarray([REACHED, FAILED], jnp.int32))
+    out = shortcut_colony(ants, tab, problem, PO_SHAPE)
+    lg, turn_ok, pitch_ok = (
+        legal_move_mask(occ, "strict"),
+        np.asarray(tab.turn_ok),
+        np.asarray(tab.pitch_ok),
+    )
+    want, _ = reference_shortcut(path, lg, turn_ok, pitch_ok, 0.8, 0.2, window=32)
+    wider, _ = reference_shortcut(path, lg, turn_ok, pitch_ok, 0.8, 0.2, window=33)
+    assert len(wider) != len(want)
+    d0 = int(out.depth[0])
+    new = np.stack(np.unravel_index(np.asarray(out.stack[0])[: d0 + 1], PO_SHAPE), -1)
+    np.testing.assert_array_equal(new, want)
+    np.testing.assert_array_equal(
+        out.counts[0], np.bincount(np.abs(MOVES[move_indices(new)]).sum(1) - 1, minlength=3)
+    )
+    # the ant that failed keeps its walk as it was
+    for name in ("stack", "moves", "depth", "counts", "turns"):
+        np.testing.assert_array_equal(getattr(out, name)[1], getattr(ant, name), err_msg=name)
 
 
 def test_postopt_shortcuts_a_detour():
