@@ -8,6 +8,7 @@ for one map shape and stack size and feeds it hand-made valid paths.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import itertools
 import json
@@ -771,6 +772,15 @@ def test_geodesic_field_refuses_a_radius_below_one():
             geodesic_field(legal, (3, 3, 3), [(0, 0, 0)], radius=bad)
     with pytest.raises(ValueError, match="max_cells must be an integer >= 0"):
         geodesic_field(legal, (3, 3, 3), [(0, 0, 0)], max_cells=-1)
+    # radius 1 is allowed: only the cells on shortest paths (here the empty cube's diagonal
+    # box from the start to the goal) keep their values
+    from tgaco_jax.engine.geodesic import unreachable_value
+
+    one, info1 = geodesic_field(legal, (3, 3, 3), [(0, 0, 0)], radius=1.0, with_info=True)
+    kept = np.asarray(one) < np.float32(unreachable_value((4, 4, 4)))
+    assert kept[0] and kept[-1] and 0 < info1.cells == kept.sum() < 64
+    with pytest.raises(dataclasses.FrozenInstanceError):  # a record, not a state
+        info1.radius = 2.0
     # 0 is no budget (as config.geo_cells = 0), like None: the radius-2 field
     none, info = geodesic_field(legal, (3, 3, 3), [(0, 0, 0)], max_cells=0, with_info=True)
     want = geodesic_field(legal, (3, 3, 3), [(0, 0, 0)])
