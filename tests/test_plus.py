@@ -786,3 +786,32 @@ def test_geodesic_field_refuses_a_radius_below_one():
     want = geodesic_field(legal, (3, 3, 3), [(0, 0, 0)])
     np.testing.assert_array_equal(np.asarray(none), np.asarray(want))
     assert info.passes == 1
+
+
+@pytest.mark.parametrize(
+    "shape", [(40, 40, 40), (1024, 32, 16), (130, 130, 130)], ids=["every", "2nd", "3rd"]
+)
+def test_geodesic_budget_estimate_is_the_quantile_of_a_sample_of_about_2_18_cells(shape):
+    """The budget's bound: over the free cells of a sample every ``s``-th cell along each
+    axis, ``s = ceil((N / 2^18)^(1/3))`` (1 for 64,000 cells, 2 for 2^19, 3 for 2.2 M), the key
+    octile(goal, x) + octile(x, nearest start) at rank ``max_cells / s³`` — computed here with
+    a sort, in float64 (10 % of the map blocked, random boxes)."""
+    from tgaco_jax.engine.geodesic import _budget_bound
+    from tgaco_jax.grid import octile
+    from tgaco_jax.maps import random_boxes
+
+    occ = random_boxes(shape, fill=0.10, seed=4)
+    goal, starts = np.array([5, 6, 7]), np.array([[30, 20, 12], [20, 10, 3]])
+    occ[tuple(goal)] = False
+    legal = legal_move_mask(occ)
+    s = int(np.ceil(np.cbrt(occ.size / 2**18)))
+    assert s == {40: 1, 1024: 2, 130: 3}[shape[0]]
+    pts = np.argwhere(legal[::s, ::s, ::s] != 0) * s  # free cells with a legal move
+    key = octile((pts - goal).astype(np.float64)) + np.min(
+        [octile((pts - st).astype(np.float64)) for st in starts], axis=0
+    )
+    key.sort()
+    for max_cells in (5_000, 40_000):
+        want = key[max_cells // s**3]
+        assert _budget_bound(legal, goal, starts, max_cells) == pytest.approx(want, rel=1e-6)
+    assert _budget_bound(legal, goal, starts, 2 * occ.size) == np.inf  # everything fits
