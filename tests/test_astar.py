@@ -11,8 +11,10 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+import tgaco_jax as tj
+from tgaco_jax.maps import random_boxes
 from tgaco_jax.metrics import check_path
-from tgaco_jax.planners.astar import astar, octile_distance
+from tgaco_jax.planners.astar import astar, astar_limit_hint, octile_distance
 from tgaco_jax.world import CORNER_RULES, MOVES, corner_offsets, legal_move_mask
 
 SHAPE = (5, 5, 4)
@@ -91,11 +93,44 @@ def test_astar_is_deterministic_and_reuses_legal_mask(problem):
 
 
 def test_octile_heuristic_matches_empty_map_distance():
-    """The octile distance is the exact A* length on an empty map (tight)."""
+    """The octile distance is the exact A* length on an empty map (tight), from the origin
+    and from a start elsewhere; by hand: √3·c + √2·(b − c) + (a − b) of the sorted offsets."""
     occ = np.zeros((6, 5, 4), bool)
-    for goal in [(5, 4, 3), (5, 0, 0), (3, 4, 1), (0, 2, 3)]:
-        res = astar(occ, (0, 0, 0), goal, rule="strict")
-        assert abs(res.distance - float(octile_distance((0, 0, 0), goal))) < 1e-12
+    for start in [(0, 0, 0), (2, 3, 1)]:
+        for goal in [(5, 4, 3), (5, 0, 0), (3, 4, 1), (0, 2, 3)]:
+            res = astar(occ, start, goal, rule="strict")
+            a, b, c = sorted((abs(u - v) for u, v in zip(goal, start, strict=True)), reverse=True)
+            hand = math.sqrt(3) * c + math.sqrt(2) * (b - c) + (a - b)
+            assert float(octile_distance(start, goal)) == pytest.approx(hand, abs=1e-12)
+            assert res.distance == pytest.approx(hand, abs=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_astar_cost_equals_reference_dijkstra_on_bigger_maps(seed):
+    """Where a wrong heuristic would show (long detours round boxes): 14×12×8 maps, 25 %
+    boxes, the far corners and two random pairs, against the plain Dijkstra."""
+    occ = random_boxes((14, 12, 8), fill=0.25, seed=seed)
+    rng = np.random.default_rng(seed)
+    free = np.argwhere(~occ)
+    pairs = [(free[0], free[-1])] + [
+        tuple(free[rng.choice(len(free), 2, replace=False)]) for _ in range(2)
+    ]
+    for s, g in pairs:
+        s, g = tuple(int(v) for v in s), tuple(int(v) for v in g)
+        ref = reference_dijkstra(occ, s, g, "strict")
+        res = astar(occ, s, g)
+        if math.isinf(ref):
+            assert not res.success
+        else:
+            assert res.success and res.distance == pytest.approx(ref, abs=1e-9)
+
+
+def test_astar_expands_exactly_the_cells_of_a_straight_way():
+    """With the tight heuristic and ties broken towards the goal, a straight query on an
+    empty map expands the cells before the goal and nothing else: 5 for 5 moves, 3 for 3."""
+    occ = np.zeros((6, 5, 4), bool)
+    assert astar(occ, (0, 0, 0), (5, 0, 0)).extras == {"expanded": 5}
+    assert astar(occ, (1, 1, 1), (4, 3, 1)).extras == {"expanded": 3}
 
 
 def test_empty_cube_diagonal_is_two_sqrt3():
@@ -107,6 +142,70 @@ def test_empty_cube_diagonal_is_two_sqrt3():
     assert res.total_angle_deg == 0.0 and res.turns == 0
     assert res.objective == pytest.approx(0.8 * 2 * math.sqrt(3))
     assert res.extras["expanded"] >= 2
+
+
+def test_astar_result_holds_eq_1_with_the_paper_weights_and_says_what_it_found():
+    """A path with a turn: f = 0.8·Σl + 0.2·Σθ (θ in degrees), the message names the number
+    of moves and the rule, and the run time is the call's own (between 0 and its wall time)."""
+    import time
+
+    t0 = time.perf_counter()
+    res = astar(np.zeros((6, 5, 4), bool), (1, 1, 1), (4, 3, 1))
+    wall = time.perf_counter() - t0
+    assert res.path.tolist() == [[1, 1, 1], [2, 2, 1], [3, 2, 1], [4, 3, 1]]
+    assert res.distance == pytest.approx(
+        1 + 2 * math.sqrt(2)
+    ) and res.total_angle_deg == pytest.approx(90.0)
+    assert res.objective == pytest.approx(0.8 * (1 + 2 * math.sqrt(2)) + 0.2 * 90.0)
+    assert res.message == "shortest path, 3 moves, rule 'strict'"
+    assert 0.0 <= res.runtime_s <= wall
+
+
+def test_plan_astar_searches_under_the_pitch_limit_and_says_so_when_it_blocks():
+    """The registry's A* masks the moves steeper than max_pitch_deg: straight up a 3³ cube
+    under 40° it takes two body diagonals (pitch 35.26°) instead of two vertical moves, and up
+    a one-cell shaft it finds nothing, with the limit named."""
+    res = tj.plan(
+        np.zeros((3, 3, 3), bool),
+        (0, 0, 0),
+        (0, 0, 2),
+        algorithm="astar",
+        problem={"max_pitch_deg": 40.0, "max_turn_deg": 180.0},
+    )
+    assert res.success and res.distance == pytest.approx(2 * math.sqrt(3))
+    assert res.message == "shortest path, 2 moves, rule 'strict'"  # no note when it found one
+    free = tj.plan(
+        np.zeros((3, 3, 3), bool),
+        (0, 0, 0),
+        (0, 0, 2),
+        algorithm="astar",
+        problem={"max_turn_deg": 180.0},
+    )
+    assert free.distance == pytest.approx(2.0)
+    shaft = tj.plan(
+        np.zeros((1, 1, 3), bool),
+        (0, 0, 0),
+        (0, 0, 2),
+        algorithm="astar",
+        problem={"max_pitch_deg": 40.0},
+    )
+    assert not shaft.success
+    assert shaft.message.endswith(
+        "goal (0, 0, 2) is not reachable from start (0, 0, 0) under rule 'strict'"
+        " with moves of pitch <= 40 deg"
+    ), shaft.message
+
+
+def test_astar_limit_hint_points_to_the_planner_that_searches_under_the_limit():
+    assert astar_limit_hint("path length 12.3 > l_max 10") == (
+        "the shortest path is longer than l_max, so no path fits"
+    )
+    assert astar_limit_hint("turn 2 at cell (1, 1, 1) is 109.47 deg > max_turn_deg 90") == (
+        "algorithm 'optimal' searches under the turn limit"
+    )
+    assert astar_limit_hint("pitch of move 3 is 54.7 deg > max_pitch_deg 45") == (
+        "astar does not search under this limit; a colony (tgaco) does"
+    )
 
 
 def test_corner_rule_changes_the_path_around_a_block():
