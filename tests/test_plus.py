@@ -815,3 +815,30 @@ def test_geodesic_budget_estimate_is_the_quantile_of_a_sample_of_about_2_18_cell
         want = key[max_cells // s**3]
         assert _budget_bound(legal, goal, starts, max_cells) == pytest.approx(want, rel=1e-6)
     assert _budget_bound(legal, goal, starts, 2 * occ.size) == np.inf  # everything fits
+
+
+def test_detour_excess_is_the_geodesic_over_the_free_space_distance_minus_one():
+    """D(start) / octile(start, goal) − 1, clipped to [0, 10], by hand: 0 on an empty map; a
+    wall across the straight way, start (3, 1, 2), goal (3, 7, 2), octile 6, round the
+    wall's end (the corner rule forbids cutting it) 4·√2 + 2; a diagonal neighbour whose
+    corner is blocked (octile √2, the way 2); and a start two cells from the goal behind a
+    long wall (56 / 2 − 1 = 27: clipped to 10)."""
+    from tgaco_jax.engine.geodesic import detour_excess, geodesic_field
+
+    def excess(occ, start, goal):
+        geo = geodesic_field(legal_move_mask(occ), goal)
+        return float(detour_excess(geo, start, goal, occ.shape))
+
+    empty = np.zeros((6, 9, 5), bool)
+    assert excess(empty, (3, 1, 2), (3, 7, 2)) == 0.0
+    wall = empty.copy()
+    wall[:5, 4, :] = True  # open at x = 5 only
+    assert excess(wall, (3, 1, 2), (3, 7, 2)) == pytest.approx(
+        (4 * math.sqrt(2) + 2) / 6 - 1, rel=1e-6
+    )
+    corner = np.zeros((2, 2, 1), bool)
+    corner[1, 0, 0] = True
+    assert excess(corner, (0, 0, 0), (1, 1, 0)) == pytest.approx(2 / math.sqrt(2) - 1, rel=1e-6)
+    maze = np.zeros((30, 3, 3), bool)
+    maze[:29, 1, :] = True  # start (2, 0, 1), goal (2, 2, 1): the way round by x = 29
+    assert excess(maze, (2, 0, 1), (2, 2, 1)) == 10.0
