@@ -225,6 +225,16 @@ _STEPS = {
 }
 
 
+def _walk_setup(occ, start, goal, mode):
+    """The walk's tables, the default colony's choice and a uniform τ for one map."""
+    world = make_world(occ, start, goal)
+    tab = make_tables(
+        jnp.asarray(world.legal), jnp.asarray(goal, jnp.int32), make_problem().device()
+    )
+    ch = make_choice(make_colony_params({}), _PLUGINS[mode])
+    return tab, ch, ph.init_state(jnp.ones((occ.size,), jnp.float32))
+
+
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 2**16), mode=st.sampled_from(["walk", "release"]))
 def test_the_running_counts_are_the_counts_of_the_path_after_every_step(seed, mode):
@@ -239,12 +249,7 @@ def test_the_running_counts_are_the_counts_of_the_path_after_every_step(seed, mo
     if len(free) < 2:
         return
     start, goal = tuple(free[0]), tuple(free[-1])
-    world = make_world(occ, start, goal)
-    tab = make_tables(
-        jnp.asarray(world.legal), jnp.asarray(goal, jnp.int32), make_problem().device()
-    )
-    ch = make_choice(make_colony_params({}), _PLUGINS[mode])
-    tau = ph.init_state(jnp.ones((occ.size,), jnp.float32))
+    tab, ch, tau = _walk_setup(occ, start, goal, mode)
     ant = init_ant(jnp.asarray(start, jnp.int32), occ.shape, N_STEPS, mode)
     while int(ant.status) == WALKING:
         ant = _STEPS[mode](ant, jnp.float32(rng.random()), tab, ch, tau)
@@ -276,12 +281,7 @@ def test_reset_ants_puts_every_ant_back_to_a_new_ant(mode, case):
         if case == "goal next door":
             goal = (1, 1, 0)
     occ[start] = occ[goal] = False
-    world = make_world(occ, start, goal)
-    tab = make_tables(
-        jnp.asarray(world.legal), jnp.asarray(goal, jnp.int32), make_problem().device()
-    )
-    ch = make_choice(make_colony_params({}), _PLUGINS[mode])
-    tau = ph.init_state(jnp.ones((occ.size,), jnp.float32))
+    tab, ch, tau = _walk_setup(occ, start, goal, mode)
     ant0 = init_ant(jnp.asarray(start, jnp.int32), occ.shape, N_STEPS, mode)
     assert int(ant0.pos) == 72
     ants = []
