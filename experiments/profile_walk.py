@@ -70,6 +70,7 @@ def main(argv=None) -> int:
     ap.add_argument("--split", action="store_true", help="compile as XLA does by default")
     ap.add_argument("--draws", choices=("fused", "jax.random"), default="fused")
     ap.add_argument("--profile", type=int, default=0, metavar="N")
+    ap.add_argument("--log-table", choices=("auto", "on", "off"), default="auto")
     args = ap.parse_args(argv)
 
     import jax
@@ -96,9 +97,11 @@ def main(argv=None) -> int:
     tab = W.make_tables(dev.legal, dev.goal, pd)
     ch = W.make_choice(params, plugins)
     n_steps = cfg.steps_for(dev.legal.shape)
+    auto = C.uses_log_table(dev, cfg)
+    log_table = {"on": True, "off": False, "auto": auto}[args.log_table]
 
     def walk_fn(key, ants, tau):
-        return W.walk_colony(key, ants, tab, ch, tau, plugins, n_steps, cfg.chunk)
+        return W.walk_colony(key, ants, tab, ch, tau, plugins, n_steps, cfg.chunk, log_table)
 
     call = (jax.random.fold_in(s.key, s.t), s.ants, s.tau)
     context = contextlib.nullcontext() if args.split else serial_kernels()
@@ -117,6 +120,7 @@ def main(argv=None) -> int:
         times.append(time.perf_counter() - t0)
     times = np.sort(times)
     variant = ("split" if args.split else "serial") + f", draws {args.draws}"
+    variant += f", log table {'on' if log_table else 'off'}"
     print(
         f"{args.map}, {args.ants} ants, the walk of iteration {args.iteration} ({variant}): "
         f"min {times[0] * 1e3:.3f} ms, quartile {times[len(times) // 4] * 1e3:.3f} ms; "

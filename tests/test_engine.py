@@ -918,6 +918,30 @@ def test_slotted_edge_store_gives_the_dense_colony_bit_for_bit(monkeypatch):
     np.testing.assert_array_equal(a.best_cells, b.best_cells)
 
 
+@pytest.mark.parametrize("algorithm", ["tgaco", "aco"])
+def test_the_log_table_gives_the_colony_of_the_store_bit_for_bit(monkeypatch, algorithm):
+    """Walks that read log τ from the table computed once an iteration (node store; the
+    slotted edge store of ACO) run the same colony as walks that read the store, bit for bit."""
+    from tgaco_jax.api import prepare_world
+    from tgaco_jax.engine import colony as C
+    from tgaco_jax.params import resolve
+
+    _, world = prepare_world("paper-20")
+    cfg, p, prob = resolve(algorithm, None, {"n_iters": 6, "n_ants": 8, "max_steps": 60}, None)
+    dev = C.device_world(world)
+    outs = []
+    for reads in (10**6, 0):
+        monkeypatch.setattr(ph, "LOG_TABLE_READS", reads)
+        assert C.uses_log_table(dev, cfg) == (reads > 0)
+        run = jax.jit(lambda k, d, pr, pa: C.run(k, d, pr, pa, cfg))  # a fresh trace each
+        outs.append(jax.device_get(run(jax.random.key(1), dev, prob.device(), p)))
+    a, b = outs
+    assert np.isfinite(a.best_objective)
+    for name, v in a.history.items():
+        np.testing.assert_array_equal(v, b.history[name], err_msg=name)
+    np.testing.assert_array_equal(a.best_cells, b.best_cells)
+
+
 def test_memory_estimate_of_aco_on_a_62m_map_uses_the_slotted_store():
     """On a 62 M-cell map the edge pheromone is slotted: its estimate is a fraction of the
     dense 26 values a cell (6.5 GB) and the run fits in 3 GB."""

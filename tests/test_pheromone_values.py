@@ -10,6 +10,8 @@ from __future__ import annotations
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as hst
 
 from tgaco_jax.engine import pheromone as ph
 
@@ -153,3 +155,67 @@ def test_a_slotted_deposit_of_exactly_one_is_made():
     slot = np.asarray(st.slot)
     assert int(st.count) == 4
     assert tau[slot[3], 2] == pytest.approx(1.5) and tau[slot[8], 3] == pytest.approx(1.5)
+
+
+def test_log_tau_table_holds_what_a_walk_reads_by_hand():
+    """The table of the hand-checked case above: every row's read, and the table itself read
+    through :func:`read_log_tau` is returned as it is (no second decay)."""
+    st = ph.init_tau(ph.NODE, 5, jnp.float32(2.0))._replace(
+        store=jnp.asarray([2.0, 2.0, 2.0, 2.0, 1e-40], jnp.float32),
+        last=jnp.asarray([5, 4, 3, 0, 5], jnp.int32),
+        t=jnp.int32(5),
+    )
+    log_keep = jnp.log(jnp.float32(0.5))
+    table = ph.log_tau_table(st, log_keep, jnp.float32(0.1))
+    assert isinstance(table, ph.LogTau) and table.slot is None
+    np.testing.assert_allclose(table.store, np.log([2.0, 1.0, 0.5, 0.1, 0.1]), rtol=1e-5, atol=1e-6)
+    raw, cells = ph.NODE.read(table, jnp.int32(0), jnp.asarray([3, 1], jnp.int32))
+    got = ph.read_log_tau(table, cells, raw, log_keep, jnp.float32(0.1))
+    np.testing.assert_allclose(got, np.log([0.1, 1.0]), rtol=1e-5, atol=1e-6)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    kind=hst.sampled_from(["node", "edge", "slotted"]),
+    rho=hst.floats(0.0, 1.0),
+    tau_min=hst.sampled_from([0.0, 1e-3, 0.5]),
+    seed=hst.integers(0, 2**16),
+)
+def test_log_tau_table_equals_every_read_bit_for_bit(kind, rho, tau_min, seed):
+    """The table a colony computes once an iteration holds, for every row, exactly the bits a
+    walk's read of the store gives (node, edge and slotted edge stores; any age, ρ, τ_min)."""
+    rng = np.random.default_rng(seed)
+    layout = ph.NODE if kind == "node" else ph.EDGE
+    state = ph.init_tau(layout, 12, jnp.float32(1.0), capacity=5 if kind == "slotted" else 0)
+    rows = state.store.shape[0]
+    state = state._replace(
+        store=jnp.asarray(rng.uniform(0.0, 3.0, state.store.shape), jnp.float32),
+        last=jnp.asarray(rng.integers(0, 9, rows), jnp.int32),
+        t=jnp.int32(8),
+    )
+    if kind == "slotted":
+        state = state._replace(slot=jnp.asarray(rng.integers(-1, 5, 12), jnp.int32))
+    log_keep = jnp.log(1.0 - jnp.float32(rho))
+    table = ph.log_tau_table(state, log_keep, jnp.float32(tau_min))
+    tgt = jnp.arange(12, dtype=jnp.int32)[:, None] + jnp.zeros((1, 26), jnp.int32)
+    for pos in range(12):
+        want_raw, want_cells = layout.read(state, jnp.int32(pos), tgt[pos] % 12)
+        want = ph.read_log_tau(state, want_cells, want_raw, log_keep, jnp.float32(tau_min))
+        got_raw, got_cells = layout.read(table, jnp.int32(pos), tgt[pos] % 12)
+        got = ph.read_log_tau(table, got_cells, got_raw, log_keep, jnp.float32(tau_min))
+        np.testing.assert_array_equal(np.asarray(got), np.asarray(want))
+
+
+def test_the_log_table_is_used_on_small_maps_only():
+    """At most LOG_TABLE_READS · ants · 26 · the longest side entries: paper-20 and paper-30
+    with 50 ants (8,000 ≤ 26,000 and 27,000 ≤ 39,000), not paper-100 (10⁶ > 130,000) nor the
+    edge store of paper-20 (26 values a cell: 208,000 > 26,000); the bound itself is in."""
+    assert ph.LOG_TABLE_READS == 1
+    assert ph.use_log_table(ph.NODE, 20**3, 50, (20, 20, 20))
+    assert ph.use_log_table(ph.NODE, 30**3, 50, (30, 30, 30))
+    assert not ph.use_log_table(ph.NODE, 100**3, 50, (100, 100, 100))
+    assert not ph.use_log_table(ph.EDGE, 20**3, 50, (20, 20, 20))
+    assert ph.use_log_table(ph.NODE, 26 * 40, 1, (40, 2, 13))
+    assert not ph.use_log_table(ph.NODE, 26 * 40 + 1, 1, (40, 2, 13))
+    assert ph.use_log_table(ph.EDGE, 40, 1, (40, 1, 1))
+    assert not ph.use_log_table(ph.EDGE, 41, 1, (40, 1, 1))

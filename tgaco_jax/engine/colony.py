@@ -27,7 +27,7 @@ import numpy as np
 from ..params import ColonyParams, Config
 from ..problem import ProblemArrays
 from .geodesic import detour_excess
-from .pheromone import TauState, deposit_paths, init_tau, store_capacity
+from .pheromone import TauState, deposit_paths, init_tau, store_capacity, use_log_table
 from .plugins import plugins_for
 from .postopt import shortcut_colony
 from .walk import (
@@ -53,6 +53,7 @@ __all__ = [
     "colony_step",
     "run",
     "device_world",
+    "uses_log_table",
 ]
 
 
@@ -116,6 +117,23 @@ def _first_ant(world: ColonyWorld, config: Config) -> AntState:
     )
 
 
+def _capacity(world: ColonyWorld, config: Config) -> int:
+    layout = plugins_for(config).pheromone
+    n = int(np.prod(world.legal.shape))
+    return store_capacity(
+        layout, n, config.n_iters, config.n_ants, config.steps_for(world.legal.shape)
+    )
+
+
+def uses_log_table(world: ColonyWorld, config: Config) -> bool:
+    """Whether this colony's walks read ``log τ`` from a table computed once an iteration
+    (:func:`~tgaco_jax.engine.pheromone.use_log_table`: the small maps)."""
+    n = int(np.prod(world.legal.shape))
+    cap = _capacity(world, config)
+    rows = cap + 1 if cap else n
+    return use_log_table(plugins_for(config).pheromone, rows, config.n_ants, world.legal.shape)
+
+
 def init(
     key, world: ColonyWorld, problem: ProblemArrays, params: ColonyParams, config: Config
 ) -> ColonyState:
@@ -123,9 +141,7 @@ def init(
     ant0 = _first_ant(world, config)
     layout = plugins_for(config).pheromone
     n = int(np.prod(world.legal.shape))
-    cap = store_capacity(
-        layout, n, config.n_iters, config.n_ants, config.steps_for(world.legal.shape)
-    )
+    cap = _capacity(world, config)
     return ColonyState(
         key=key,
         t=jnp.int32(0),
@@ -179,6 +195,7 @@ def colony_step(
         excess = detour_excess(world.geo, world.start, world.goal, shape)
         choice = choice._replace(geodesic=choice.geodesic * excess)
     ant0 = _first_ant(world, config)
+    log_table = uses_log_table(world, config)
 
     def step(s: ColonyState) -> tuple[ColonyState, Any]:
         ants = walk_colony(
@@ -190,6 +207,7 @@ def colony_step(
             plugins,
             n_steps,
             config.chunk,
+            log_table,
         )
         if config.postopt:
             ants = shortcut_colony(ants, tab, problem, shape)

@@ -49,6 +49,10 @@ __all__ = [
     "tau_bytes",
     "SLOTTED_SHARE",
     "read_log_tau",
+    "LogTau",
+    "log_tau_table",
+    "use_log_table",
+    "LOG_TABLE_READS",
     "true_tau",
     "lazy_update",
     "deposit_paths",
@@ -166,6 +170,10 @@ def init_tau(layout: Pheromone, n_cells: int, tau0, capacity: int = 0) -> TauSta
     )
 
 
+#: How many entries of a :class:`LogTau` table a colony computes per value its ants read
+#: at the least (:func:`use_log_table`).
+LOG_TABLE_READS = 1
+
 #: A slotted store is used where it needs at most this share of the dense store's memory.
 SLOTTED_SHARE = 0.5
 
@@ -215,13 +223,47 @@ def _decay(keep, age):
     return jnp.where(age == 0, 1.0, jnp.power(keep, age.astype(jnp.float32)))
 
 
+def _decayed_log(raw, age, log_keep, tau_min):
+    """``max(log raw + age·log(1 − ρ), log τ_min)``, floored at ``log 1e-30``."""
+    decayed = jnp.log(jnp.maximum(raw, 1e-30)) + jnp.where(age == 0, 0.0, age * log_keep)
+    return jnp.maximum(decayed, jnp.log(jnp.maximum(tau_min, 1e-30)))
+
+
 def read_log_tau(state: TauState, cells, raw, log_keep, tau_min):
     """``log τ`` of stored values ``raw`` of ``cells`` at the current iteration:
     ``max(log raw + (t − last)·log(1 − ρ), log τ_min)``, floored at ``log 1e-30`` (no
-    transcendental beyond the log Eq. (6) needs anyway)."""
-    age = state.t - state.last[cells]
-    decayed = jnp.log(jnp.maximum(raw, 1e-30)) + jnp.where(age == 0, 0.0, age * log_keep)
-    return jnp.maximum(decayed, jnp.log(jnp.maximum(tau_min, 1e-30)))
+    transcendental beyond the log Eq. (6) needs anyway). A :class:`LogTau` table holds
+    these values already: ``raw`` is returned as it is."""
+    if isinstance(state, LogTau):
+        return raw
+    return _decayed_log(raw, state.t - state.last[cells], log_keep, tau_min)
+
+
+class LogTau(NamedTuple):
+    """``log τ`` of every row at one iteration (:func:`log_tau_table`): what
+    :func:`read_log_tau` computes, once a row instead of once a read. A walk reads it with
+    the layout's ``read`` as it reads a :class:`TauState` (same ``store`` and ``slot``)."""
+
+    store: jax.Array  # float32[R] (node) or float32[R, 26] (edge): log τ at the iteration
+    slot: Any = None  # the :class:`TauState`'s slots (a slotted store), or None
+
+
+def log_tau_table(state: TauState, log_keep, tau_min) -> LogTau:
+    """:func:`read_log_tau` of every row, elementwise (O(rows)): the same value bit for bit
+    that a walk would read from ``state`` at its iteration, computed once an iteration."""
+    age = state.t - state.last
+    age = age if state.store.ndim == 1 else age[:, None]
+    return LogTau(_decayed_log(state.store, age, log_keep, tau_min), state.slot)
+
+
+def use_log_table(layout: Pheromone, rows: int, n_ants: int, shape) -> bool:
+    """Whether a colony's walks read τ from a :class:`LogTau` table (one log a row an
+    iteration) rather than from the store (a clock gather and a log every read). An
+    iteration reads at least ``n_ants·26·d`` values, ``d`` the ants' walk length, so the
+    table pays where it has at most :data:`LOG_TABLE_READS` × ``n_ants·26·max(shape)``
+    entries (a vectorised log costs a fraction of a gathered one): the small maps."""
+    entries = rows * layout.values_per_cell
+    return entries <= LOG_TABLE_READS * n_ants * 26 * max(shape)
 
 
 def true_tau(state: TauState, rho, tau_min):

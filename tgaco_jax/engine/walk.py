@@ -48,7 +48,7 @@ from ..grid import (
 from ..problem import LENGTH_TOL, pitch_mask, turn_mask
 from .draws import walk_uniforms
 from .loops import any_in_batch, over_columns
-from .pheromone import TauState, read_log_tau
+from .pheromone import TauState, log_tau_table, read_log_tau
 from .plugins import Plugins
 
 __all__ = [
@@ -121,6 +121,7 @@ class WalkTables(NamedTuple):
     pitch_ok: jax.Array  # bool[26], pitch limit (Eq. 3)
     l_max: jax.Array  # float32[], L_max (Eq. 4)
     geo: Any  # float32[N] geodesic distance to the goal, or None when the colony has none
+    limit_bits: jax.Array  # uint32[27]: turn_ok[prev] & pitch_ok as move bits, by prev
 
 
 class Choice(NamedTuple):
@@ -144,6 +145,8 @@ def make_tables(legal3d, goal, problem, geo=None) -> WalkTables:
     goal_flat = (goal[0] * Y + goal[1]) * Z + goal[2]
     turn_ok = turn_mask(problem.max_turn_deg, jnp.asarray(TURN_EXT[:, :26]))
     pitch_ok = pitch_mask(problem.max_pitch_deg, jnp.asarray(MOVE_PITCH_DEG, jnp.float32))
+    move_bit = jnp.left_shift(jnp.uint32(1), jnp.arange(26, dtype=jnp.uint32))
+    limit_bits = jnp.sum(jnp.where(turn_ok & pitch_ok, move_bit, 0), axis=1, dtype=jnp.uint32)
     return WalkTables(
         legal=legal3d.reshape(-1),
         flat_off=flat_off,
@@ -153,6 +156,7 @@ def make_tables(legal3d, goal, problem, geo=None) -> WalkTables:
         pitch_ok=pitch_ok,
         l_max=jnp.asarray(problem.l_max, jnp.float32),
         geo=geo,
+        limit_bits=limit_bits,
     )
 
 
@@ -254,12 +258,13 @@ def candidate_mask(ant: AntState, tab: WalkTables, prev=None):
     octile distance to the goal (a lower bound, so no feasible completion is ever cut).
     ``prev``: the move that entered the current cell, when the caller has read it already.
     """
-    bits = tab.legal[ant.pos]
-    legal = ((bits >> jnp.arange(26, dtype=jnp.uint32)) & 1).astype(bool)
-    tgt = jnp.where(legal, ant.pos + tab.flat_off, 0)
+    prev = ant.moves[ant.depth] if prev is None else prev
+    # the map's legal moves of the cell and the turn and pitch limits, as one word of bits
+    bits = tab.legal[ant.pos] & tab.limit_bits[prev]
+    allowed = ((bits >> jnp.arange(26, dtype=jnp.uint32)) & 1).astype(bool)
+    tgt = jnp.where(allowed, ant.pos + tab.flat_off, 0)
     word = ant.visited[tgt >> 5]
     free = ((word >> (tgt & 31).astype(jnp.uint32)) & 1) == 0
-    prev = ant.moves[ant.depth] if prev is None else prev
 
     def within_l_max():
         dist = path_distance(ant.counts)
@@ -268,7 +273,7 @@ def candidate_mask(ant: AntState, tab: WalkTables, prev=None):
 
     # no L_max (the default) cuts nothing: skip the 26 octile distances (a third of a step)
     length_ok = jax.lax.cond(jnp.isfinite(tab.l_max), within_l_max, lambda: jnp.ones((26,), bool))
-    mask = legal & free & tab.turn_ok[prev] & tab.pitch_ok & length_ok
+    mask = allowed & free & length_ok
     return mask, tgt
 
 
@@ -465,13 +470,18 @@ def walk_colony(
     plugins: Plugins,
     n_steps: int,
     chunk: int,
+    log_table: bool = False,
 ) -> AntState:
     """Walk a colony (a leading ant axis on ``ants``) until every ant finished or the budget.
 
     Chunks of :func:`walk_chunk` in a ``lax.while_loop`` that stops as soon as no ant is
     walking; :func:`~tgaco_jax.engine.colony.colony_step` calls it once per iteration. Each
-    chunk draws its own steps' numbers (:func:`walk_uniforms`).
+    chunk draws its own steps' numbers (:func:`walk_uniforms`). ``log_table`` (static): the
+    ants read ``log τ`` from a table of every row computed once before the walk
+    (:func:`~tgaco_jax.engine.pheromone.log_tau_table`, the same values), not from the store.
     """
+    if log_table:
+        tau = log_tau_table(tau, ch.log_keep, ch.tau_min)
     n_ants = ants.pos.shape[0]
     chunk = min(chunk, n_steps)  # a chunk longer than the budget would only walk finished ants
     n_chunks = -(-n_steps // chunk)
