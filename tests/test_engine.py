@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from tgaco_jax.engine import pheromone as ph
 from tgaco_jax.engine import walk as W
@@ -510,6 +511,44 @@ def test_walk_step_roulette_picks_the_move_whose_interval_holds_u():
         f = flat(t)
         assert (int(np.asarray(a.visited)[f >> 5]) >> (f & 31)) & 1 == 1
         assert int(a.status) == (REACHED if tuple(t) == (1, 3, 3) else WALKING)
+
+
+@pytest.mark.parametrize(
+    "u, want",
+    [
+        (0.0, 2),  # the first positive weight (zero weights before it are skipped)
+        (0.2499999, 2),  # just below the end of move 2's interval [0, 1/4)
+        (0.25, 7),  # its end: the next positive weight (zero weights between are skipped)
+        (0.6, 7),
+        (0.75, 20),  # the last interval [3/4, 1)
+        (float(np.nextafter(np.float32(1.0), np.float32(0.0))), 20),  # the largest u < 1
+    ],
+)
+def test_roulette_by_hand(u, want):
+    """Weights 1, 2, 1 on moves 2, 7, 20 (cumulative 1/4, 3/4, 1): the move whose interval of
+    the wheel holds u, never a zero weight; with no candidate the (unused) move is 25."""
+    w = np.zeros(26, np.float32)
+    w[[2, 7, 20]] = [1.0, 2.0, 1.0]
+    roulette = jax.jit(W._roulette)
+    mask = jnp.asarray(w > 0)
+    assert int(roulette(jnp.asarray(w), mask, jnp.float32(u))) == want
+    zero = jnp.zeros(26, jnp.float32)
+    assert int(roulette(zero, jnp.zeros(26, bool), jnp.float32(u))) == 25
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    w=hnp.arrays(np.float32, 26, elements=st.floats(0.0, 1.0, width=32)),
+    best=st.integers(0, 25),
+    u=st.sampled_from([0.0, 0.5, float(np.nextafter(np.float32(1.0), np.float32(0.0)))]),
+)
+def test_roulette_never_draws_a_zero_weight(w, best, u):
+    """Any weights with a best of 1 (as move_weights gives) and any u in [0, 1), the largest
+    float32 below 1 included: the move drawn has a positive weight."""
+    w = w.copy()
+    w[best] = 1.0
+    move = int(jax.jit(W._roulette)(jnp.asarray(w), jnp.asarray(w > 0), jnp.float32(u)))
+    assert w[move] > 0
 
 
 def test_walk_step_without_candidates_backtracks_and_keeps_the_dead_mark():

@@ -319,12 +319,16 @@ def move_probabilities(ant: AntState, tab: WalkTables, ch: Choice, tau, plugins:
 
 
 def _roulette(w, mask, u):
-    """The move drawn by the roulette wheel from weights ``w`` with one uniform ``u``."""
+    """The move drawn by the roulette wheel from weights ``w`` with one uniform ``u``: the
+    first move whose cumulative weight exceeds ``u·Σw``, so never a zero weight. The best
+    candidate's weight is 1 (:func:`move_weights`), so ``Σw ≥ 1`` and, with ``u < 1``,
+    ``u·Σw < Σw`` in float32: the last positive weight's interval ends the wheel, and no search
+    for the last candidate is needed. ``mask`` is unused (the weights are zero off it); with
+    no candidate the move is 25, and unused."""
+    del mask
     c = w @ _TRIU  # the cumulative sum as one small matmul (XLA CPU lowers cumsum slowly)
     pick = jnp.sum(c <= u * c[-1])
-    last = 25 - jnp.argmax(mask[::-1])
-    move = jnp.where(pick > 25, last, pick).astype(jnp.int32)
-    return jnp.minimum(move, last)
+    return jnp.minimum(pick, 25).astype(jnp.int32)
 
 
 def walk_step(
