@@ -981,6 +981,61 @@ def test_the_log_table_gives_the_colony_of_the_store_bit_for_bit(monkeypatch, al
     np.testing.assert_array_equal(a.best_cells, b.best_cells)
 
 
+def _log_shapes(jaxpr) -> set:
+    """The output shapes of every ``log`` in a jaxpr and the jaxprs inside it."""
+    out = set()
+    for eqn in jaxpr.eqns:
+        if eqn.primitive.name == "log":
+            out.add(tuple(eqn.outvars[0].aval.shape))
+        for v in eqn.params.values():
+            for sub in v if isinstance(v, list | tuple) else [v]:
+                inner = getattr(sub, "jaxpr", sub)
+                if hasattr(inner, "eqns"):
+                    out |= _log_shapes(inner)
+    return out
+
+
+def test_the_colony_reads_the_log_table_where_the_rule_says(monkeypatch):
+    """paper-20 with 50 ants takes the table: an iteration logs the 8,000 stored τ once and the
+    walk's step takes no log of τ ([50, 26]); with the table ruled out, the step does."""
+    from tgaco_jax.api import prepare_world
+    from tgaco_jax.engine import colony as C
+    from tgaco_jax.params import resolve
+
+    _, world = prepare_world("paper-20")
+    cfg, p, prob = resolve("tgaco", None, {"n_iters": 2}, None)
+    dev = C.device_world(world)
+    state = C.init(jax.random.key(0), dev, prob.device(), p, cfg)
+    shapes = []
+    for reads in (1, 0):
+        monkeypatch.setattr(ph, "LOG_TABLE_READS", reads)
+        step = C.colony_step(dev, prob.device(), p, cfg)
+        shapes.append(_log_shapes(jax.make_jaxpr(step)(state).jaxpr))
+    on, off = shapes
+    assert (8000,) in on and (50, 26) not in on
+    assert (8000,) not in off and (50, 26) in off
+
+
+def test_a_slotted_store_is_counted_by_its_rows_for_the_log_table(monkeypatch):
+    """ACO on paper-20 with 8 ants, 6 iterations and 60 steps keeps 6·9·61 = 3,294 rows plus
+    the spare τ0 row: 3,295·26 = 85,670 table entries (not the 8,000 cells' 208,000). The
+    bound is 8 ants·26·20 = 4,160 per unit of LOG_TABLE_READS: 85,660 / 4,160 puts it 10
+    below the entries (no table; without the spare row it would be), 30 puts it between the
+    rows' and the cells' count (a table; counting cells there would say no)."""
+    from tgaco_jax.api import prepare_world
+    from tgaco_jax.engine import colony as C
+    from tgaco_jax.params import resolve
+
+    _, world = prepare_world("paper-20")
+    cfg, _, _ = resolve("aco", None, {"n_iters": 6, "n_ants": 8, "max_steps": 60}, None)
+    dev = C.device_world(world)
+    assert ph.store_capacity(ph.EDGE, 8000, 6, 8, 60) == 6 * 9 * 61
+    monkeypatch.setattr(ph, "LOG_TABLE_READS", 85_660 / 4_160)
+    assert not C.uses_log_table(dev, cfg)
+    monkeypatch.setattr(ph, "LOG_TABLE_READS", 30)
+    assert C.uses_log_table(dev, cfg)
+
+
 def test_memory_estimate_of_aco_on_a_62m_map_uses_the_slotted_store():
     """On a 62 M-cell map the edge pheromone is slotted: its estimate is a fraction of the
     dense 26 values a cell (6.5 GB) and the run fits in 3 GB."""
