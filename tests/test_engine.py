@@ -933,34 +933,10 @@ def test_slotted_rows_one_per_new_cell_in_order():
     np.testing.assert_array_equal(st.slot, [3, -1, -1, 0, -1, -1, -1, 1, -1, 2])
 
 
-def test_slotted_edge_store_gives_the_dense_colony_bit_for_bit(monkeypatch):
-    """ACO with the edge pheromone in a slotted store (rows only for cells that received a
-    deposit) runs the same colony as with the dense [N, 26] store, bit for bit."""
-    from tgaco_jax.api import prepare_world
-    from tgaco_jax.engine import colony as C
-    from tgaco_jax.params import resolve
-
-    _, world = prepare_world("paper-20")
-    cfg, p, prob = resolve("aco", None, {"n_iters": 6, "n_ants": 8, "max_steps": 60}, None)
-    dev = C.device_world(world)
-    outs = []
-    for share in (ph.SLOTTED_SHARE, 0.0):
-        monkeypatch.setattr(ph, "SLOTTED_SHARE", share)
-        cap = ph.store_capacity(ph.EDGE, world.occupancy.size, 6, 8, 60)
-        assert (cap > 0) == (share > 0)
-        run = jax.jit(lambda k, d, pr, pa: C.run(k, d, pr, pa, cfg))  # a fresh trace each
-        outs.append(jax.device_get(run(jax.random.key(1), dev, prob.device(), p)))
-    a, b = outs
-    assert np.isfinite(a.best_objective)
-    for name, v in a.history.items():
-        np.testing.assert_array_equal(v, b.history[name], err_msg=name)
-    np.testing.assert_array_equal(a.best_cells, b.best_cells)
-
-
-@pytest.mark.parametrize("algorithm", ["tgaco", "aco"])
-def test_the_log_table_gives_the_colony_of_the_store_bit_for_bit(monkeypatch, algorithm):
-    """Walks that read log τ from the table computed once an iteration (node store; the
-    slotted edge store of ACO) run the same colony as walks that read the store, bit for bit."""
+def _same_colony_either_way(monkeypatch, algorithm, name, values, switched):
+    """The small paper-20 colony (8 ants, 6 iterations, 60 steps) run with ``ph.<name>`` set to
+    each of two values: the same run bit for bit. ``switched(world, dev, cfg, value)`` checks
+    that the value switches what it should."""
     from tgaco_jax.api import prepare_world
     from tgaco_jax.engine import colony as C
     from tgaco_jax.params import resolve
@@ -969,16 +945,39 @@ def test_the_log_table_gives_the_colony_of_the_store_bit_for_bit(monkeypatch, al
     cfg, p, prob = resolve(algorithm, None, {"n_iters": 6, "n_ants": 8, "max_steps": 60}, None)
     dev = C.device_world(world)
     outs = []
-    for reads in (10**6, 0):
-        monkeypatch.setattr(ph, "LOG_TABLE_READS", reads)
-        assert C.uses_log_table(dev, cfg) == (reads > 0)
+    for value in values:
+        monkeypatch.setattr(ph, name, value)
+        switched(world, dev, cfg, value)
         run = jax.jit(lambda k, d, pr, pa: C.run(k, d, pr, pa, cfg))  # a fresh trace each
         outs.append(jax.device_get(run(jax.random.key(1), dev, prob.device(), p)))
     a, b = outs
     assert np.isfinite(a.best_objective)
-    for name, v in a.history.items():
-        np.testing.assert_array_equal(v, b.history[name], err_msg=name)
+    for key, v in a.history.items():
+        np.testing.assert_array_equal(v, b.history[key], err_msg=key)
     np.testing.assert_array_equal(a.best_cells, b.best_cells)
+
+
+def test_slotted_edge_store_gives_the_dense_colony_bit_for_bit(monkeypatch):
+    """ACO with the edge pheromone in a slotted store (rows only for cells that received a
+    deposit) runs the same colony as with the dense [N, 26] store, bit for bit."""
+
+    def switched(world, dev, cfg, share):
+        cap = ph.store_capacity(ph.EDGE, world.occupancy.size, 6, 8, 60)
+        assert (cap > 0) == (share > 0)
+
+    _same_colony_either_way(monkeypatch, "aco", "SLOTTED_SHARE", (ph.SLOTTED_SHARE, 0.0), switched)
+
+
+@pytest.mark.parametrize("algorithm", ["tgaco", "aco"])
+def test_the_log_table_gives_the_colony_of_the_store_bit_for_bit(monkeypatch, algorithm):
+    """Walks that read log τ from the table computed once an iteration (node store; the
+    slotted edge store of ACO) run the same colony as walks that read the store, bit for bit."""
+    from tgaco_jax.engine import colony as C
+
+    def switched(world, dev, cfg, reads):
+        assert C.uses_log_table(dev, cfg) == (reads > 0)
+
+    _same_colony_either_way(monkeypatch, algorithm, "LOG_TABLE_READS", (10**6, 0), switched)
 
 
 def _log_shapes(jaxpr) -> set:
