@@ -14,7 +14,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -536,7 +536,12 @@ def test_roulette_by_hand(u, want):
     assert int(roulette(zero, jnp.zeros(26, bool), jnp.float32(u))) == 25
 
 
+_FOUND_W = np.zeros(26, np.float32)
+_FOUND_W[[0, 3]] = [0.25000015, 1.0]
+
+
 @settings(max_examples=60, deadline=None)
+@example(w=_FOUND_W, best=1, u=float(np.nextafter(np.float32(1.0), np.float32(0.0))))
 @given(
     w=hnp.arrays(np.float32, 26, elements=st.floats(0.0, 1.0, width=32)),
     best=st.integers(0, 25),
@@ -544,7 +549,9 @@ def test_roulette_by_hand(u, want):
 )
 def test_roulette_never_draws_a_zero_weight(w, best, u):
     """Any weights with a best of 1 (as move_weights gives) and any u in [0, 1), the largest
-    float32 below 1 included: the move drawn has a positive weight."""
+    float32 below 1 included: the move drawn has a positive weight (found by this test: the
+    matmul's cumulative sums may step down past the last candidate, and a draw near 1 then
+    counted into the zero weights behind it)."""
     w = w.copy()
     w[best] = 1.0
     move = int(jax.jit(W._roulette)(jnp.asarray(w), jnp.asarray(w > 0), jnp.float32(u)))

@@ -320,15 +320,19 @@ def move_probabilities(ant: AntState, tab: WalkTables, ch: Choice, tau, plugins:
 
 def _roulette(w, mask, u):
     """The move drawn by the roulette wheel from weights ``w`` with one uniform ``u``: the
-    first move whose cumulative weight exceeds ``u·Σw``, so never a zero weight. The best
-    candidate's weight is 1 (:func:`move_weights`), so ``Σw ≥ 1`` and, with ``u < 1``,
-    ``u·Σw < Σw`` in float32: the last positive weight's interval ends the wheel, and no search
-    for the last candidate is needed. ``mask`` is unused (the weights are zero off it); with
-    no candidate the move is 25, and unused."""
-    del mask
+    first move whose cumulative weight exceeds ``u·Σw``, and always a candidate. The matmul's
+    columns are not all summed in one order (its kernels block them), so the cumulative sums
+    can step down by an ulp where the weights are zero, and a draw near the top can count past
+    the last candidate or stop on a zero weight: such a move becomes the last candidate, as
+    when ``u·Σw`` rounds up to ``Σw``. With no candidate the move is 25, and unused."""
     c = w @ _TRIU  # the cumulative sum as one small matmul (XLA CPU lowers cumsum slowly)
     pick = jnp.sum(c <= u * c[-1])
-    return jnp.minimum(pick, 25).astype(jnp.int32)
+    # the last candidate as a plain max over the move numbers (XLA vectorises it; the argmax
+    # of the reversed mask is a two-output reduction, a tenth of a step at 1,000 ants)
+    last = jnp.max(jnp.where(mask, jnp.arange(26, dtype=jnp.int32), -1))
+    last = jnp.where(last < 0, 25, last)
+    move = jnp.minimum(pick, last).astype(jnp.int32)
+    return jnp.where(mask[move], move, last).astype(jnp.int32)
 
 
 def walk_step(
