@@ -536,6 +536,16 @@ def test_roulette_by_hand(u, want):
     assert int(roulette(zero, jnp.zeros(26, bool), jnp.float32(u))) == 25
 
 
+@pytest.mark.parametrize("only", [0, 13, 25])
+def test_roulette_with_one_candidate_draws_it(only):
+    """One candidate (move 0, the first; 13; 25, the last) is drawn for every u."""
+    w = np.zeros(26, np.float32)
+    w[only] = 1.0
+    roulette = jax.jit(W._roulette)
+    for u in (0.0, 0.5, float(np.nextafter(np.float32(1.0), np.float32(0.0)))):
+        assert int(roulette(jnp.asarray(w), jnp.asarray(w > 0), jnp.float32(u))) == only
+
+
 _FOUND_W = np.zeros(26, np.float32)
 _FOUND_W[[0, 3]] = [0.25000015, 1.0]
 
