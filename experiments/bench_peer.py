@@ -27,9 +27,14 @@ OUT = HERE / "results" / "peer.json"
 sys.path.insert(0, str(HERE))
 from bench_plan import _load  # noqa: E402  (the script loader the benchmarks share)
 
+#: The peer's two forms of Eq. (6): products of tables (the faster: the ratios' baseline) and
+#: log space (the engine's arithmetic).
+VARIANTS = ("tables", "log")
 
-def batch_child(n: int) -> None:
-    """64 colonies of paper-30 in one plan_many call on every device here; prints JSON."""
+
+def batch_child(n: int, reps: int) -> None:
+    """64 colonies of paper-30 in one plan_many call on every device here, ``reps`` times
+    after a compiling call; prints JSON with the median wall time."""
     import jax
 
     import tgaco_jax as tj
@@ -39,19 +44,26 @@ def batch_child(n: int) -> None:
     starts, goals = [world.start] * n, [world.goal] * n
     seeds = list(range(n))
     tj.plan_many("paper-30", starts, goals, seeds=seeds, devices=jax.devices())  # compile
-    t0 = time.perf_counter()
-    res = tj.plan_many("paper-30", starts, goals, seeds=seeds, devices=jax.devices())
-    dt = time.perf_counter() - t0
+    walls = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        res = tj.plan_many("paper-30", starts, goals, seeds=seeds, devices=jax.devices())
+        walls.append(time.perf_counter() - t0)
+    dt = statistics.median(walls)
     steps = sum(r.extras["useful_ant_steps"] for r in res)
-    print(json.dumps({"devices": len(jax.devices()), "wall_s": dt, "useful_steps": steps}))
+    print(
+        json.dumps(
+            {"devices": len(jax.devices()), "wall_s": dt, "walls_s": walls, "useful_steps": steps}
+        )
+    )
 
 
-def _batch(n: int, devices: int) -> dict:
+def _batch(n: int, devices: int, reps: int) -> dict:
     env = dict(os.environ)
     if devices > 1:
         env["XLA_FLAGS"] = f"--xla_force_host_platform_device_count={devices}"
     p = subprocess.run(
-        [sys.executable, __file__, "--batch-child", str(n)],
+        [sys.executable, __file__, "--batch-child", str(n), "--seeds", str(reps)],
         capture_output=True,
         text=True,
         env=env,
@@ -67,7 +79,7 @@ def main(argv=None) -> int:
     ap.add_argument("--batch-child", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.batch_child:
-        batch_child(args.batch_child)
+        batch_child(args.batch_child, args.seeds)
         return 0
     peer = _load("numba_tgaco")
     if not peer.available():
@@ -84,40 +96,52 @@ def main(argv=None) -> int:
         _, world = prepare_world(name)
         cfg = Config(n_ants=ants)
         peer.warm_up(world, cfg)
-        nb = [peer.run(world, cfg, seed=s) for s in range(args.seeds)]
         plan_colony(world, config={"n_ants": ants}, seed=0)  # compile
-        jx = [plan_colony(world, config={"n_ants": ants}, seed=s) for s in range(args.seeds)]
-        t_nb = statistics.median(r.runtime_s for r in nb)
+        nb: dict[str, list] = {v: [] for v in VARIANTS}
+        jx = []
+        for s in range(args.seeds):  # interleaved, so that the machine's moods hit all three
+            for v in VARIANTS:
+                nb[v].append(peer.run(world, cfg, seed=s, variant=v))
+            jx.append(plan_colony(world, config={"n_ants": ants}, seed=s))
+        t_nb = {v: statistics.median(r.runtime_s for r in nb[v]) for v in VARIANTS}
+        r_nb = {v: statistics.median(r.ant_steps / r.runtime_s for r in nb[v]) for v in VARIANTS}
         t_jx = statistics.median(r.runtime_s for r in jx)
-        r_nb = statistics.median(r.ant_steps / r.runtime_s for r in nb)
         r_jx = statistics.median(r.extras["useful_ant_steps"] / r.runtime_s for r in jx)
-        f_nb = statistics.mean(r.objective for r in nb)
+        f_nb = statistics.mean(r.objective for r in nb["tables"])
         f_jx = statistics.mean(r.objective for r in jx)
         record.append(
             {
                 "map": name,
                 "ants": ants,
                 "jax_s": t_jx,
-                "numba_s": t_nb,
                 "jax_steps_per_s": r_jx,
-                "numba_steps_per_s": r_nb,
                 "jax_f": f_jx,
+                "numba_s": t_nb["tables"],
+                "numba_steps_per_s": r_nb["tables"],
                 "numba_f": f_nb,
+                "numba_log_s": t_nb["log"],
+                "numba_log_steps_per_s": r_nb["log"],
+                "numba_log_f": statistics.mean(r.objective for r in nb["log"]),
             }
         )
         rows.append(
-            f"| {name} | {ants} | {t_jx:.3f} | {r_jx / 1e6:.2f} M | {t_nb:.4f} | {r_nb / 1e6:.1f} M "
-            f"| **{r_jx / r_nb:.2f}x** | {f_jx:.1f} / {f_nb:.1f} |"
+            f"| {name} | {ants} | {t_jx:.3f} | {r_jx / 1e6:.2f} M | {t_nb['tables']:.4f} | "
+            f"{r_nb['tables'] / 1e6:.1f} M | **{r_jx / r_nb['tables']:.2f}x** | "
+            f"{t_nb['log']:.4f} | {r_jx / r_nb['log']:.2f}x | {f_jx:.1f} / {f_nb:.1f} |"
         )
         print(rows[-1], flush=True)
     # 64 colonies in one call, against the peer's per-colony time on paper-30 (50 ants)
     _, world = prepare_world("paper-30")
-    nb = [peer.run(world, Config(), seed=s) for s in range(args.seeds)]
-    per_colony_nb = statistics.median(r.runtime_s for r in nb)
-    batch = {d: _batch(64, d) for d in (1, 2)}
+    nb = {v: [] for v in VARIANTS}
+    for s in range(args.seeds):
+        for v in VARIANTS:
+            nb[v].append(peer.run(world, Config(), seed=s, variant=v))
+    per_colony_nb = {v: statistics.median(r.runtime_s for r in nb[v]) for v in VARIANTS}
+    batch = {d: _batch(64, d, args.seeds) for d in (1, 2)}
     for b in batch.values():
         b["per_colony_s"] = b["wall_s"] / 64
-        b["vs_numba"] = per_colony_nb / b["per_colony_s"]
+        b["vs_numba"] = per_colony_nb["tables"] / b["per_colony_s"]
+        b["vs_numba_log"] = per_colony_nb["log"] / b["per_colony_s"]
     text = "\n".join(
         [
             "## Throughput against a compiled peer (numba, one thread)",
@@ -125,18 +149,24 @@ def main(argv=None) -> int:
             f"Command: `python experiments/bench_peer.py --seeds {args.seeds}`. Machine: "
             f"{env['processor']}, {env['cpu_count']} cores; jax {env['jax']}, numba "
             f"{peer.numba.__version__}. Both run faithful TGACO (DESIGN §3), 50 iterations, "
-            "steady (after compilation), median over seeds; numba is `experiments/numba_tgaco.py` "
-            "(loops per ant, marks cleared by what a walk entered).",
+            "steady (after compilation), median over seeds, the engine and both peers "
+            "interleaved seed by seed; numba is `experiments/numba_tgaco.py` (loops per ant, "
+            "marks cleared by what a walk entered; Eq. 6 as products of tables, and in log "
+            "space as the engine computes it: the same walks).",
             "",
-            "| map | ants | JAX s | JAX useful ant-steps/s | numba s | numba ant-steps/s | JAX / numba (steps/s) | mean f JAX / numba |",
-            "|---|---:|---:|---:|---:|---:|---:|---:|",
+            "| map | ants | JAX s | JAX useful ant-steps/s | numba s | numba ant-steps/s "
+            "| JAX / numba (steps/s) | numba, log space, s | JAX / numba, log space "
+            "| mean f JAX / numba |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
             *rows,
             "",
-            f"A batch of 64 colonies on paper-30 (50 x 50, one `plan_many` call, 64 seeds): "
-            f"1 device {batch[1]['per_colony_s']:.4f} s a colony, 2 devices "
-            f"{batch[2]['per_colony_s']:.4f} s; numba {per_colony_nb:.4f} s a colony on one core: "
+            f"A batch of 64 colonies on paper-30 (50 x 50, one `plan_many` call, 64 seeds; the "
+            f"median of {args.seeds} calls): 1 device {batch[1]['per_colony_s']:.4f} s a colony, "
+            f"2 devices {batch[2]['per_colony_s']:.4f} s; numba {per_colony_nb['tables']:.4f} s "
+            f"a colony on one core ({per_colony_nb['log']:.4f} s in log space): "
             f"**{batch[1]['vs_numba']:.2f}x** (1 device) and **{batch[2]['vs_numba']:.2f}x** "
-            "(2 devices) of the peer's per-colony throughput.",
+            f"(2 devices) of the peer's per-colony throughput ({batch[1]['vs_numba_log']:.2f}x "
+            f"and {batch[2]['vs_numba_log']:.2f}x of the log-space peer's).",
         ]
     )
     print(text)
@@ -148,7 +178,8 @@ def main(argv=None) -> int:
                 "seeds": args.seeds,
                 "rows": record,
                 "batch": batch,
-                "numba_per_colony_s": per_colony_nb,
+                "numba_per_colony_s": per_colony_nb["tables"],
+                "numba_log_per_colony_s": per_colony_nb["log"],
                 "markdown": text,
             },
             indent=1,

@@ -6,10 +6,15 @@ kept for the walk, Eq. 11's deposit, the turn/pitch/L_max candidate rule, the le
 of the map computed once), written the way a performance-minded researcher would write it
 for a CPU: plain loops over iterations, ants, steps and the 26 moves, compiled by numba to
 machine code, with the engine's own shortcuts (the heuristic from a table, lazy evaporation:
-only deposited cells are touched; the marks of a walk cleared by the cells it entered). It is benchmark-only (the optional ``bench`` extra: ``pip install -e .[bench]``), never
-imported by the package.
+only deposited cells are touched; the marks of a walk cleared by the cells it entered; the
+turn and pitch limits in the legal-move word) and the ant's cell tracked by its moves (no
+divisions a step). By default (``variant="tables"``) Eq. (6)'s weights are products of
+tables, with no log or exp a candidate: 1.7–1.8x faster than the engine's log-space
+arithmetic in the same loops (``variant="log"``), on the same walks. It is benchmark-only
+(the optional ``bench`` extra: ``pip install -e .[bench]``), never imported by the package.
 
     python experiments/numba_tgaco.py --map paper-20 [--seeds 3] [--ants 50 --iters 50]
+        [--variant tables|log]
 
 Its random stream is NumPy's inside numba (``np.random.seed``): a seed repeats its path, but
 only distributions can agree with the engine.
@@ -57,12 +62,13 @@ class NumbaResult(NamedTuple):
 
 
 @_njit(inline="always")
-def _deposit(tau, last, c, amount, t, keep, tau_min, tau_max):
+def _deposit(tau, tau_a, alpha, last, c, amount, t, keep, tau_min, tau_max):
     if last[c] <= t:  # first deposit on c this iteration: bring it up to date
         age = t - last[c]
         tau[c] = max(tau[c] * keep**age, tau_min) * keep
         last[c] = t + 1
     tau[c] = min(tau[c] + amount, tau_max)
+    tau_a[c] = tau[c] ** alpha  # τ^α as of iteration last[c]: the table of the linear form
 
 
 @_njit(nogil=True)
@@ -72,8 +78,7 @@ def _kernel(
     shape,  # int64[3]
     start,  # int64
     goal,  # int64
-    turn_ok,  # bool[27, 26]
-    pitch_ok,  # bool[26]
+    limit,  # uint32[27]: the moves within the turn limit after move prev and the pitch limit
     lengths,  # float64[26]
     turn_deg,  # float64[27, 27]
     moves_xyz,  # int64[26, 3]
@@ -84,6 +89,7 @@ def _kernel(
     n_steps,
     n_early,
     seed,
+    tables,  # bool: Eq. (6) as products of tables (see run()), else in log space as the engine
 ):
     np.random.seed(seed)
     alpha, beta, rho, q, tau0, tau_min, tau_max = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
@@ -91,11 +97,18 @@ def _kernel(
     n = legal.shape[0]
     Y, Z = shape[1], shape[2]
     gx, gy, gz = goal // (Y * Z), (goal // Z) % Y, goal % Z
+    sx, sy, sz = start // (Y * Z), (start // Z) % Y, start % Z
     tau = np.full(n, tau0)
     last = np.zeros(n, np.int64)  # the iteration each cell's τ is up to date for
     keep = 1.0 - rho
     log_keep = math.log(keep) if keep > 0 else -1e30
     log_tmin = math.log(max(tau_min, 1e-30))
+    # the tables of the linear form of Eq. (6): τ^α of every cell as of its last deposit, the
+    # decay keep^(α·age) by age, τ_min^α, and η^β by move and C_G − S_G
+    tau_a = np.full(n, tau0**alpha)
+    kpow = np.exp(alpha * log_keep * np.arange(n_iters + 2))
+    tmin_a = tau_min**alpha if tau_min > 0 else 0.0
+    eta_b = np.exp(beta * log_eta)
     mark = np.zeros(n, np.uint8)  # on the path or dead, this walk
     cells = np.zeros((n_ants, n_steps + 1), np.int64)
     mvs = np.zeros((n_ants, n_steps + 1), np.int64)
@@ -118,17 +131,17 @@ def _kernel(
             n_ent = 0
             dist = 0.0
             reached = False
+            pos = start
+            x, y, z = sx, sy, sz
             for _ in range(n_steps):
                 total += 1
-                pos = cells[a, d]
                 prev = mvs[a, d]
-                x, y, z = pos // (Y * Z), (pos // Z) % Y, pos % Z
                 cg = abs(gx - x) + abs(gy - y) + abs(gz - z)
-                bits = legal[pos]
+                bits = legal[pos] & limit[prev]
                 wmax = -np.inf
                 for m in range(26):
                     w[m] = -np.inf
-                    if not (bits >> m) & 1 or not turn_ok[prev, m] or not pitch_ok[m]:
+                    if not (bits >> m) & 1:
                         continue
                     nb = pos + off[m]
                     if mark[nb]:
@@ -143,23 +156,52 @@ def _kernel(
                         octile = hi + sqrt2m1 * mid + sqrt3m2 * lo
                         if dist + lengths[m] + octile > l_max:
                             continue
-                    # log η of Eqs. (8)-(9) from a table: C_G − S_G is -3..3
-                    le = log_eta[m, cg - (rx + ry + rz) + 3]
-                    # lazy evaporation: τ decays by its age, floored at τ_min, in log space
-                    lt = math.log(max(tau[nb], 1e-30)) + (t - last[nb]) * log_keep
-                    w[m] = alpha * max(lt, log_tmin) + beta * le
+                    k = cg - (rx + ry + rz) + 3  # C_G − S_G + 3 (Eqs. 8-9), 0..6
+                    if tables:  # τ^α decayed by its age, floored, times η^β: no log, no exp
+                        w[m] = max(tau_a[nb] * kpow[t - last[nb]], tmin_a) * eta_b[m, k]
+                    else:  # lazy evaporation in log space, log η from a table
+                        lt = math.log(max(tau[nb], 1e-30)) + (t - last[nb]) * log_keep
+                        w[m] = alpha * max(lt, log_tmin) + beta * log_eta[m, k]
                     if w[m] > wmax:
                         wmax = w[m]
                 if wmax == -np.inf:  # stuck: backtrack (the cell stays marked: dead)
                     if d == 0:
                         break
-                    dist -= lengths[mvs[a, d]]
+                    dist -= lengths[prev]
+                    pos -= off[prev]
+                    x -= moves_xyz[prev, 0]
+                    y -= moves_xyz[prev, 1]
+                    z -= moves_xyz[prev, 2]
                     d -= 1
                     continue
                 s = 0.0
-                for m in range(26):
-                    w[m] = math.exp(w[m] - wmax) if w[m] > -np.inf else 0.0
-                    s += w[m]
+                if tables:
+                    for m in range(26):
+                        if w[m] > -np.inf:
+                            s += w[m]
+                    if not 0.0 < s < np.inf:  # the products under- or overflowed: log space
+                        lw = np.full(26, -np.inf)
+                        for m in range(26):
+                            if w[m] > -np.inf:
+                                nb = pos + off[m]
+                                lt = math.log(max(tau[nb], 1e-30)) + (t - last[nb]) * log_keep
+                                rx = abs(gx - x - moves_xyz[m, 0])
+                                ry = abs(gy - y - moves_xyz[m, 1])
+                                rz = abs(gz - z - moves_xyz[m, 2])
+                                k = cg - (rx + ry + rz) + 3
+                                lw[m] = alpha * max(lt, log_tmin) + beta * log_eta[m, k]
+                        wmax = lw.max()
+                        s = 0.0
+                        for m in range(26):
+                            w[m] = math.exp(lw[m] - wmax) if w[m] > -np.inf else 0.0
+                            s += w[m]
+                    else:
+                        for m in range(26):
+                            w[m] = max(w[m], 0.0)
+                else:
+                    for m in range(26):
+                        w[m] = math.exp(w[m] - wmax) if w[m] > -np.inf else 0.0
+                        s += w[m]
                 u = np.random.random() * s
                 c = 0.0
                 pick = -1
@@ -170,6 +212,10 @@ def _kernel(
                         if c > u:
                             break
                 nb = pos + off[pick]
+                pos = nb
+                x += moves_xyz[pick, 0]
+                y += moves_xyz[pick, 1]
+                z += moves_xyz[pick, 2]
                 d += 1
                 cells[a, d] = nb
                 mvs[a, d] = pick
@@ -203,17 +249,53 @@ def _kernel(
         if t < n_early:
             if best_depth >= 0:
                 for i in range(best_depth + 1):
-                    _deposit(tau, last, best_cells[i], q / best_f, t, keep, tau_min, tau_max)
+                    _deposit(
+                        tau,
+                        tau_a,
+                        alpha,
+                        last,
+                        best_cells[i],
+                        q / best_f,
+                        t,
+                        keep,
+                        tau_min,
+                        tau_max,
+                    )
         else:
             for a in range(n_ants):
                 if fval[a] < np.inf:
                     for i in range(depth[a] + 1):
-                        _deposit(tau, last, cells[a, i], q / fval[a], t, keep, tau_min, tau_max)
+                        _deposit(
+                            tau,
+                            tau_a,
+                            alpha,
+                            last,
+                            cells[a, i],
+                            q / fval[a],
+                            t,
+                            keep,
+                            tau_min,
+                            tau_max,
+                        )
     return best_f, best_cells, best_depth, total
 
 
-def run(world, config: Config | None = None, seed: int = 0, params=None) -> NumbaResult:
-    """Faithful TGACO with numba on a prepared :class:`~tgaco_jax.world.World`."""
+def run(
+    world, config: Config | None = None, seed: int = 0, params=None, variant: str = "tables"
+) -> NumbaResult:
+    """Faithful TGACO with numba on a prepared :class:`~tgaco_jax.world.World`.
+
+    ``variant``: ``"tables"`` (the default, the faster) computes Eq. (6)'s weights as products
+    of tables, ``max(τ^α · keep^(α·age), τ_min^α) · η^β``: τ^α of a cell is kept beside τ at
+    each deposit, the decay by age and η^β (by move and ``C_G − S_G``) are tables of the run,
+    so a candidate costs two reads and two products, no log and no exp; a step whose products
+    under- or overflow (never with the paper's parameters) falls back to log space.
+    ``"log"`` computes them in log space as the engine does (``α·log τ + β·log η``, one log and
+    one exp a candidate). Both draw one number a forward step in the same order, so a seed
+    gives both the same walks up to the rounding of the weights.
+    """
+    if variant not in ("tables", "log"):
+        raise ValueError(f"variant must be 'tables' or 'log', got {variant!r}")
     if numba is None:
         raise RuntimeError("numba is not installed: pip install -e .[bench]")
     cfg = config or Config()
@@ -227,6 +309,8 @@ def run(world, config: Config | None = None, seed: int = 0, params=None) -> Numb
         [TURN_EXT[:26, :26] <= p["max_turn_deg"] + ANGLE_TOL_DEG, np.ones((1, 26), bool)]
     )
     pitch_ok = MOVE_PITCH_DEG <= p["max_pitch_deg"] + ANGLE_TOL_DEG
+    bit = np.left_shift(np.uint32(1), np.arange(26, dtype=np.uint32))
+    limit = np.where(turn_ok & pitch_ok, bit, np.uint32(0)).sum(axis=1).astype(np.uint32)
     l_max = float(p["l_max"]) + LENGTH_TOL  # the engine's tolerance
     pv = np.array(
         [
@@ -259,8 +343,7 @@ def run(world, config: Config | None = None, seed: int = 0, params=None) -> Numb
         shape,
         flat(world.start),
         flat(world.goal),
-        turn_ok,
-        pitch_ok,
+        limit,
         MOVE_LENGTHS.astype(np.float64),
         TURN_EXT.astype(np.float64),
         MOVES.astype(np.int64),
@@ -271,6 +354,7 @@ def run(world, config: Config | None = None, seed: int = 0, params=None) -> Numb
         n_steps,
         n_early,
         int(seed),
+        variant == "tables",
     )
     t0 = time.perf_counter()
     best_f, best_cells, best_depth, total = _kernel(*args)
@@ -297,6 +381,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--ants", type=int, default=Config.n_ants)
     ap.add_argument("--iters", type=int, default=Config.n_iters)
+    ap.add_argument("--variant", choices=("tables", "log"), default="tables")
     a = ap.parse_args(argv)
     if not available():
         print("numba is not installed: pip install -e .[bench]", file=sys.stderr)
@@ -308,7 +393,7 @@ def main(argv=None) -> int:
     cfg = Config(n_ants=a.ants, n_iters=a.iters)
     print(f"compile {warm_up(world, cfg):.2f} s")
     for s in range(a.seeds):
-        r = run(world, cfg, seed=s)
+        r = run(world, cfg, seed=s, variant=a.variant)
         bad = check_path(r.path, world) if r.success else "no path"
         print(
             f"seed {s}: f {r.objective:.2f}, {r.runtime_s:.4f} s, {r.ant_steps} ant-steps "
