@@ -71,213 +71,225 @@ def _deposit(tau, tau_a, alpha, last, c, amount, t, keep, tau_min, tau_max):
     tau_a[c] = tau[c] ** alpha  # τ^α as of iteration last[c]: the table of the linear form
 
 
-@_njit(nogil=True)
-def _kernel(
-    legal,  # uint32[N]
-    off,  # int64[26]
-    shape,  # int64[3]
-    start,  # int64
-    goal,  # int64
-    limit,  # uint32[27]: the moves within the turn limit after move prev and the pitch limit
-    lengths,  # float64[26]
-    turn_deg,  # float64[27, 27]
-    moves_xyz,  # int64[26, 3]
-    p,  # float64[]: alpha beta rho q tau0 tau_min tau_max mu1 mu2 lambda1 lambda2 l_max
-    log_eta,  # float64[26, 7]: log η of move m when C_G − S_G = k − 3
-    n_ants,
-    n_iters,
-    n_steps,
-    n_early,
-    seed,
-    tables,  # bool: Eq. (6) as products of tables (see run()), else in log space as the engine
-):
-    np.random.seed(seed)
-    alpha, beta, rho, q, tau0, tau_min, tau_max = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
-    lam1, lam2, l_max = p[9], p[10], p[11]  # mu1, mu2 (p[7], p[8]) are in log_eta
-    n = legal.shape[0]
-    Y, Z = shape[1], shape[2]
-    gx, gy, gz = goal // (Y * Z), (goal // Z) % Y, goal % Z
-    sx, sy, sz = start // (Y * Z), (start // Z) % Y, start % Z
-    tau = np.full(n, tau0)
-    last = np.zeros(n, np.int64)  # the iteration each cell's τ is up to date for
-    keep = 1.0 - rho
-    log_keep = math.log(keep) if keep > 0 else -1e30
-    log_tmin = math.log(max(tau_min, 1e-30))
-    # the tables of the linear form of Eq. (6): τ^α of every cell as of its last deposit, the
-    # decay keep^(α·age) by age, τ_min^α, and η^β by move and C_G − S_G
-    tau_a = np.full(n, tau0**alpha)
-    kpow = np.exp(alpha * log_keep * np.arange(n_iters + 2))
-    tmin_a = tau_min**alpha if tau_min > 0 else 0.0
-    eta_b = np.exp(beta * log_eta)
-    mark = np.zeros(n, np.uint8)  # on the path or dead, this walk
-    cells = np.zeros((n_ants, n_steps + 1), np.int64)
-    mvs = np.zeros((n_ants, n_steps + 1), np.int64)
-    depth = np.zeros(n_ants, np.int64)
-    fval = np.full(n_ants, np.inf)
-    entered = np.zeros(n_steps + 1, np.int64)
-    best_f = np.inf
-    best_cells = np.zeros(n_steps + 1, np.int64)
-    best_depth = -1
-    w = np.zeros(26)
-    total = 0
-    sqrt2m1 = math.sqrt(2.0) - 1.0
-    sqrt3m2 = math.sqrt(3.0) - math.sqrt(2.0)
-    for t in range(n_iters):
-        for a in range(n_ants):
-            d = 0
-            cells[a, 0] = start
-            mvs[a, 0] = 26  # NO_MOVE
-            mark[start] = 1
-            n_ent = 0
-            dist = 0.0
-            reached = False
-            pos = start
-            x, y, z = sx, sy, sz
-            for _ in range(n_steps):
-                total += 1
-                prev = mvs[a, d]
-                cg = abs(gx - x) + abs(gy - y) + abs(gz - z)
-                bits = legal[pos] & limit[prev]
-                wmax = -np.inf
-                for m in range(26):
-                    w[m] = -np.inf
-                    if not (bits >> m) & 1:
-                        continue
-                    nb = pos + off[m]
-                    if mark[nb]:
-                        continue
-                    rx = abs(gx - x - moves_xyz[m, 0])
-                    ry = abs(gy - y - moves_xyz[m, 1])
-                    rz = abs(gz - z - moves_xyz[m, 2])
-                    if l_max < np.inf:
-                        hi = max(rx, max(ry, rz))
-                        lo = min(rx, min(ry, rz))
-                        mid = rx + ry + rz - hi - lo
-                        octile = hi + sqrt2m1 * mid + sqrt3m2 * lo
-                        if dist + lengths[m] + octile > l_max:
-                            continue
-                    k = cg - (rx + ry + rz) + 3  # C_G − S_G + 3 (Eqs. 8-9), 0..6
-                    if tables:  # τ^α decayed by its age, floored, times η^β: no log, no exp
-                        w[m] = max(tau_a[nb] * kpow[t - last[nb]], tmin_a) * eta_b[m, k]
-                    else:  # lazy evaporation in log space, log η from a table
-                        lt = math.log(max(tau[nb], 1e-30)) + (t - last[nb]) * log_keep
-                        w[m] = alpha * max(lt, log_tmin) + beta * log_eta[m, k]
-                    if w[m] > wmax:
-                        wmax = w[m]
-                if wmax == -np.inf:  # stuck: backtrack (the cell stays marked: dead)
-                    if d == 0:
-                        break
-                    dist -= lengths[prev]
-                    pos -= off[prev]
-                    x -= moves_xyz[prev, 0]
-                    y -= moves_xyz[prev, 1]
-                    z -= moves_xyz[prev, 2]
-                    d -= 1
-                    continue
-                s = 0.0
-                if tables:
+def _make_kernel(tables: bool):
+    """The colony's kernel with Eq. (6) as products of tables (``tables``) or in log space.
+
+    ``tables`` is a constant of the compiled code (numba freezes a closure's variables), so
+    each kernel holds only its own form's branches.
+    """
+
+    @_njit(nogil=True)
+    def kernel(
+        legal,  # uint32[N]
+        off,  # int64[26]
+        shape,  # int64[3]
+        start,  # int64
+        goal,  # int64
+        limit,  # uint32[27]: the moves within the turn limit after move prev and the pitch limit
+        lengths,  # float64[26]
+        turn_deg,  # float64[27, 27]
+        moves_xyz,  # int64[26, 3]
+        p,  # float64[]: alpha beta rho q tau0 tau_min tau_max mu1 mu2 lambda1 lambda2 l_max
+        log_eta,  # float64[26, 7]: log η of move m when C_G − S_G = k − 3
+        n_ants,
+        n_iters,
+        n_steps,
+        n_early,
+        seed,
+    ):
+        np.random.seed(seed)
+        alpha, beta, rho, q, tau0, tau_min, tau_max = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+        lam1, lam2, l_max = p[9], p[10], p[11]  # mu1, mu2 (p[7], p[8]) are in log_eta
+        n = legal.shape[0]
+        Y, Z = shape[1], shape[2]
+        gx, gy, gz = goal // (Y * Z), (goal // Z) % Y, goal % Z
+        sx, sy, sz = start // (Y * Z), (start // Z) % Y, start % Z
+        tau = np.full(n, tau0)
+        last = np.zeros(n, np.int64)  # the iteration each cell's τ is up to date for
+        keep = 1.0 - rho
+        log_keep = math.log(keep) if keep > 0 else -1e30
+        log_tmin = math.log(max(tau_min, 1e-30))
+        # the tables of the linear form of Eq. (6): τ^α of every cell as of its last deposit, the
+        # decay keep^(α·age) by age, τ_min^α, and η^β by move and C_G − S_G
+        tau_a = np.full(n, tau0**alpha)
+        kpow = np.exp(alpha * log_keep * np.arange(n_iters + 2))
+        tmin_a = tau_min**alpha if tau_min > 0 else 0.0
+        eta_b = np.exp(beta * log_eta)
+        mark = np.zeros(n, np.uint8)  # on the path or dead, this walk
+        cells = np.zeros((n_ants, n_steps + 1), np.int64)
+        mvs = np.zeros((n_ants, n_steps + 1), np.int64)
+        depth = np.zeros(n_ants, np.int64)
+        fval = np.full(n_ants, np.inf)
+        entered = np.zeros(n_steps + 1, np.int64)
+        best_f = np.inf
+        best_cells = np.zeros(n_steps + 1, np.int64)
+        best_depth = -1
+        w = np.zeros(26)
+        total = 0
+        sqrt2m1 = math.sqrt(2.0) - 1.0
+        sqrt3m2 = math.sqrt(3.0) - math.sqrt(2.0)
+        for t in range(n_iters):
+            for a in range(n_ants):
+                d = 0
+                cells[a, 0] = start
+                mvs[a, 0] = 26  # NO_MOVE
+                mark[start] = 1
+                n_ent = 0
+                dist = 0.0
+                reached = False
+                pos = start
+                x, y, z = sx, sy, sz
+                for _ in range(n_steps):
+                    total += 1
+                    prev = mvs[a, d]
+                    cg = abs(gx - x) + abs(gy - y) + abs(gz - z)
+                    bits = legal[pos] & limit[prev]
+                    wmax = -np.inf
                     for m in range(26):
-                        if w[m] > -np.inf:
-                            s += w[m]
-                    if not 0.0 < s < np.inf:  # the products under- or overflowed: log space
-                        lw = np.full(26, -np.inf)
+                        w[m] = -np.inf
+                        if not (bits >> m) & 1:
+                            continue
+                        nb = pos + off[m]
+                        if mark[nb]:
+                            continue
+                        rx = abs(gx - x - moves_xyz[m, 0])
+                        ry = abs(gy - y - moves_xyz[m, 1])
+                        rz = abs(gz - z - moves_xyz[m, 2])
+                        if l_max < np.inf:
+                            hi = max(rx, max(ry, rz))
+                            lo = min(rx, min(ry, rz))
+                            mid = rx + ry + rz - hi - lo
+                            octile = hi + sqrt2m1 * mid + sqrt3m2 * lo
+                            if dist + lengths[m] + octile > l_max:
+                                continue
+                        k = cg - (rx + ry + rz) + 3  # C_G − S_G + 3 (Eqs. 8-9), 0..6
+                        if tables:  # τ^α decayed by its age, floored, times η^β: no log, no exp
+                            w[m] = max(tau_a[nb] * kpow[t - last[nb]], tmin_a) * eta_b[m, k]
+                        else:  # lazy evaporation in log space, log η from a table
+                            lt = math.log(max(tau[nb], 1e-30)) + (t - last[nb]) * log_keep
+                            w[m] = alpha * max(lt, log_tmin) + beta * log_eta[m, k]
+                        if w[m] > wmax:
+                            wmax = w[m]
+                    if wmax == -np.inf:  # stuck: backtrack (the cell stays marked: dead)
+                        if d == 0:
+                            break
+                        dist -= lengths[prev]
+                        pos -= off[prev]
+                        x -= moves_xyz[prev, 0]
+                        y -= moves_xyz[prev, 1]
+                        z -= moves_xyz[prev, 2]
+                        d -= 1
+                        continue
+                    s = 0.0
+                    if tables:
                         for m in range(26):
                             if w[m] > -np.inf:
-                                nb = pos + off[m]
-                                lt = math.log(max(tau[nb], 1e-30)) + (t - last[nb]) * log_keep
-                                rx = abs(gx - x - moves_xyz[m, 0])
-                                ry = abs(gy - y - moves_xyz[m, 1])
-                                rz = abs(gz - z - moves_xyz[m, 2])
-                                k = cg - (rx + ry + rz) + 3
-                                lw[m] = alpha * max(lt, log_tmin) + beta * log_eta[m, k]
-                        wmax = lw.max()
-                        s = 0.0
-                        for m in range(26):
-                            w[m] = math.exp(lw[m] - wmax) if w[m] > -np.inf else 0.0
-                            s += w[m]
+                                s += w[m]
+                        if not 0.0 < s < np.inf:  # the products under- or overflowed: log space
+                            lw = np.full(26, -np.inf)
+                            for m in range(26):
+                                if w[m] > -np.inf:
+                                    nb = pos + off[m]
+                                    lt = math.log(max(tau[nb], 1e-30)) + (t - last[nb]) * log_keep
+                                    rx = abs(gx - x - moves_xyz[m, 0])
+                                    ry = abs(gy - y - moves_xyz[m, 1])
+                                    rz = abs(gz - z - moves_xyz[m, 2])
+                                    k = cg - (rx + ry + rz) + 3
+                                    lw[m] = alpha * max(lt, log_tmin) + beta * log_eta[m, k]
+                            wmax = lw.max()
+                            s = 0.0
+                            for m in range(26):
+                                w[m] = math.exp(lw[m] - wmax) if w[m] > -np.inf else 0.0
+                                s += w[m]
+                        else:
+                            for m in range(26):
+                                w[m] = max(w[m], 0.0)
                     else:
                         for m in range(26):
-                            w[m] = max(w[m], 0.0)
-                else:
+                            w[m] = math.exp(w[m] - wmax) if w[m] > -np.inf else 0.0
+                            s += w[m]
+                    u = np.random.random() * s
+                    c = 0.0
+                    pick = -1
                     for m in range(26):
-                        w[m] = math.exp(w[m] - wmax) if w[m] > -np.inf else 0.0
-                        s += w[m]
-                u = np.random.random() * s
-                c = 0.0
-                pick = -1
-                for m in range(26):
-                    if w[m] > 0.0:
-                        pick = m
-                        c += w[m]
-                        if c > u:
-                            break
-                nb = pos + off[pick]
-                pos = nb
-                x += moves_xyz[pick, 0]
-                y += moves_xyz[pick, 1]
-                z += moves_xyz[pick, 2]
-                d += 1
-                cells[a, d] = nb
-                mvs[a, d] = pick
-                mark[nb] = 1
-                entered[n_ent] = nb
-                n_ent += 1
-                dist += lengths[pick]
-                if nb == goal:
-                    reached = True
-                    break
-            # clear the marks of this walk (the cells it entered, and the start)
-            for i in range(n_ent):
-                mark[entered[i]] = 0
-            mark[start] = 0
-            depth[a] = d
-            if reached:
-                ang = 0.0
-                for i in range(1, d):
-                    ang += turn_deg[mvs[a, i], mvs[a, i + 1]]
-                fval[a] = lam1 * dist + lam2 * ang
-            else:
-                fval[a] = np.inf
-        for a in range(n_ants):
-            if fval[a] < best_f:
-                best_f = fval[a]
-                best_depth = depth[a]
-                best_cells[: best_depth + 1] = cells[a, : best_depth + 1]
-        # Eqs. (10)-(11), lazily (as the engine does): only the deposited cells are touched;
-        # each is brought up to date (decayed by its age, floored, evaporated once more)
-        # before its first deposit of the iteration, then capped
-        if t < n_early:
-            if best_depth >= 0:
-                for i in range(best_depth + 1):
-                    _deposit(
-                        tau,
-                        tau_a,
-                        alpha,
-                        last,
-                        best_cells[i],
-                        q / best_f,
-                        t,
-                        keep,
-                        tau_min,
-                        tau_max,
-                    )
-        else:
+                        if w[m] > 0.0:
+                            pick = m
+                            c += w[m]
+                            if c > u:
+                                break
+                    nb = pos + off[pick]
+                    pos = nb
+                    x += moves_xyz[pick, 0]
+                    y += moves_xyz[pick, 1]
+                    z += moves_xyz[pick, 2]
+                    d += 1
+                    cells[a, d] = nb
+                    mvs[a, d] = pick
+                    mark[nb] = 1
+                    entered[n_ent] = nb
+                    n_ent += 1
+                    dist += lengths[pick]
+                    if nb == goal:
+                        reached = True
+                        break
+                # clear the marks of this walk (the cells it entered, and the start)
+                for i in range(n_ent):
+                    mark[entered[i]] = 0
+                mark[start] = 0
+                depth[a] = d
+                if reached:
+                    ang = 0.0
+                    for i in range(1, d):
+                        ang += turn_deg[mvs[a, i], mvs[a, i + 1]]
+                    fval[a] = lam1 * dist + lam2 * ang
+                else:
+                    fval[a] = np.inf
             for a in range(n_ants):
-                if fval[a] < np.inf:
-                    for i in range(depth[a] + 1):
+                if fval[a] < best_f:
+                    best_f = fval[a]
+                    best_depth = depth[a]
+                    best_cells[: best_depth + 1] = cells[a, : best_depth + 1]
+            # Eqs. (10)-(11), lazily (as the engine does): only the deposited cells are touched;
+            # each is brought up to date (decayed by its age, floored, evaporated once more)
+            # before its first deposit of the iteration, then capped
+            if t < n_early:
+                if best_depth >= 0:
+                    for i in range(best_depth + 1):
                         _deposit(
                             tau,
                             tau_a,
                             alpha,
                             last,
-                            cells[a, i],
-                            q / fval[a],
+                            best_cells[i],
+                            q / best_f,
                             t,
                             keep,
                             tau_min,
                             tau_max,
                         )
-    return best_f, best_cells, best_depth, total
+            else:
+                for a in range(n_ants):
+                    if fval[a] < np.inf:
+                        for i in range(depth[a] + 1):
+                            _deposit(
+                                tau,
+                                tau_a,
+                                alpha,
+                                last,
+                                cells[a, i],
+                                q / fval[a],
+                                t,
+                                keep,
+                                tau_min,
+                                tau_max,
+                            )
+        return best_f, best_cells, best_depth, total
+
+    return kernel
+
+
+#: The two kernels, by variant (each compiles on its first call).
+_KERNELS = {"tables": _make_kernel(True), "log": _make_kernel(False)}
 
 
 def run(
@@ -354,10 +366,9 @@ def run(
         n_steps,
         n_early,
         int(seed),
-        variant == "tables",
     )
     t0 = time.perf_counter()
-    best_f, best_cells, best_depth, total = _kernel(*args)
+    best_f, best_cells, best_depth, total = _KERNELS[variant](*args)
     dt = time.perf_counter() - t0
     if best_depth < 0 or not math.isfinite(best_f):
         path = np.zeros((0, 3), np.int64)
@@ -368,10 +379,12 @@ def run(
 
 
 def warm_up(world, config: Config | None = None) -> float:
-    """Compile the kernel (one short run); returns the seconds it took."""
+    """Compile both kernels (one short run each); returns the seconds it took."""
     cfg = config or Config()
     t0 = time.perf_counter()
-    run(world, Config(n_ants=2, n_iters=1, max_steps=min(8, cfg.steps_for(world.legal.shape))))
+    tiny = Config(n_ants=2, n_iters=1, max_steps=min(8, cfg.steps_for(world.legal.shape)))
+    for variant in _KERNELS:
+        run(world, tiny, variant=variant)
     return time.perf_counter() - t0
 
 
