@@ -33,29 +33,45 @@ VARIANTS = ("tables", "log")
 
 
 def batch_child(n: int, reps: int) -> None:
-    """64 colonies of paper-30 in one plan_many call on every device here, ``reps`` times
-    after a compiling call; prints JSON with the median wall time."""
+    """64 colonies of paper-30 in one plan_many call on every device here, ``reps`` times after
+    a compiling call, each call followed by the peer's colony (both forms, seed = the round):
+    prints JSON with each round's times and the medians."""
     import jax
 
     import tgaco_jax as tj
     from tgaco_jax.api import prepare_world
+    from tgaco_jax.params import Config
 
+    peer = _load("numba_tgaco")
     _, world = prepare_world("paper-30")
+    peer.warm_up(world)
     starts, goals = [world.start] * n, [world.goal] * n
     seeds = list(range(n))
     tj.plan_many("paper-30", starts, goals, seeds=seeds, devices=jax.devices())  # compile
-    walls = []
-    for _ in range(reps):
+    walls, nb = [], {v: [] for v in VARIANTS}
+    for i in range(reps):
         t0 = time.perf_counter()
         res = tj.plan_many("paper-30", starts, goals, seeds=seeds, devices=jax.devices())
         walls.append(time.perf_counter() - t0)
-    dt = statistics.median(walls)
+        for v in VARIANTS:
+            nb[v].append(peer.run(world, Config(), seed=i, variant=v).runtime_s)
     steps = sum(r.extras["useful_ant_steps"] for r in res)
-    print(
-        json.dumps(
-            {"devices": len(jax.devices()), "wall_s": dt, "walls_s": walls, "useful_steps": steps}
-        )
-    )
+    out = {
+        "devices": len(jax.devices()),
+        "wall_s": statistics.median(walls),
+        "walls_s": walls,
+        "per_colony_s": statistics.median(walls) / n,
+        "numba_per_colony_s": {v: nb[v] for v in VARIANTS},
+        # the peer's colony time over the batch's time a colony, round by round
+        "vs_numba": statistics.median(
+            t / (w / n) for t, w in zip(nb["tables"], walls, strict=True)
+        ),
+        "vs_numba_log": statistics.median(
+            t / (w / n) for t, w in zip(nb["log"], walls, strict=True)
+        ),
+        "useful_steps": steps,
+    }
+    print(json.dumps(out))
 
 
 def _batch(n: int, devices: int, reps: int) -> dict:
@@ -107,6 +123,14 @@ def main(argv=None) -> int:
         r_nb = {v: statistics.median(r.ant_steps / r.runtime_s for r in nb[v]) for v in VARIANTS}
         t_jx = statistics.median(r.runtime_s for r in jx)
         r_jx = statistics.median(r.extras["useful_ant_steps"] / r.runtime_s for r in jx)
+        # the ratio of each round's steps/s (the three ran within a second of each other)
+        ratio = {
+            v: statistics.median(
+                (j.extras["useful_ant_steps"] / j.runtime_s) / (k.ant_steps / k.runtime_s)
+                for j, k in zip(jx, nb[v], strict=True)
+            )
+            for v in VARIANTS
+        }
         f_nb = statistics.mean(r.objective for r in nb["tables"])
         f_jx = statistics.mean(r.objective for r in jx)
         record.append(
@@ -122,26 +146,23 @@ def main(argv=None) -> int:
                 "numba_log_s": t_nb["log"],
                 "numba_log_steps_per_s": r_nb["log"],
                 "numba_log_f": statistics.mean(r.objective for r in nb["log"]),
+                "vs_numba": ratio["tables"],
+                "vs_numba_log": ratio["log"],
             }
         )
         rows.append(
             f"| {name} | {ants} | {t_jx:.3f} | {r_jx / 1e6:.2f} M | {t_nb['tables']:.4f} | "
-            f"{r_nb['tables'] / 1e6:.1f} M | **{r_jx / r_nb['tables']:.2f}x** | "
-            f"{t_nb['log']:.4f} | {r_jx / r_nb['log']:.2f}x | {f_jx:.1f} / {f_nb:.1f} |"
+            f"{r_nb['tables'] / 1e6:.1f} M | **{ratio['tables']:.2f}x** | "
+            f"{t_nb['log']:.4f} | {ratio['log']:.2f}x | {f_jx:.1f} / {f_nb:.1f} |"
         )
         print(rows[-1], flush=True)
-    # 64 colonies in one call, against the peer's per-colony time on paper-30 (50 ants)
-    _, world = prepare_world("paper-30")
-    nb = {v: [] for v in VARIANTS}
-    for s in range(args.seeds):
-        for v in VARIANTS:
-            nb[v].append(peer.run(world, Config(), seed=s, variant=v))
-    per_colony_nb = {v: statistics.median(r.runtime_s for r in nb[v]) for v in VARIANTS}
+    # 64 colonies in one call, against the peer's per-colony time on paper-30 (50 ants), the
+    # peer timed in the same child process after each call
     batch = {d: _batch(64, d, args.seeds) for d in (1, 2)}
-    for b in batch.values():
-        b["per_colony_s"] = b["wall_s"] / 64
-        b["vs_numba"] = per_colony_nb["tables"] / b["per_colony_s"]
-        b["vs_numba_log"] = per_colony_nb["log"] / b["per_colony_s"]
+    per_colony_nb = {
+        v: statistics.median(t for b in batch.values() for t in b["numba_per_colony_s"][v])
+        for v in VARIANTS
+    }
     text = "\n".join(
         [
             "## Throughput against a compiled peer (numba, one thread)",
@@ -149,8 +170,8 @@ def main(argv=None) -> int:
             f"Command: `python experiments/bench_peer.py --seeds {args.seeds}`. Machine: "
             f"{env['processor']}, {env['cpu_count']} cores; jax {env['jax']}, numba "
             f"{peer.numba.__version__}. Both run faithful TGACO (DESIGN §3), 50 iterations, "
-            "steady (after compilation), median over seeds, the engine and both peers "
-            "interleaved seed by seed; numba is `experiments/numba_tgaco.py` (loops per ant, "
+            "steady (after compilation), the engine and both peers interleaved seed by seed, "
+            "medians over seeds (the ratios: of each seed's round); numba is `experiments/numba_tgaco.py` (loops per ant, "
             "marks cleared by what a walk entered; Eq. 6 as products of tables, and in log "
             "space as the engine computes it: the same walks).",
             "",
@@ -161,9 +182,10 @@ def main(argv=None) -> int:
             *rows,
             "",
             f"A batch of 64 colonies on paper-30 (50 x 50, one `plan_many` call, 64 seeds; the "
-            f"median of {args.seeds} calls): 1 device {batch[1]['per_colony_s']:.4f} s a colony, "
-            f"2 devices {batch[2]['per_colony_s']:.4f} s; numba {per_colony_nb['tables']:.4f} s "
-            f"a colony on one core ({per_colony_nb['log']:.4f} s in log space): "
+            f"median of {args.seeds} calls, each followed by the peer's colony in the same "
+            f"process): 1 device {batch[1]['per_colony_s']:.4f} s a colony, 2 devices "
+            f"{batch[2]['per_colony_s']:.4f} s; numba {per_colony_nb['tables']:.4f} s a colony "
+            f"on one core ({per_colony_nb['log']:.4f} s in log space): "
             f"**{batch[1]['vs_numba']:.2f}x** (1 device) and **{batch[2]['vs_numba']:.2f}x** "
             f"(2 devices) of the peer's per-colony throughput ({batch[1]['vs_numba_log']:.2f}x "
             f"and {batch[2]['vs_numba_log']:.2f}x of the log-space peer's).",
