@@ -34,8 +34,8 @@ VARIANTS = ("tables", "log")
 
 def batch_child(n: int, reps: int) -> None:
     """64 colonies of paper-30 in one plan_many call on every device here, ``reps`` times after
-    a compiling call, each call followed by the peer's colony (both forms, seed = the round):
-    prints JSON with each round's times and the medians."""
+    a compiling call, each call followed by 8 of the peer's colonies (both forms): prints JSON
+    with each round's times (the peer's: its mean a colony) and the medians."""
     import jax
 
     import tgaco_jax as tj
@@ -53,8 +53,9 @@ def batch_child(n: int, reps: int) -> None:
         t0 = time.perf_counter()
         res = tj.plan_many("paper-30", starts, goals, seeds=seeds, devices=jax.devices())
         walls.append(time.perf_counter() - t0)
-        for v in VARIANTS:
-            nb[v].append(peer.run(world, Config(), seed=i, variant=v).runtime_s)
+        for v in VARIANTS:  # the mean of 8 colonies: a colony alone is too short a sample
+            runs = [peer.run(world, Config(), seed=8 * i + j, variant=v) for j in range(8)]
+            nb[v].append(statistics.mean(r.runtime_s for r in runs))
     steps = sum(r.extras["useful_ant_steps"] for r in res)
     out = {
         "devices": len(jax.devices()),
@@ -182,8 +183,8 @@ def main(argv=None) -> int:
             *rows,
             "",
             f"A batch of 64 colonies on paper-30 (50 x 50, one `plan_many` call, 64 seeds; the "
-            f"median of {args.seeds} calls, each followed by the peer's colony in the same "
-            f"process): 1 device {batch[1]['per_colony_s']:.4f} s a colony, 2 devices "
+            f"median of {args.seeds} calls, each followed by 8 of the peer's colonies in the "
+            f"same process): 1 device {batch[1]['per_colony_s']:.4f} s a colony, 2 devices "
             f"{batch[2]['per_colony_s']:.4f} s; numba {per_colony_nb['tables']:.4f} s a colony "
             f"on one core ({per_colony_nb['log']:.4f} s in log space): "
             f"**{batch[1]['vs_numba']:.2f}x** (1 device) and **{batch[2]['vs_numba']:.2f}x** "
