@@ -9,7 +9,7 @@ machine code, with the engine's own shortcuts (the heuristic from a table, lazy 
 only deposited cells are touched; the marks of a walk cleared by the cells it entered; the
 turn and pitch limits in the legal-move word) and the ant's cell tracked by its moves (no
 divisions a step). By default (``variant="tables"``) Eq. (6)'s weights are products of
-tables, with no log or exp a candidate: 1.7–1.8x faster than the engine's log-space
+tables, with no log or exp a candidate: 1.6–1.7x faster than the engine's log-space
 arithmetic in the same loops (``variant="log"``), on the same walks. It is benchmark-only
 (the optional ``bench`` extra: ``pip install -e .[bench]``), never imported by the package.
 
