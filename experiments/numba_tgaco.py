@@ -71,6 +71,14 @@ def _deposit(tau, tau_a, alpha, last, c, amount, t, keep, tau_min, tau_max):
     tau_a[c] = tau[c] ** alpha  # τ^α as of iteration last[c]: the table of the linear form
 
 
+@_njit(inline="always")
+def _log_weight(tau, last, c, t, log_keep, log_tmin, alpha, beta, le):
+    """Eq. (6) in log space for cell ``c``: lazy evaporation (τ decayed by its age, floored at
+    τ_min) and ``le`` = log η from the table."""
+    lt = math.log(max(tau[c], 1e-30)) + (t - last[c]) * log_keep
+    return alpha * max(lt, log_tmin) + beta * le
+
+
 def _make_kernel(tables: bool):
     """The colony's kernel with Eq. (6) as products of tables (``tables``) or in log space.
 
@@ -125,6 +133,7 @@ def _make_kernel(tables: bool):
         best_cells = np.zeros(n_steps + 1, np.int64)
         best_depth = -1
         w = np.zeros(26)
+        ks = np.zeros(26, np.int64)  # C_G − S_G + 3 of each candidate (the fallback reads it)
         total = 0
         sqrt2m1 = math.sqrt(2.0) - 1.0
         sqrt3m2 = math.sqrt(3.0) - math.sqrt(2.0)
@@ -165,9 +174,11 @@ def _make_kernel(tables: bool):
                         k = cg - (rx + ry + rz) + 3  # C_G − S_G + 3 (Eqs. 8-9), 0..6
                         if tables:  # τ^α decayed by its age, floored, times η^β: no log, no exp
                             w[m] = max(tau_a[nb] * kpow[t - last[nb]], tmin_a) * eta_b[m, k]
-                        else:  # lazy evaporation in log space, log η from a table
-                            lt = math.log(max(tau[nb], 1e-30)) + (t - last[nb]) * log_keep
-                            w[m] = alpha * max(lt, log_tmin) + beta * log_eta[m, k]
+                            ks[m] = k
+                        else:
+                            w[m] = _log_weight(
+                                tau, last, nb, t, log_keep, log_tmin, alpha, beta, log_eta[m, k]
+                            )
                         if w[m] > wmax:
                             wmax = w[m]
                     if wmax == -np.inf:  # stuck: backtrack (the cell stays marked: dead)
@@ -181,30 +192,33 @@ def _make_kernel(tables: bool):
                         d -= 1
                         continue
                     s = 0.0
+                    log_space = not tables
                     if tables:
                         for m in range(26):
                             if w[m] > -np.inf:
                                 s += w[m]
-                        if not 0.0 < s < np.inf:  # the products under- or overflowed: log space
-                            lw = np.full(26, -np.inf)
-                            for m in range(26):
-                                if w[m] > -np.inf:
-                                    nb = pos + off[m]
-                                    lt = math.log(max(tau[nb], 1e-30)) + (t - last[nb]) * log_keep
-                                    rx = abs(gx - x - moves_xyz[m, 0])
-                                    ry = abs(gy - y - moves_xyz[m, 1])
-                                    rz = abs(gz - z - moves_xyz[m, 2])
-                                    k = cg - (rx + ry + rz) + 3
-                                    lw[m] = alpha * max(lt, log_tmin) + beta * log_eta[m, k]
-                            wmax = lw.max()
-                            s = 0.0
-                            for m in range(26):
-                                w[m] = math.exp(lw[m] - wmax) if w[m] > -np.inf else 0.0
-                                s += w[m]
-                        else:
+                        if 0.0 < s < np.inf:
                             for m in range(26):
                                 w[m] = max(w[m], 0.0)
-                    else:
+                        else:  # the products under- or overflowed: this step in log space
+                            wmax = -np.inf
+                            for m in range(26):
+                                if w[m] > -np.inf:
+                                    w[m] = _log_weight(
+                                        tau,
+                                        last,
+                                        pos + off[m],
+                                        t,
+                                        log_keep,
+                                        log_tmin,
+                                        alpha,
+                                        beta,
+                                        log_eta[m, ks[m]],
+                                    )
+                                    wmax = max(wmax, w[m])
+                            log_space = True
+                    if log_space:
+                        s = 0.0
                         for m in range(26):
                             w[m] = math.exp(w[m] - wmax) if w[m] > -np.inf else 0.0
                             s += w[m]
