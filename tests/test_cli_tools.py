@@ -118,7 +118,7 @@ def test_plan_smooth_timed_writes_a_trajectory_within_its_limits(tmp_path, capsy
         (["--v-max", "2", "--a-max", "1"], "--v-max needs --smooth"),
         (["--smooth", "--v-max", "2"], "--v-max needs --a-max too"),
         (["--smooth", "--a-max", "1"], "--a-max needs --v-max too"),
-        (["--smooth", "--v-max", "-2", "--a-max", "1"], "v_max must be a finite number > 0"),
+        (["--smooth", "--v-max", "-2", "--a-max", "1"], "--v-max must be a finite number > 0"),
     ],
 )
 def test_plan_timed_flags_are_checked(extra, message, capsys):
@@ -136,7 +136,7 @@ def test_plot_panels_view_and_html(tmp_path, capsys):
     text = html.read_text()
     assert "plotly" in text.lower() and "astar" in text
     rc, _, err = run_cli(["plan", "--view", "35", "--plot", str(png)], capsys)
-    assert rc == 2 and "--view: expected two numbers 'elev,azim'" in err
+    assert rc == 2 and "--view: expected two finite numbers 'elev,azim'" in err
     rc, _, err = run_cli(["plan", "--view", "35,10"], capsys)
     assert rc == 2 and "--view needs --plot" in err
     rc, _, err = run_cli(["plan", "--html", str(tmp_path / "p.txt")], capsys)

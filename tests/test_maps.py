@@ -165,7 +165,7 @@ def test_3dmap_empty_map_and_blank_lines(tmp_path):
         ("voxel 2 2 2\n0 0 0.5\n", 2, "'0.5' is not an integer"),
         ("voxel 2 2 2\n0 0 0\n\n2 0 0\n", 4, r"\(2, 0, 0\) is outside the declared size"),
         ("voxel 2 2 2\n-1 0 0\n", 2, "outside"),
-        ("voxel 2 2 2\n0 0 0\n1 99999999999999999999 0\n", 3, "outside"),
+        ("voxel 2 2 2\n0 0 0\n1 99999999999999999999 0\n", 3, "out of range"),
         ("voxel 100000 100000 100000\n", 1, "too large"),
     ],
 )
@@ -265,7 +265,7 @@ def test_default_endpoints_are_the_corners():
     s, g = default_endpoints(occ)
     assert s.dtype == np.int32 and tuple(s) == (0, 0, 0) and tuple(g) == (2, 3, 4)
     occ[2, 3, 4] = True
-    with pytest.raises(ValueError, match=r"goal corner \(2, 3, 4\) is blocked.*--start/--goal"):
+    with pytest.raises(ValueError, match=r"goal corner \(2, 3, 4\) is blocked.*--goal"):
         default_endpoints(occ)
 
 

@@ -409,6 +409,8 @@ def test_checker_catches_broken_trajectories():
         ({"v_max": True}, r"^v_max must be a finite number > 0, got True$"),
         ({"a_max": -0.5}, r"^a_max must be a finite number > 0, got -0\.5$"),
         ({"a_max": None}, r"^a_max must be a finite number > 0, got None$"),
+        ({"v_max": 1e-300}, r"^v_max must be in \[1e-06, 1e\+06\] cells/s, got 1e-300$"),
+        ({"a_max": 1e7}, r"^a_max must be in \[1e-06, 1e\+06\] cells/s², got 10000000\.0$"),
         ({"spacing": 0}, r"^spacing must be a number in \(0, 1\], got 0$"),
         ({"spacing": 1.5}, r"^spacing must be a number in \(0, 1\], got 1\.5$"),
         ({"corner_deg": 91}, r"^corner_deg must be a number in \[0, 90\], got 91$"),

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
-from .maps import MapData, default_endpoints, load_map
+from .maps import MapData, default_endpoint, load_map
 from .params import ColonyParams, Config, check_seed, resolve
 from .planners import PLANNERS, checked, get_planner
 from .problem import Problem
@@ -84,14 +84,14 @@ def prepare_world(
         if same and map_spec.rule == rule:
             return md, map_spec
     rule = check_rule("strict" if rule is None else rule)
-    s, g = start, goal
-    if s is None or g is None:
-        if md.start is not None and md.goal is not None:
-            ds, dg = md.start, md.goal
-        else:
-            ds, dg = default_endpoints(md.occupancy)
-        s = ds if s is None else s
-        g = dg if g is None else g
+    # each endpoint: the one given, else the map's own (a file may store one of the two), else
+    # its default corner
+    s = start if start is not None else md.start
+    g = goal if goal is not None else md.goal
+    if s is None:
+        s = default_endpoint(md.occupancy, "start")
+    if g is None:
+        g = default_endpoint(md.occupancy, "goal")
     return md, make_world(md.occupancy, s, g, rule)
 
 

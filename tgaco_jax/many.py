@@ -80,6 +80,11 @@ def plan_many(
         raise InputError(f"unknown executor {executor!r}; allowed: local, ray")
     planner = get_planner(algorithm)
     colony = planner.kind == "colony"
+    if executor == "ray" and not colony:
+        raise InputError(
+            f"executor 'ray' runs chunks of colony queries; algorithm {algorithm!r} plans each "
+            "query here: leave the executor at 'local'"
+        )
     cfg, colony_params, prob = resolve(algorithm if colony else "tgaco", params, config, problem)
     t0 = time.perf_counter()
     md, world = _base_world(map_spec, starts, goals, rule)
@@ -88,6 +93,13 @@ def plan_many(
     if len(s) != len(g) or len(s) == 0:
         raise InputError(
             f"starts and goals must be equally long and not empty ({len(s)}, {len(g)})"
+        )
+    same = np.flatnonzero((s == g).all(axis=1))
+    if len(same):
+        i = int(same[0])
+        raise InputError(
+            f"query {i}: start and goal are the same cell {tuple(int(v) for v in s[i])}; "
+            "a query needs two different cells"
         )
     prepare_s = time.perf_counter() - t0
     worlds = [world._replace(start=a, goal=b) for a, b in zip(s, g, strict=True)]
@@ -130,7 +142,12 @@ def _base_world(map_spec, starts, goals, rule) -> tuple[Any, World]:
     a, b = np.asarray(starts), np.asarray(goals)
     if a.ndim != 2 or b.ndim != 2 or not len(a) or not len(b):
         raise InputError("starts and goals must be non-empty lists of (x, y, z) cells")
-    return prepare_world(map_spec, a[0], b[0], rule)
+    try:
+        return prepare_world(map_spec, a[0], b[0], rule)
+    except InputError as e:
+        if "start" in str(e) or "goal" in str(e):  # the first query's endpoints, named as such
+            raise InputError(f"query 0: {e}") from None
+        raise
 
 
 def _bar(progress: bool, n: int, algorithm: str):

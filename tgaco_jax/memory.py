@@ -31,9 +31,8 @@ __all__ = [
 ]
 
 
-def available_bytes() -> int:
-    """The memory available to a new allocation: ``MemAvailable`` of ``/proc/meminfo``, else
-    the physical memory, else 8 GiB."""
+def _meminfo_available() -> int | None:
+    """``MemAvailable`` of ``/proc/meminfo`` in bytes, else ``None``."""
     try:
         with open("/proc/meminfo", encoding="ascii") as f:
             for line in f:
@@ -41,6 +40,88 @@ def available_bytes() -> int:
                     return int(line.split()[1]) * 1024
     except (OSError, ValueError, IndexError):
         pass
+    return None
+
+
+def _read_int(path: str) -> int | None:
+    """The integer a one-line control file holds (``max`` or unreadable: ``None``)."""
+    try:
+        with open(path, encoding="ascii") as f:
+            text = f.read(64).strip()
+    except OSError:
+        return None
+    return int(text) if text.isdigit() else None
+
+
+def _cgroup_room() -> int | None:
+    """What this process's memory cgroup still allows (limit minus usage), else ``None``.
+
+    cgroup v2 (``memory.max`` - ``memory.current``) and v1 (``memory.limit_in_bytes`` -
+    ``memory.usage_in_bytes``), found through ``/proc/self/cgroup``; v1's "no limit" is a
+    number near 2**63, which counts as none."""
+    try:
+        with open("/proc/self/cgroup", encoding="ascii") as f:
+            lines = f.read().splitlines()
+    except OSError:
+        return None
+    rooms = []
+    for line in lines:
+        parts = line.split(":", 2)
+        if len(parts) != 3:
+            continue
+        _, ctrl, rel = parts
+        rel = rel.lstrip("/")
+        if ctrl == "":
+            files = [(f"/sys/fs/cgroup/{rel}", "memory.max", "memory.current")]
+        elif "memory" in ctrl.split(","):
+            files = [
+                (f"/sys/fs/cgroup/memory/{rel}", "memory.limit_in_bytes", "memory.usage_in_bytes"),
+                ("/sys/fs/cgroup/memory", "memory.limit_in_bytes", "memory.usage_in_bytes"),
+            ]
+        else:
+            continue
+        for base, lim_name, use_name in files:
+            lim = _read_int(f"{base.rstrip('/')}/{lim_name}")
+            if lim is None or lim >= 2**62:
+                continue
+            use = _read_int(f"{base.rstrip('/')}/{use_name}") or 0
+            rooms.append(max(lim - use, 0))
+            break
+    return min(rooms) if rooms else None
+
+
+def _address_space_room() -> int | None:
+    """What ``RLIMIT_AS`` (``ulimit -v``) still allows this process: the soft limit minus the
+    address space in use (``VmSize``), else ``None`` when there is no limit."""
+    try:
+        import resource
+
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    except (ImportError, OSError, ValueError):
+        return None
+    if soft == resource.RLIM_INFINITY or soft < 0:
+        return None
+    used = 0
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("VmSize:"):
+                    used = int(line.split()[1]) * 1024
+                    break
+    except (OSError, ValueError, IndexError):
+        pass
+    return max(int(soft) - used, 0)
+
+
+def available_bytes() -> int:
+    """The memory a new allocation can have: the tightest of ``MemAvailable``
+    (``/proc/meminfo``), what the memory cgroup still allows (v1 or v2) and what
+    ``RLIMIT_AS`` still allows; without ``/proc``, the physical memory, else 8 GiB."""
+    rooms = [
+        r for r in (_meminfo_available(), _cgroup_room(), _address_space_room()) if r is not None
+    ]
+    if rooms:
+        return min(rooms)
     try:
         return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
     except (ValueError, OSError, AttributeError):

@@ -27,7 +27,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .errors import InputError, InputTypeError, show
+from .errors import InputError, InputTypeError, clip, show
 from .problem import ANGLE_UNITS, PROBLEM_DEFAULTS, PROBLEM_RANGES, Problem, make_problem
 
 __all__ = [
@@ -583,7 +583,13 @@ def load_toml(path: str | Path) -> dict[str, Any]:
     except UnicodeDecodeError as e:
         raise InputError(f"{p}: not UTF-8 text (byte {e.start}); a TOML file is UTF-8") from None
     except tomllib.TOMLDecodeError as e:
-        raise InputError(f"{p}: invalid TOML: {e}") from None
+        raise InputError(f"{p}: invalid TOML: {clip(str(e), 200)}") from None
+    except RecursionError:
+        raise InputError(f"{p}: invalid TOML: values nested too deeply") from None
+    except MemoryError:
+        raise InputError(f"{p}: the file does not fit in memory") from None
+    except OSError as e:
+        raise InputError(f"{p}: cannot read the file ({e.strerror or e})") from None
 
 
 def config_from_dict(
@@ -618,7 +624,9 @@ def _parse_config_value(item: str, k: str, v: str, where: str):
             return v.lower() in ("true", "1")
         return typ(v)
     except ValueError:
-        raise InputError(f"{where} {item!r}: {k} must be of type {typ.__name__}") from None
+        raise InputError(
+            f"{where} {clip(item, 60)!r}: {k} must be of type {typ.__name__}"
+        ) from None
 
 
 def parse_overrides(
@@ -632,23 +640,24 @@ def parse_overrides(
     config: dict[str, Any] = {}
     cfg_fields = {f.name for f in dataclasses.fields(Config)}
     for item in items or []:
+        shown = clip(item, 60)
         if "=" not in item:
-            raise InputError(f"{where} {item!r}: expected key=value")
+            raise InputError(f"{where} {shown!r}: expected key=value")
         k, v = (s.strip() for s in item.split("=", 1))
         if k == "angle_unit":
             params[k] = v  # type: ignore[assignment]
-            check_params({k: v}, where=f"{where} {item!r}")
+            check_params({k: v}, where=f"{where} {shown!r}")
         elif k in PARAM_RANGES:
             try:
                 params[k] = float(v)
             except ValueError:
-                raise InputError(f"{where} {item!r}: {k} must be a number") from None
-            check_params({k: params[k]}, where=f"{where} {item!r}")
+                raise InputError(f"{where} {shown!r}: {k} must be a number") from None
+            check_params({k: params[k]}, where=f"{where} {shown!r}")
         elif k in cfg_fields:
             config[k] = _parse_config_value(item, k, v, where)
         else:
             allowed = sorted(PARAM_RANGES) + ["angle_unit"] + sorted(cfg_fields)
-            raise InputError(f"{where}: unknown key {k!r}; allowed: {', '.join(allowed)}")
+            raise InputError(f"{where}: unknown key {clip(k, 40)!r}; allowed: {', '.join(allowed)}")
     check_params(params, where=where)
     return params, config
 
@@ -690,10 +699,14 @@ def resolve(
         check_params(params or {})
         col_keys, prob_keys = split_params(params or {})
         colony = make_colony_params({**par, **col_keys})
-    if isinstance(problem, Problem) and prob_keys:
+    both = (
+        sorted(prob_keys)
+        if isinstance(problem, Problem)
+        else sorted(set(problem or {}) & set(prob_keys))
+    )
+    if both:
         raise InputError(
-            f"problem field {sorted(prob_keys)[0]!r} given both in params and in problem; "
-            "give it once"
+            f"problem field {both[0]!r} given both in params and in problem; give it once"
         )
     base = problem.to_dict() if isinstance(problem, Problem) else dict(problem or {})
     return cfg, colony, make_problem({**base, **prob_keys}, where="params")

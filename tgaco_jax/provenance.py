@@ -3,6 +3,7 @@ output is written (through symlinks, atomically, with the umask's mode, strict J
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import platform
@@ -83,6 +84,11 @@ def output_path(path: str | os.PathLike) -> Path:
         raise InputError("an output file name is empty; give the name of a file to write")
     p = Path(path)
     target = Path(os.path.realpath(p))
+    if target.is_symlink():  # realpath stops at a link it cannot resolve: a loop
+        raise InputError(
+            f"{p}: is a symbolic link that loops (-> {os.readlink(target)}); "
+            "give the name of a regular file to write"
+        )
     if target.exists() and not target.is_file():
         kind = "a folder" if target.is_dir() else "not a regular file (a device, FIFO or socket)"
         shown = f"{p} (-> {target})" if target != p.absolute() else str(p)
@@ -113,8 +119,12 @@ def _write_atomic(path: str | os.PathLike, data: str | bytes) -> None:
             f.write(data if isinstance(data, bytes) else data.encode("utf-8"))
         os.chmod(tmp, perm)
         os.replace(tmp, target)
+    except OSError as e:  # a full disk, ulimit -f, a file system gone read-only: name the file
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise InputError(f"{path}: cannot write there ({e.strerror or e})") from None
     except BaseException:
-        if os.path.exists(tmp):
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
 

@@ -143,6 +143,8 @@ def load_result(file: str | Path) -> PlanResult:
         raise InputError(f"{p}: not a JSON result file: {e}") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise InputError(f"{p}: not a JSON result file: {e}") from None
+    except RecursionError:
+        raise InputError(f"{p}: not a JSON result file: values nested too deeply") from None
     if not isinstance(d, dict):
         raise InputError(f"{p}: not a JSON result file: the top level is not an object")
     try:

@@ -60,6 +60,8 @@ def scenario_map(file: str | Path) -> Path:
 def pick_scenarios(n: int, *, sample: int | None, seed: int, index: list[int] | None) -> list[int]:
     """The indices to run: ``index`` as given, a sorted seeded sample of ``sample``, or all."""
     if index is not None:
+        if not index:
+            raise InputError("--index is empty; give scenario numbers I,J,... (0-based)")
         bad = [i for i in index if not 0 <= i < n]
         if bad:
             raise InputError(f"--index {bad[0]} is out of range; the file has {n} scenarios")
@@ -70,6 +72,21 @@ def pick_scenarios(n: int, *, sample: int | None, seed: int, index: list[int] | 
         rng = np.random.default_rng(seed)
         return sorted(int(i) for i in rng.choice(n, size=min(sample, n), replace=False))
     return list(range(n))
+
+
+def _check_scenario(file, k: int, sc: Scenario, occ: np.ndarray) -> None:
+    """A scenario's endpoints are free and distinct, else one error naming the scenario."""
+    for what, c in (("start", sc.start), ("goal", sc.goal)):
+        if occ[tuple(int(v) for v in c)]:
+            raise InputError(
+                f"{file}: scenario {k}: {what} {tuple(int(v) for v in c)} is a blocked cell of "
+                "the map; a scenario's endpoints must be free"
+            )
+    if np.array_equal(sc.start, sc.goal):
+        raise InputError(
+            f"{file}: scenario {k}: start and goal are the same cell "
+            f"{tuple(int(v) for v in sc.start)}; a scenario needs two different cells"
+        )
 
 
 def _row(k: int, sc: Scenario, res, world, problem) -> dict[str, Any]:
@@ -133,16 +150,19 @@ def run_scenarios(
     every scenario) and report them; see the module docstring. ``executor="ray"`` runs the
     colony chunks as Ray tasks (:func:`tgaco_jax.plan_many`)."""
     from .many import plan_many
-    from .params import resolve
+    from .params import check_seed, resolve
     from .world import make_world
 
     t0 = time.perf_counter()
+    seed = check_seed(seed)
     map_file = scenario_map(file)
     occ = load_3dmap(map_file)
     scen = load_3dscen(file, shape=occ.shape)
     if not scen:
         raise InputError(f"{file}: no scenarios")
     chosen = pick_scenarios(len(scen), sample=sample, seed=seed, index=index)
+    for k in chosen:
+        _check_scenario(file, k, scen[k], occ)
     starts = np.stack([scen[k].start for k in chosen])
     goals = np.stack([scen[k].goal for k in chosen])
     world = make_world(occ, starts[0], goals[0], "strict")  # the benchmark's rule

@@ -25,7 +25,7 @@ import numpy as np
 from .errors import InputError
 from .world import as_occupancy
 
-__all__ = ["write_html", "plotly_figure", "INSTALL_HINT"]
+__all__ = ["write_html", "plotly_figure", "require_plotly", "INSTALL_HINT"]
 
 #: How to get plotly, as the missing-plotly error says it.
 INSTALL_HINT = 'pip install "tgaco-jax[viz]"'
@@ -42,7 +42,7 @@ def _rgb(rgba) -> str:
     return "rgb({:.0f},{:.0f},{:.0f})".format(*(255 * float(v) for v in rgba[:3]))
 
 
-def _plotly():
+def require_plotly():
     """``plotly.graph_objects``, or an InputError saying how to install plotly."""
     try:
         import plotly.graph_objects as go
@@ -75,7 +75,7 @@ def plotly_figure(
         raise InputError(f"max_obstacle_points must be >= 0, got {max_obstacle_points}")
     P, T, S = viz._check_paths(occ, paths, trajectories, speeds)
     ends = viz._endpoints(P, T, start, goal)
-    go = _plotly()
+    go = require_plotly()
     X, Y, Z = occ.shape
     colors = viz._path_colors(P, T)
     fig = go.Figure()

@@ -151,15 +151,48 @@ def inflate(occupancy, radius: float, *, edges: bool = False) -> np.ndarray:
     """
     occ = as_occupancy(occupancy)
     if isinstance(radius, bool) or not isinstance(radius, int | float | np.integer | np.floating):
-        raise InputTypeError(f"inflate radius must be a number of cells, got {radius!r}")
+        raise InputTypeError(f"inflate radius must be a number of cells, got {show(radius)}")
     r = float(radius)
     if not (math.isfinite(r) and r >= 0.0):
-        raise InputError(f"inflate radius must be a finite number >= 0 cells, got {radius!r}")
+        raise InputError(f"inflate radius must be a finite number >= 0 cells, got {show(radius)}")
     r2 = r * r * (1.0 + 1e-9)  # inclusive: radius sqrt(k) reaches distance sqrt(k) (float r²)
     k = int(math.floor(math.sqrt(r2)))
     if k == 0:
         return occ.copy()
     X, Y, Z = occ.shape
+    # bounded by the map: every cell lies within the diagonal of every other one, and within
+    # (min(X, Y, Z) + 1) / 2 of the outside; a larger ball blocks everything at once
+    blocked = bool(occ.any())
+    if (blocked and r2 >= (X - 1) ** 2 + (Y - 1) ** 2 + (Z - 1) ** 2) or (
+        edges and 4 * r2 >= (min(X, Y, Z) + 1) ** 2
+    ):
+        return np.ones_like(occ)
+    if not (blocked or edges):
+        return occ.copy()
+    if k <= _INFLATE_LOOP_MAX:
+        return _inflate_windows(occ, r2, k, edges)
+    return _inflate_edt(occ, r2, edges)
+
+
+#: Up to this radius (cells) the dilation ORs shifted windows (about 4/3·π·k³ passes over the
+#: map); beyond it the exact Euclidean distance transform is faster. Measured on random maps
+#: of 1 % obstacles: 200³ at radius 1 takes 0.01 s by windows and 1.6 s by the transform, at
+#: radius 6 1.1 s and 1.4 s.
+_INFLATE_LOOP_MAX = 6
+
+
+def _inflate_windows(occ: np.ndarray, r2: float, k: int, edges: bool) -> np.ndarray:
+    """The dilation by the ball ``|d|² <= r2`` (``k = floor(sqrt(r2))``) as an OR of windows."""
+    from .memory import available_bytes, check_memory
+
+    X, Y, Z = occ.shape
+    padded = (X + 2 * k) * (Y + 2 * k) * (Z + 2 * k)
+    check_memory(
+        f"inflating a {X}x{Y}x{Z} map by {math.sqrt(r2 / (1 + 1e-9)):g} cells",
+        padded + 2 * occ.size,
+        available_bytes(),
+        explicit=False,
+    )
     pad = np.pad(occ, k, constant_values=bool(edges))
     out = np.zeros_like(occ)
     rng = range(-k, k + 1)
@@ -173,6 +206,30 @@ def inflate(occupancy, radius: float, *, edges: bool = False) -> np.ndarray:
             for dz in range(-h, h + 1):
                 out |= col[:, :, k + dz : k + dz + Z]
     return out
+
+
+def _inflate_edt(occ: np.ndarray, r2: float, edges: bool) -> np.ndarray:
+    """The same dilation through scipy's exact Euclidean distance transform: a cell is
+    blocked when its squared distance to the nearest blocked cell (an integer, recovered
+    exactly by rounding) is at most ``r2``."""
+    from scipy import ndimage
+
+    from .memory import available_bytes, check_memory
+
+    X, Y, Z = occ.shape
+    src = np.pad(occ, 1, constant_values=True) if edges else occ
+    # the transform's int32 feature map (3 a cell), its float64 distances and our temporaries
+    check_memory(
+        f"inflating a {X}x{Y}x{Z} map by {math.sqrt(r2 / (1 + 1e-9)):g} cells",
+        30 * src.size,
+        available_bytes(),
+        explicit=False,
+    )
+    if not src.any():
+        return np.zeros_like(occ)
+    d = ndimage.distance_transform_edt(~src)
+    out = np.rint(np.square(d, out=d), out=d) <= r2
+    return out[1:-1, 1:-1, 1:-1] if edges else out
 
 
 def parse_cell(value, *, what: str = "cell") -> np.ndarray:

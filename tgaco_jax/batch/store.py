@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, clip, show
 from ..metrics import check_path, path_metrics
 from ..problem import Problem
 from ..provenance import environment, write_json_atomic
@@ -98,6 +98,8 @@ def _chunk_doc(f: Path) -> tuple[int, list] | str:
         doc = json.loads(f.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
         return f"unreadable ({type(e).__name__}: {e})"
+    except RecursionError:
+        return "unreadable (values nested too deeply)"
     if not isinstance(doc, dict) or not {"lo", "hi", "runs"} <= set(doc):
         return "malformed (not an object with lo, hi and runs)"
     lo, hi, runs = doc["lo"], doc["hi"], doc["runs"]
@@ -114,8 +116,10 @@ def check_record(rec: Any, world, problem: Problem, algorithm: str) -> str | Non
     figure must be what the metrics compute from that path."""
     try:
         r = PlanResult.from_dict(rec)
-    except (InputError, AttributeError) as e:
-        return f"malformed ({e})"
+    except RecursionError:
+        return "malformed (values nested too deeply)"
+    except (ValueError, TypeError, AttributeError, KeyError, IndexError, OverflowError) as e:
+        return f"malformed ({clip(str(e), 200)})"  # a record from disk: anything can be in it
     if r.algorithm != algorithm:
         return f"from algorithm {r.algorithm!r}, not {algorithm!r}"
     if not r.success:
@@ -196,14 +200,16 @@ def open_store(
         write_json_atomic(manifest, _manifest(spec, md, world, fp))
         return {}
     try:
-        old = json.loads(manifest.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError):
+        old = json.loads(manifest.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):
+        old = None
+    if not isinstance(old, dict):
         raise InputError(
-            f"{manifest}: not a readable sweep manifest; choose another --out"
-        ) from None
+            f"{manifest}: not a readable sweep manifest (a JSON object); choose another --out"
+        )
     if old.get("fingerprint") != fp:
         raise InputError(
-            f"{out_path}: holds a different sweep (fingerprint {old.get('fingerprint')}); choose another --out"
+            f"{out_path}: holds a different sweep (fingerprint {show(old.get('fingerprint'))}); choose another --out"
         )
     if not resume:
         raise InputError(

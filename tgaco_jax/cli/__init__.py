@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..errors import InputError
+from ..errors import InputError, clip
 from .commands import add_config, add_maps, add_params, add_scen, add_sweep, add_tune
 from .common import EXIT_CODES, CLIError, Parser, join_negative_values
 from .plan import add_plan
@@ -70,16 +70,24 @@ def _main(argv: list[str] | None) -> int:
     try:
         args = parser.parse_args(argv)
         if args.command is None:
-            parser.print_help()
-            return 2
-        if getattr(args, "config", None):  # a file, or the name of a shipped configuration
+            raise CLIError(
+                "no command given; choose one of plan, maps, sweep, scen, tune, config, params "
+                "(tgaco --help says what each does)"
+            )
+        if getattr(args, "config", None) is not None:  # a file, or a shipped configuration's name
+            if not str(args.config).strip():
+                raise InputError(
+                    "--config is empty; give a TOML file or a name from `tgaco config list`"
+                )
             from ..configs import resolve
 
             args.config = str(resolve(args.config))
         return int(args.func(args) or 0)
     except (InputError, OSError) as e:  # the user's input or file system; anything else is a bug
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
-        print(f"tgaco: error: {msg}", file=sys.stderr)
+        if isinstance(e, OSError) and e.filename is not None and str(e.filename) not in msg:
+            msg = f"{e.filename}: {msg}"
+        print(f"tgaco: error: {clip(msg, 1000)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("tgaco: interrupted", file=sys.stderr)

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import re
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, clip
 from .common import EXIT_CODES, fmt, load_settings
 
 __all__ = ["add_maps", "add_sweep", "add_scen", "add_tune", "add_config", "add_params"]
@@ -41,10 +42,13 @@ def _cmd_config(args) -> int:
     if args.action == "show":
         print(text, end="")
         return 0
+    from ..provenance import output_path, write_text_atomic
+
     out = Path(args.file)
-    if out.exists() and not args.force:
+    target = output_path(out)  # a folder, FIFO, device or symlink loop is refused here
+    if (out.is_symlink() or target.exists()) and not args.force:
         raise InputError(f"{out}: exists; choose another file or pass --force")
-    out.write_text(text, encoding="utf-8")
+    write_text_atomic(out, text)
     print(f"wrote {args.name} to {out}")
     return 0
 
@@ -122,11 +126,13 @@ def _cmd_scen(args) -> int:
     if args.json:
         output_path(args.json)
     index = None
-    if args.index:
-        try:
-            index = [int(v) for v in args.index.split(",")]
-        except ValueError:
-            raise InputError(f"--index {args.index!r}: expected integers I,J,...") from None
+    if args.index is not None:
+        parts = args.index.split(",")
+        if not all(re.fullmatch(r"\s*[0-9]{1,9}\s*", v) for v in parts):
+            raise InputError(
+                f"--index {clip(args.index)!r}: expected scenario numbers I,J,... (0-based)"
+            )
+        index = [int(v) for v in parts]
     params, config, _ = load_settings(args)
     executor, address = _executor(args)
     rep = run_scenarios(

@@ -51,8 +51,21 @@ def load_settings(args) -> tuple[dict, dict, str | None]:
         d = load_toml(args.config)
         check_keys(d, ("params", "problem", "config", "rule", "name", "description"), where)
         pt, prob, ct = (table(d, k, where) for k in ("params", "problem", "config"))
+        for name, t in (("params", pt), ("problem", prob)):
+            for k, v in t.items():
+                if isinstance(v, list | dict):
+                    kind = "a list" if isinstance(v, list) else "a table"
+                    raise InputError(
+                        f"{where} [{name}]: {k} must be one value, got {kind} of {len(v)} "
+                        "items (a plan runs one parameter set; tgaco sweep runs several)"
+                    )
         check_params(pt, where=f"{where} [params]")
         make_problem(prob, where=f"{where} [problem]")
+        both = sorted(set(pt) & set(prob))
+        if both:
+            raise InputError(
+                f"{where}: {both[0]!r} is set in both [params] and [problem]; give it in one table"
+            )
         params.update(pt)
         params.update(prob)
         config.update(ct)

@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from ..errors import InputError
+from ..errors import InputError, clip
 from .common import EXIT_CODES, fmt, load_settings
 
 __all__ = ["add_plan"]
@@ -325,6 +325,13 @@ def _check_outputs(args) -> None:
     if (args.v_max is None) != (args.a_max is None):
         given, missing = ("--v-max", "--a-max") if args.a_max is None else ("--a-max", "--v-max")
         raise InputError(f"{given} needs {missing} too: a timed trajectory needs both limits")
+    if args.v_max is not None:
+        from ..smooth.timing import check_limits
+
+        try:
+            check_limits(args.v_max, args.a_max)
+        except InputError as e:
+            raise InputError(f"--{str(e).replace('_', '-', 1)}") from None
     seen: dict = {}
     outputs = (("--json", args.json), ("--csv", args.csv), ("--plot", args.plot))
     for flag, file in (*outputs, ("--html", args.html)):
@@ -346,18 +353,24 @@ def _check_outputs(args) -> None:
         args.view = _parse_view(args.view)
     if args.html:
         from ..viz import html_path
+        from ..viz_html import require_plotly
 
         html_path(args.html)
+        require_plotly()  # a missing plotly is said before planning, not after
 
 
 def _parse_view(text: str) -> tuple[float, float]:
+    import math
+
     parts = text.split(",")
     try:
         elev, azim = (float(p) for p in parts)
     except ValueError:
+        elev = azim = math.nan
+    if not (math.isfinite(elev) and math.isfinite(azim)):
         raise InputError(
-            f"--view: expected two numbers 'elev,azim' in degrees, got {text!r}"
-        ) from None
+            f"--view: expected two finite numbers 'elev,azim' in degrees, got {clip(text, 60)!r}"
+        )
     return elev, azim
 
 

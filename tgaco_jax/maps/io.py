@@ -20,6 +20,7 @@ MovingAI formats (Brewer & Sturtevant, SoCS 2018):
 from __future__ import annotations
 
 import io
+import math
 import os
 import re
 import zipfile
@@ -29,7 +30,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, show
 from ..provenance import write_bytes_atomic, write_text_atomic
 from ..world import as_occupancy, check_cell, parse_cell
 
@@ -45,6 +46,7 @@ __all__ = [
     "save_3dscen",
     "file_suffix",
     "save_map",
+    "default_endpoint",
     "default_endpoints",
 ]
 
@@ -75,10 +77,50 @@ class Scenario(NamedTuple):
 # --------------------------------------------------------------------------- NumPy files
 
 
+def _check_header(where: str, shape: tuple[int, ...], dtype: np.dtype) -> None:
+    """Refuse, before anything is allocated, an array whose header declares more cells or
+    memory than a map can have: the array itself plus what the map costs once
+    (:func:`~tgaco_jax.memory.map_bytes`), against :func:`~tgaco_jax.memory.available_bytes`."""
+    from ..memory import available_bytes, check_memory, map_bytes
+
+    n = 1
+    for v in shape:
+        n *= int(v)
+    if len(shape) == 3 and n > _MAX_CELLS:
+        raise InputError(
+            f"{where}: map size {tuple(int(v) for v in shape)} is too large; at most {_MAX_CELLS} cells"
+        )
+    if len(shape) == 3:
+        check_memory(
+            f"{where}: a map of {'x'.join(str(int(v)) for v in shape)} cells ({dtype})",
+            n * dtype.itemsize + map_bytes(shape),
+            available_bytes(),
+            explicit=False,
+        )
+
+
+def _npy_header(f, where: str) -> tuple[tuple[int, ...], np.dtype] | None:
+    """``(shape, dtype)`` from the header of the ``.npy`` stream ``f`` (at its start), or
+    ``None`` when the header is unreadable (the loader then says why)."""
+    fmt = np.lib.format
+    try:
+        version = fmt.read_magic(f)
+        if version == (1, 0):
+            shape, _, dtype = fmt.read_array_header_1_0(f)
+        else:
+            shape, _, dtype = fmt.read_array_header_2_0(f)
+    except (ValueError, OSError, EOFError, SyntaxError, TypeError):
+        return None
+    return tuple(int(v) for v in shape), np.dtype(dtype)
+
+
 def load_npy(
     path: PathLike, *, free_is_one: bool = False, threshold: float | None = None
 ) -> np.ndarray:
     """Read a ``.npy`` occupancy array, ``bool[X, Y, Z]`` (True = blocked).
+
+    The header is read first: a map larger than memory allows is refused before any of it
+    is allocated.
 
     Args:
       path: the file.
@@ -87,11 +129,22 @@ def load_npy(
     """
     p = Path(path)
     try:
+        with p.open("rb") as f:
+            head = _npy_header(f, str(p))
+    except FileNotFoundError:
+        raise InputError(f"{p}: file not found") from None
+    except OSError as e:
+        raise InputError(f"{p}: cannot read the file ({e.strerror or e})") from None
+    if head is not None:
+        _check_header(str(p), *head)
+    try:
         a = np.load(p, allow_pickle=False)
     except FileNotFoundError:
         raise InputError(f"{p}: file not found") from None
     except (ValueError, OSError, EOFError) as e:
         raise InputError(f"{p}: not a readable .npy array without pickles ({e})") from None
+    except MemoryError:
+        raise InputError(f"{p}: the array does not fit in memory") from None
     if not isinstance(a, np.ndarray):
         raise InputError(f"{p}: expected a single .npy array, got {type(a).__name__}")
     return as_occupancy(a, name=str(p), free_is_one=free_is_one, threshold=threshold)
@@ -99,10 +152,14 @@ def load_npy(
 
 def _unpack_bits(npz, where: str) -> np.ndarray:
     """The packed form of the built-in files: ``occupancy_bits`` (np.packbits) and ``shape``."""
-    shape = tuple(int(v) for v in np.asarray(npz["shape"]).ravel())
+    raw_shape = np.asarray(npz["shape"]).ravel()
+    if raw_shape.dtype.kind not in "iu" or raw_shape.size != 3 or (raw_shape < 1).any():
+        raise InputError(
+            f"{where}: 'shape' must hold three positive integers, got {show(raw_shape[:4])}"
+        )
+    shape = tuple(int(v) for v in raw_shape)
+    _check_header(f"{where}: occupancy_bits", shape, np.dtype(bool))
     bits = np.asarray(npz["occupancy_bits"])
-    if len(shape) != 3 or min(shape) < 1:
-        raise InputError(f"{where}: 'shape' must hold three positive integers, got {shape}")
     n = shape[0] * shape[1] * shape[2]
     if bits.dtype != np.uint8 or bits.ndim != 1 or bits.size != (n + 7) // 8:
         raise InputError(
@@ -110,6 +167,18 @@ def _unpack_bits(npz, where: str) -> np.ndarray:
             f"got {bits.dtype}{list(bits.shape)}"
         )
     return np.unpackbits(bits, count=n).astype(bool).reshape(shape)
+
+
+def _member(npz, key: str, where: str) -> np.ndarray:
+    """The array ``key`` of an open ``.npz``, its header checked against memory first."""
+    try:
+        with npz.zip.open(f"{key}.npy") as f:
+            head = _npy_header(f, where)
+    except (KeyError, OSError, EOFError, zipfile.BadZipFile, RuntimeError, NotImplementedError):
+        head = None
+    if head is not None:
+        _check_header(f"{where}: {key}", *head)
+    return npz[key]
 
 
 def _optional_cell(npz, key: str, occ: np.ndarray, where: str) -> np.ndarray | None:
@@ -152,59 +221,126 @@ def load_npz(
         keys = list(npz.files)
         try:
             if "occupancy" in keys:
-                raw = npz["occupancy"]
+                raw = _member(npz, "occupancy", where)
             elif "occupancy_bits" in keys and "shape" in keys:
                 raw = _unpack_bits(npz, where)
             elif len(keys) == 1:
-                raw = npz[keys[0]]
+                raw = _member(npz, keys[0], where)
             else:
                 raise InputError(
-                    f"{p}: no 'occupancy' array among {keys}; store the map as 'occupancy' "
-                    "(or as the only array of the file)"
+                    f"{p}: no 'occupancy' array among {show(keys[:8])}; store the map as "
+                    "'occupancy' (or as the only array of the file)"
                 )
         except ValueError as e:
             if str(e).startswith(where):
                 raise
             raise InputError(f"{p}: cannot read the occupancy array ({e})") from None
+        except (OSError, EOFError, zipfile.BadZipFile) as e:
+            raise InputError(f"{p}: cannot read the occupancy array ({e})") from None
+        except MemoryError:
+            raise InputError(f"{p}: the occupancy array does not fit in memory") from None
         occ = as_occupancy(raw, name=where, free_is_one=free_is_one, threshold=threshold)
         start = _optional_cell(npz, "start", occ, where)
         goal = _optional_cell(npz, "goal", occ, where)
-        name = str(np.asarray(npz["name"])) if "name" in keys else p.name
+        name = _stored_name(npz, where) if "name" in keys else p.name
     return MapData(name=name, occupancy=occ, start=start, goal=goal)
+
+
+def _stored_name(npz, where: str) -> str:
+    """The ``name`` of a ``.npz`` map: one line of printable text (a 0-d string array, or
+    UTF-8 bytes), else an error; never shown as ``b'…'`` or ``['a' 'b']``."""
+    a = np.asarray(npz["name"])
+    if a.ndim != 0 or a.dtype.kind not in "US":
+        raise InputError(
+            f"{where}: 'name' must be a single string, got a {a.dtype} array of shape {a.shape}"
+        )
+    v = a.item()
+    if isinstance(v, bytes):
+        try:
+            v = v.decode("utf-8")
+        except UnicodeDecodeError:
+            raise InputError(f"{where}: 'name' is not UTF-8 text") from None
+    if not v.strip() or not v.isprintable():
+        raise InputError(
+            f"{where}: 'name' must be one non-empty line of printable text, got {show(v[:60])}"
+        )
+    return v
 
 
 # --------------------------------------------------------------------------- MovingAI .3dmap
 
-_INT = r"[+-]?\d+"
+#: An integer field: ASCII digits, at most 18 (every value fits in int64; a longer one is
+#: out of range, and Python's int() is never asked to convert thousands of digits).
+_INT = r"[+-]?[0-9]{1,18}"
 _INT32_MAX = 2**31 - 1
 _MAX_CELLS = 2**31  # 2 GiB of bool: far beyond any map this project plans on
-_VOXEL_LINE = re.compile(rf"\s*({_INT})\s+({_INT})\s+({_INT})\s*")
-_HEADER = re.compile(rf"\s*voxel\s+({_INT})\s+({_INT})\s+({_INT})\s*")
+#: Fields are separated by spaces and tabs; a line may end in a carriage return (CRLF).
+_SP = r"[ \t]"
+_VOXEL_LINE = re.compile(rf"{_SP}*({_INT}){_SP}+({_INT}){_SP}+({_INT}){_SP}*\r?")
+_HEADER = re.compile(rf"{_SP}*voxel{_SP}+({_INT}){_SP}+({_INT}){_SP}+({_INT}){_SP}*\r?")
+_BLANK = " \t\r"
 
 
 def _read_lines(path: PathLike) -> list[str]:
+    """The lines of an ASCII text file, split at ``\\n`` only (a form feed or a group
+    separator is a character of its line, never a line break that would shift the numbers)."""
     p = Path(path)
     try:
-        return p.read_text(encoding="ascii", errors="strict").splitlines()
+        return p.read_text(encoding="ascii", errors="strict").split("\n")
     except FileNotFoundError:
         raise InputError(f"{p}: file not found") from None
+    except IsADirectoryError:
+        raise InputError(f"{p}: is a folder, not a text file") from None
     except UnicodeDecodeError as e:
         raise InputError(f"{p}: not an ASCII text file (byte {e.start})") from None
     except OSError as e:
-        raise InputError(f"{p}: cannot read the file ({e})") from None
+        raise InputError(f"{p}: cannot read the file ({e.strerror or e})") from None
+    except MemoryError:
+        raise InputError(f"{p}: the file does not fit in memory") from None
+
+
+def _shown(line: str) -> str:
+    """A line of a file for a message: at most 60 characters, control characters escaped."""
+    t = line.strip(_BLANK)
+    return repr(t if len(t) <= 60 else t[:57] + "...")
+
+
+def _fields(path, lineno: int, line: str, fields: str) -> list[str]:
+    """The fields of a data line (split at spaces and tabs); a control character is an error
+    that names it."""
+    bad = next((ch for ch in line.rstrip("\r") if not (ch.isprintable() or ch == "\t")), None)
+    if bad is not None:
+        raise InputError(
+            f"{path}:{lineno}: control character {bad!r} in {_shown(line)}; expected '{fields}' "
+            "separated by spaces or tabs"
+        )
+    return line.split()
+
+
+def int_field(part: str, path, lineno: int, fields: str, what: str = "") -> int:
+    """One integer field of a text file: ASCII digits with an optional sign, at most 18 of
+    them; anything else is one error naming the file, the line and what is allowed."""
+    if re.fullmatch(_INT, part):
+        return int(part)
+    shown = part if len(part) <= 24 else part[:21] + "..."
+    if re.fullmatch(r"[+-]?[0-9]+", part):
+        raise InputError(
+            f"{path}:{lineno}: {what}{shown!r} ({len(part.lstrip('+-'))} digits) is out of range; "
+            f"expected '{fields}' with integers of at most 18 digits"
+        )
+    raise InputError(f"{path}:{lineno}: {what}{shown!r} is not an integer; expected '{fields}'")
 
 
 def _field_error(path, lineno: int, line: str, fields: str, n: int) -> InputError:
     """The error for a data line that does not match the expected integer fields."""
-    parts = line.split()
+    parts = _fields(path, lineno, line, fields)
     if len(parts) != n:
         return InputError(
-            f"{path}:{lineno}: expected {n} fields '{fields}', got {len(parts)}: {line.strip()!r}"
+            f"{path}:{lineno}: expected {n} fields '{fields}', got {len(parts)}: {_shown(line)}"
         )
     for part in parts:
-        if not re.fullmatch(_INT, part):
-            return InputError(f"{path}:{lineno}: {part!r} is not an integer; expected '{fields}'")
-    return InputError(f"{path}:{lineno}: cannot parse {line.strip()!r}; expected '{fields}'")
+        int_field(part, path, lineno, fields)
+    return InputError(f"{path}:{lineno}: cannot parse {_shown(line)}; expected '{fields}'")
 
 
 def load_3dmap(path: PathLike) -> np.ndarray:
@@ -216,12 +352,16 @@ def load_3dmap(path: PathLike) -> np.ndarray:
     """
     p = Path(path)
     lines = _read_lines(p)
-    if not lines or not lines[0].strip():
+    if not lines or not lines[0].strip(_BLANK):
         raise InputError(f"{p}:1: empty first line; expected the header 'voxel X Y Z'")
     m = _HEADER.fullmatch(lines[0])
     if m is None:
+        parts = _fields(p, 1, lines[0], "voxel X Y Z")
+        if len(parts) == 4 and parts[0] == "voxel":
+            for part in parts[1:]:
+                int_field(part, p, 1, "voxel X Y Z")
         raise InputError(
-            f"{p}:1: bad header {lines[0].strip()!r}; expected 'voxel X Y Z' with three positive integers"
+            f"{p}:1: bad header {_shown(lines[0])}; expected 'voxel X Y Z' with three positive integers"
         )
     shape = tuple(int(v) for v in m.groups())
     if min(shape) < 1:
@@ -242,7 +382,7 @@ def load_3dmap(path: PathLike) -> np.ndarray:
     for i, line in enumerate(lines[1:], start=2):
         mv = _VOXEL_LINE.fullmatch(line)
         if mv is None:
-            if not line.strip():
+            if not line.strip(_BLANK):
                 continue
             raise _field_error(p, i, line, "x y z", 3)
         linenos.append(i)
@@ -250,14 +390,7 @@ def load_3dmap(path: PathLike) -> np.ndarray:
     occ = np.zeros(shape, dtype=bool)
     if not coords:
         return occ
-    try:
-        v = np.array(coords, dtype=np.int64)  # (N, 3)
-    except OverflowError:  # some coordinate does not even fit in int64: outside anyway
-        k = next(k for k, c in enumerate(coords) if any(abs(int(t)) >= 2**63 - 1 for t in c))
-        raise InputError(
-            f"{p}:{linenos[k]}: voxel {tuple(int(t) for t in coords[k])} is outside the declared "
-            f"size {shape}"
-        ) from None
+    v = np.array(coords, dtype=np.int64)  # (N, 3); every field has at most 18 digits
     out = ((v < 0) | (v >= np.array(shape))).any(axis=1)
     if out.any():
         k = int(np.argmax(out))
@@ -303,32 +436,36 @@ def load_3dscen(path: PathLike, *, shape: Iterable[int] | None = None) -> list[S
     """
     p = Path(path)
     lines = _read_lines(p)
-    if not lines or lines[0].split() != ["version", "1"]:
-        got = lines[0].strip() if lines else ""
-        raise InputError(f"{p}:1: bad header {got!r}; expected 'version 1'")
-    if len(lines) < 2 or not lines[1].strip():
+    if not lines or _fields(p, 1, lines[0], "version 1") != ["version", "1"]:
+        raise InputError(
+            f"{p}:1: bad header {_shown(lines[0]) if lines else ''}; expected 'version 1'"
+        )
+    if len(lines) < 2 or not lines[1].strip(_BLANK):
         raise InputError(f"{p}:2: missing map name; expected the name of the .3dmap file")
     lim = None if shape is None else np.array([int(v) for v in shape], dtype=np.int64)
     out: list[Scenario] = []
     for i, line in enumerate(lines[2:], start=3):
-        parts = line.split()
+        parts = _fields(p, i, line, _SCEN_FIELDS)
         if not parts:
             continue
         if len(parts) != 8:
             raise InputError(
-                f"{p}:{i}: expected 8 fields '{_SCEN_FIELDS}', got {len(parts)}: {line.strip()!r}"
+                f"{p}:{i}: expected 8 fields '{_SCEN_FIELDS}', got {len(parts)}: {_shown(line)}"
             )
-        for part in parts[:6]:
-            if not re.fullmatch(_INT, part):
+        c = [int_field(part, p, i, _SCEN_FIELDS, "coordinate ") for part in parts[:6]]
+        costs = []
+        for what, part in zip(("optimal cost", "ratio"), parts[6:], strict=True):
+            shown = part if len(part) <= 24 else part[:21] + "..."
+            v = float(part) if len(part) <= 64 and re.fullmatch(_FLOAT, part) else math.nan
+            if not math.isfinite(v):
                 raise InputError(
-                    f"{p}:{i}: coordinate {part!r} is not an integer; expected '{_SCEN_FIELDS}'"
+                    f"{p}:{i}: {what} {shown!r} is not a finite number; expected '{_SCEN_FIELDS}'"
                 )
-        for part in parts[6:]:
-            if not re.fullmatch(_FLOAT, part):
+            if v < 0:
                 raise InputError(
-                    f"{p}:{i}: {part!r} is not a finite number; expected '{_SCEN_FIELDS}'"
+                    f"{p}:{i}: {what} {shown!r} is negative; a path cost and its ratio are >= 0"
                 )
-        c = [int(v) for v in parts[:6]]
+            costs.append(v)
         if any(abs(v) > _INT32_MAX for v in c):
             raise InputError(f"{p}:{i}: coordinate out of the int32 range in {line.strip()!r}")
         ca = np.array(c, dtype=np.int64)
@@ -343,8 +480,8 @@ def load_3dscen(path: PathLike, *, shape: Iterable[int] | None = None) -> list[S
             Scenario(
                 start=ca[:3].astype(np.int32),
                 goal=ca[3:].astype(np.int32),
-                optimal_cost=float(parts[6]),
-                ratio=float(parts[7]),
+                optimal_cost=costs[0],
+                ratio=costs[1],
             )
         )
     return out
@@ -422,19 +559,26 @@ def save_map(
         write_bytes_atomic(p, buf.getvalue())
 
 
+def default_endpoint(occupancy, what: str) -> np.ndarray:
+    """The default ``"start"`` (the corner ``(0, 0, 0)``) or ``"goal"`` (the opposite corner),
+    ``int32[3]``. Raises ``ValueError`` when that corner is blocked, suggesting to pass the
+    endpoint explicitly."""
+    occ = as_occupancy(occupancy)
+    if what not in ("start", "goal"):
+        raise InputError(f"an endpoint is 'start' or 'goal', got {show(what)}")
+    c = np.zeros(3, np.int32) if what == "start" else np.array(occ.shape, np.int32) - 1
+    if occ[tuple(c)]:
+        raise InputError(
+            f"default {what} corner {tuple(int(v) for v in c)} is blocked; "
+            f"choose a free {what} with --{what} ({what}= in the API)"
+        )
+    return c
+
+
 def default_endpoints(occupancy) -> tuple[np.ndarray, np.ndarray]:
     """The default start and goal: the corner ``(0, 0, 0)`` and the opposite corner.
 
     Returns ``(start, goal)``, each ``int32[3]``. Raises ``ValueError`` when either corner
     is blocked, suggesting to pass the endpoints explicitly.
     """
-    occ = as_occupancy(occupancy)
-    start = np.zeros(3, dtype=np.int32)
-    goal = np.array(occ.shape, dtype=np.int32) - 1
-    for what, c in (("start", start), ("goal", goal)):
-        if occ[tuple(c)]:
-            raise InputError(
-                f"default {what} corner {tuple(int(v) for v in c)} is blocked; "
-                "choose free endpoints with --start/--goal"
-            )
-    return start, goal
+    return default_endpoint(occupancy, "start"), default_endpoint(occupancy, "goal")

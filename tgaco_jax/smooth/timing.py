@@ -151,13 +151,21 @@ def _finite_number(name: str, v: Any) -> float:
     return float(v)
 
 
+#: The range of a speed (cells/s) or an acceleration (cells/s²) limit: the parametrisation
+#: squares and divides them, which stays far from float64's under- and overflow inside it.
+LIMIT_RANGE = (1e-6, 1e6)
+
+
 def check_limits(v_max: Any, a_max: Any) -> tuple[float, float]:
     """``(v_max, a_max)`` as floats, or a one-line :class:`InputError` naming the bad one."""
     out = []
-    for name, v in (("v_max", v_max), ("a_max", a_max)):
+    lo, hi = LIMIT_RANGE
+    for name, v, unit in (("v_max", v_max, "cells/s"), ("a_max", a_max, "cells/s²")):
         x = _finite_number(name, v)
         if not (math.isfinite(x) and x > 0):
             raise InputError(f"{name} must be a finite number > 0, got {show(v)}")
+        if not lo <= x <= hi:
+            raise InputError(f"{name} must be in [{lo:g}, {hi:g}] {unit}, got {show(v)}")
         out.append(x)
     return out[0], out[1]
 
