@@ -19,6 +19,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import tgaco_jax as tj
 from tgaco_jax.batch import sweep
@@ -482,3 +484,510 @@ def test_load_result_refuses_nan_and_folders(tmp_path):
         tj.load_result(f)
     with pytest.raises(ValueError, match="is a folder"):
         tj.load_result(tmp_path)
+
+
+# --------------------------------------------------------------------------- hostile input II
+# Each case: a file (or nothing) made in tmp_path, the command line, and the words the one
+# ``tgaco: error:`` line must hold. Every case returns within seconds: none of them may hang
+# (an unbounded inflate, a write into a FIFO), print a traceback or run on a silently
+# different input.
+
+
+def _npy_header(shape, descr="|b1") -> bytes:
+    """A .npy header declaring ``shape`` with no data behind it."""
+    import struct
+
+    hdr = f"{{'descr': '{descr}', 'fortran_order': False, 'shape': {tuple(shape)}, }}"
+    hdr += " " * (118 - len(hdr)) + "\n"
+    return b"\x93NUMPY\x01\x00" + struct.pack("<H", len(hdr)) + hdr.encode()
+
+
+def _write_huge(tmp_path, name):
+    import zipfile
+
+    head = _npy_header((3000, 3000, 3000))
+    if name == "huge.npy":
+        (tmp_path / name).write_bytes(head)
+    elif name == "sparse.npy":
+        with open(tmp_path / name, "wb") as f:  # a 27 GB file of holes: nothing on disk
+            f.write(head)
+            f.truncate(27 * 10**9 + len(head))
+    else:
+        with zipfile.ZipFile(tmp_path / name, "w") as z:
+            z.writestr("occupancy.npy", head)
+
+
+SCEN_HEAD = "version 1\nsmall.3dmap\n"
+FILES = {
+    "small.npy": lambda p: np.save(p, np.zeros((6, 6, 4), bool)),
+    "small.3dmap": "voxel 6 6 4\n2 2 2\n",
+    "bigint.3dmap": "voxel " + "9" * 5000 + " 4 4\n",
+    "bigvox.3dmap": "voxel 4 4 4\n" + "1" * 5000 + " 1 1\n",
+    "ff.3dmap": "voxel 6 6 4\n1 1 1\x0c2 2 2\n3 3 3\n",
+    "gs.3dmap": "voxel 6 6 4\n1 1\x1d1\n",
+    "big.3dmap.3dscen": SCEN_HEAD + "1" * 5000 + " 0 0 1 1 1 1.0 1.0\n",
+    "bigcost.3dmap.3dscen": SCEN_HEAD + "0 0 0 5 5 3 " + "9" * 400 + " 1.0\n",
+    "small.3dmap.3dscen": SCEN_HEAD + "0 0 0 5 5 3 8.0 1.0\n1 1 1 4 4 3 5.0 1.0\n",
+    "same.3dmap.3dscen": SCEN_HEAD + "0 0 0 5 5 3 8.0 1.0\n1 1 1 1 1 1 0.0 1.0\n",
+    "blocked.3dmap.3dscen": SCEN_HEAD + "2 2 2 5 5 3 8.0 1.0\n",
+    "neg.3dmap.3dscen": SCEN_HEAD + "0 0 0 5 5 3 -8.0 1.0\n",
+    "deep.toml": "[params]\nalpha = " + "[" * 100_000 + "]" * 100_000 + "\n",
+    "both.toml": "[params]\nlambda1 = 0.5\n[problem]\nlambda1 = 0.9\n",
+    "array.toml": "[params]\nalpha = [" + ",".join(["1"] * 10_000) + "]\n",
+    "nlname.npz": lambda p: np.savez(p, occupancy=np.zeros((5, 5, 5), bool), name="a\nb"),
+    "bytesname.npz": lambda p: np.savez(p, occupancy=np.zeros((5, 5, 5), bool), name=b"\xff"),
+    "arrname.npz": lambda p: np.savez(
+        p, occupancy=np.zeros((5, 5, 5), bool), name=np.array(["a", "b"])
+    ),
+    "fifo": lambda p: os.mkfifo(p),
+    "loop.json": lambda p: os.symlink(p.name, p),
+    "loop.npz": lambda p: os.symlink(p.name, p),
+}
+for _huge in ("huge.npy", "sparse.npy", "huge.npz"):
+    FILES[_huge] = _huge
+
+ASTAR = ["--algorithm", "astar"]
+HOSTILE_CLI = [
+    # (name, args, words in the one error line); files of FILES are named by their key
+    (
+        "inflate_beyond_diagonal",
+        ["plan", "--map", "small.3dmap", "--inflate", "200", *ASTAR],
+        ["default start corner (0, 0, 0) is blocked", "--inflate 200"],
+    ),
+    (
+        "inflate_1e9",
+        ["plan", "--map", "small.3dmap", "--inflate", "1e9", *ASTAR],
+        ["is blocked", "--inflate 1e+09"],
+    ),
+    (
+        "config_init_fifo",
+        ["config", "init", "tgaco", "fifo", "--force"],
+        ["fifo: is not a regular file"],
+    ),
+    (
+        "config_init_loop",
+        ["config", "init", "tgaco", "loop.json", "--force"],
+        ["loop.json: is a symbolic link that loops"],
+    ),
+    (
+        "int_5000_digits_header",
+        ["plan", "--map", "bigint.3dmap", *ASTAR],
+        ["bigint.3dmap:1:", "(5000 digits) is out of range", "at most 18 digits"],
+    ),
+    (
+        "int_5000_digits_voxel",
+        ["plan", "--map", "bigvox.3dmap", *ASTAR],
+        ["bigvox.3dmap:2:", "(5000 digits) is out of range"],
+    ),
+    (
+        "int_5000_digits_scen",
+        ["scen", "big.3dmap.3dscen", *ASTAR],
+        ["big.3dmap.3dscen:3: coordinate", "(5000 digits) is out of range"],
+    ),
+    (
+        "cost_400_digits_scen",
+        ["scen", "bigcost.3dmap.3dscen", *ASTAR],
+        ["bigcost.3dmap.3dscen:3: optimal cost", "is not a finite number"],
+    ),
+    (
+        "npy_header_27GB",
+        ["plan", "--map", "huge.npy", *ASTAR],
+        ["huge.npy: map size (3000, 3000, 3000) is too large"],
+    ),
+    (
+        "npy_sparse_27GB",
+        ["plan", "--map", "sparse.npy", *ASTAR],
+        ["sparse.npy: map size (3000, 3000, 3000) is too large"],
+    ),
+    (
+        "npz_header_27GB",
+        ["plan", "--map", "huge.npz", *ASTAR],
+        ["huge.npz: occupancy: map size (3000, 3000, 3000) is too large"],
+    ),
+    (
+        "scen_seed_negative",
+        ["scen", "small.3dmap.3dscen", "--sample", "2", "--seed", "-1", *ASTAR],
+        ["a seed must be in [0, 2**32), got -1"],
+    ),
+    (
+        "toml_nested_100000",
+        ["plan", "--config", "deep.toml", *ASTAR],
+        ["deep.toml: invalid TOML: values nested too deeply"],
+    ),
+    (
+        "lambda1_in_both_tables",
+        ["plan", "--config", "both.toml", *ASTAR],
+        ["both.toml: 'lambda1' is set in both [params] and [problem]"],
+    ),
+    (
+        "toml_array_for_a_plan",
+        ["plan", "--config", "array.toml", *ASTAR],
+        ["array.toml [params]: alpha must be one value, got a list of 10000 items"],
+    ),
+    (
+        "set_key_100000_chars",
+        ["plan", "--set", "k" * 100_000 + "=1", *ASTAR],
+        ["--set: unknown key 'kkkk", "...'"],
+    ),
+    (
+        "v_max_1e-300",
+        ["plan", *ASTAR, "--smooth", "--v-max", "1e-300", "--a-max", "1"],
+        ["--v-max must be in [1e-06, 1e+06] cells/s, got 1e-300"],
+    ),
+    (
+        "scen_start_is_goal",
+        ["scen", "same.3dmap.3dscen", *ASTAR],
+        ["same.3dmap.3dscen: scenario 1: start and goal are the same cell (1, 1, 1)"],
+    ),
+    (
+        "scen_blocked_start",
+        ["scen", "blocked.3dmap.3dscen", *ASTAR],
+        ["blocked.3dmap.3dscen: scenario 0: start (2, 2, 2) is a blocked cell"],
+    ),
+    (
+        "scen_negative_cost",
+        ["scen", "neg.3dmap.3dscen", *ASTAR],
+        ["neg.3dmap.3dscen:3: optimal cost '-8.0' is negative"],
+    ),
+    (
+        "form_feed_in_3dmap",
+        ["plan", "--map", "ff.3dmap", *ASTAR],
+        ["ff.3dmap:2: control character '\\x0c'"],
+    ),
+    (
+        "group_separator_in_3dmap",
+        ["plan", "--map", "gs.3dmap", *ASTAR],
+        ["gs.3dmap:2: control character '\\x1d'"],
+    ),
+    ("config_empty", ["plan", "--config", "", *ASTAR], ["--config is empty"]),
+    (
+        "index_empty",
+        ["scen", "small.3dmap.3dscen", "--index", "", *ASTAR],
+        ["--index '': expected scenario numbers"],
+    ),
+    (
+        "index_junk",
+        ["scen", "small.3dmap.3dscen", "--index", "1,,2", *ASTAR],
+        ["--index '1,,2': expected scenario numbers"],
+    ),
+    (
+        "ray_for_astar",
+        ["scen", "small.3dmap.3dscen", "--executor", "ray", *ASTAR],
+        ["executor 'ray' runs chunks of colony queries", "'astar'"],
+    ),
+    (
+        "json_into_symlink_loop",
+        ["plan", *ASTAR, "--json", "loop.json"],
+        ["--json loop.json: is a symbolic link that loops"],
+    ),
+    (
+        "export_into_symlink_loop",
+        ["maps", "--export", "paper-20", "loop.npz"],
+        ["loop.npz: is a symbolic link that loops"],
+    ),
+    (
+        "view_nan_before_planning",
+        ["plan", *ASTAR, "--plot", "p.png", "--view", "nan,0", "--json", "v.json"],
+        ["--view: expected two finite numbers"],
+    ),
+    (
+        "npz_name_newline",
+        ["plan", "--map", "nlname.npz", *ASTAR],
+        ["nlname.npz: 'name' must be one non-empty line of printable text"],
+    ),
+    ("npz_name_bytes", ["plan", "--map", "bytesname.npz", *ASTAR], ["'name' is not UTF-8 text"]),
+    (
+        "npz_name_array",
+        ["plan", "--map", "arrname.npz", *ASTAR],
+        ["'name' must be a single string", "shape (2,)"],
+    ),
+    ("bare_tgaco", [], ["no command given; choose one of plan"]),
+]
+
+
+@pytest.mark.parametrize("name, args, words", HOSTILE_CLI, ids=[c[0] for c in HOSTILE_CLI])
+def test_hostile_cli_table(name, args, words, tmp_path, capsys, monkeypatch):
+    """Each case: exit 2, one ``tgaco: error:`` line with the words, no traceback, and no
+    output written that the case refused (``v.json`` of the bad view)."""
+    monkeypatch.chdir(tmp_path)
+    for key, make in FILES.items():
+        if key in args or (key == "small.3dmap" and any(".3dscen" in a for a in args)):
+            if callable(make):
+                make(tmp_path / key)
+            elif make == key:
+                _write_huge(tmp_path, key)
+            else:
+                (tmp_path / key).write_text(make)
+    rc, out, err = run(args, capsys)
+    lines = err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1 and lines[0].startswith("tgaco: error: "), (rc, err)
+    assert len(lines[0]) <= 1000, lines[0][:400]
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    assert "Traceback" not in err and not (tmp_path / "v.json").exists()
+    for link in ("loop.json", "loop.npz"):
+        if link in args:  # the loop is left as it was
+            assert os.readlink(tmp_path / link) == link
+
+
+def test_missing_plotly_is_said_before_planning(tmp_path, capsys, monkeypatch):
+    """--html without plotly: one line before any work (no --json written)."""
+    import builtins
+
+    real = builtins.__import__
+
+    def no_plotly(name, *a, **k):
+        if name.startswith("plotly"):
+            raise ImportError(name)
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(builtins, "__import__", no_plotly)
+    j = tmp_path / "r.json"
+    rc, _, err = run(["plan", *ASTAR, "--html", str(tmp_path / "v.html"), "--json", str(j)], capsys)
+    assert rc == 2 and "needs plotly" in err and len(err.strip().splitlines()) == 1
+    assert not j.exists()
+
+
+def test_a_write_that_fails_names_the_file(tmp_path, capsys):
+    """ulimit -f (EFBIG), a full disk: the error line names the file being written."""
+    import subprocess
+    import sys
+
+    f = tmp_path / "big.npy"
+    code = "import sys; from tgaco_jax.cli import main; sys.exit(main(sys.argv[1:]))"
+    p = subprocess.run(
+        [
+            "bash",
+            "-c",
+            f'ulimit -f 1; exec "{sys.executable}" -c "{code}" maps --export paper-20 {f}',
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
+    assert f"{f}: cannot write there (File too large)" in p.stderr
+    assert not f.exists() and not list(tmp_path.glob(".big.npy.*"))
+
+
+def test_colony_names_the_limit_that_makes_the_goal_unreachable(capsys):
+    """A goal a limit makes unreachable is said as A* says it, never "reachable ... raise
+    max_steps"; a reachable one says a path within the limits exists."""
+    cases = [
+        (
+            ["--set", "max_pitch_deg=30"],
+            "not reachable from the start under rule 'strict' with "
+            "max_turn_deg 90 and max_pitch_deg 30",
+        ),
+        (
+            ["--set", "l_max=2"],
+            "no path fits l_max 2: the shortest path within max_turn_deg 90 "
+            "and max_pitch_deg 90 is 38.366 long",
+        ),
+        (["--set", "max_steps=5"], "although a path within the limits exists"),
+    ]
+    for extra, words in cases:
+        rc, out, err = run(["plan", *FAST, *extra], capsys)
+        assert rc == 1 and words in out, out
+        assert "although it is reachable" not in out
+
+
+def test_stored_endpoints_are_used_one_by_one(tmp_path):
+    """start only: that start, the default goal; goal only: the default start, that goal."""
+    from tgaco_jax.api import prepare_world
+
+    occ = np.zeros((5, 5, 5), bool)
+    for key, cell, want in (
+        ("start", (1, 1, 1), ((1, 1, 1), (4, 4, 4))),
+        ("goal", (2, 3, 1), ((0, 0, 0), (2, 3, 1))),
+    ):
+        f = tmp_path / f"{key}.npz"
+        np.savez(f, occupancy=occ, **{key: np.array(cell)})
+        _, world = prepare_world(str(f))
+        assert (tuple(world.start.tolist()), tuple(world.goal.tolist())) == want
+
+
+def _deep_json(tmp_path, name: str, depth: int = 100_000) -> Path:
+    f = tmp_path / name
+    f.write_text("[" * depth + "]" * depth)
+    return f
+
+
+HOSTILE_API = [
+    # (name, call taking tmp_path, exception type, words)
+    (
+        "inflate_radius_1e6",
+        lambda t: tj.inflate(np.eye(5, dtype=bool)[:, :, None].repeat(3, 2), 1e6),
+        None,
+        "",
+    ),
+    ("inflate_radius_nan", lambda t: tj.inflate(OCC, math.nan), ValueError, "finite number >= 0"),
+    ("inflate_radius_str", lambda t: tj.inflate(OCC, "2"), TypeError, "number of cells"),
+    (
+        "load_result_nested",
+        lambda t: tj.load_result(_deep_json(t, "r.json")),
+        ValueError,
+        "nested too deeply",
+    ),
+    (
+        "params_and_problem_both",
+        lambda t: tj.plan(OCC, params={"lambda1": 0.5}, problem={"lambda1": 0.9}),
+        ValueError,
+        "'lambda1' given both in params and in problem",
+    ),
+    (
+        "plan_many_same_cell",
+        lambda t: tj.plan_many(
+            OCC, [(0, 0, 0), (1, 1, 1)], [(4, 4, 4), (1, 1, 1)], algorithm="astar"
+        ),
+        ValueError,
+        "query 1: start and goal are the same cell (1, 1, 1)",
+    ),
+    (
+        "plan_many_first_query",
+        lambda t: tj.plan_many(OCC, [(2, 2, 2)], [(2, 2, 2)], algorithm="astar"),
+        ValueError,
+        "query 0: start and goal are the same cell",
+    ),
+    (
+        "plan_many_ray_astar",
+        lambda t: tj.plan_many(OCC, [(0, 0, 0)], [(4, 4, 4)], algorithm="astar", executor="ray"),
+        ValueError,
+        "executor 'ray' runs chunks of colony queries",
+    ),
+    (
+        "load_npz_name_array",
+        lambda t: (
+            np.savez(t / "m.npz", occupancy=OCC, name=np.array([1, 2])),
+            tj.load_map(t / "m.npz"),
+        ),
+        ValueError,
+        "'name' must be a single string",
+    ),
+]
+
+
+@pytest.mark.parametrize("name, call, exc, words", HOSTILE_API, ids=[c[0] for c in HOSTILE_API])
+def test_hostile_api_table(name, call, exc, words, tmp_path):
+    """Hostile API input: the documented ValueError/TypeError (or, ``None``, a result)."""
+    if exc is None:
+        call(tmp_path)
+        return
+    with pytest.raises(exc) as e:
+        call(tmp_path)
+    assert words in str(e.value), str(e.value)
+    assert not isinstance(e.value, RecursionError | MemoryError)
+
+
+def test_inflating_beyond_the_diagonal_blocks_everything_at_once():
+    """A radius past the map's diagonal blocks every cell of a map with an obstacle (with
+    ``edges``, of any map past half its smallest side); without either it changes nothing."""
+    occ = np.zeros((6, 6, 4), bool)
+    assert not tj.inflate(occ, 1e9).any()
+    assert tj.inflate(occ, 2.0, edges=True).all()  # no cell lies over 2 from the outside
+    assert not tj.inflate(occ, 1.9, edges=True)[2:4, 2:4, 1:3].any()
+    occ[5, 5, 3] = True
+    assert tj.inflate(occ, math.sqrt(5**2 + 5**2 + 3**2)).all()  # exactly the diagonal
+    assert not tj.inflate(occ, math.sqrt(5**2 + 5**2 + 3**2) - 1e-3)[0, 0, 0]
+
+
+def _ball_dilation(occ, r, edges):
+    """Reference: a cell is blocked when a blocked cell (or one outside, with ``edges``) lies
+    within ``r`` (inclusive), by brute force over every pair."""
+    X, Y, Z = occ.shape
+    k = int(math.ceil(r)) + 1
+    big = np.pad(occ, k, constant_values=bool(edges))
+    pts = np.argwhere(big) - k
+    cells = np.argwhere(np.ones_like(occ))
+    if not len(pts):
+        return np.zeros_like(occ)
+    d2 = ((cells[:, None, :] - pts[None, :, :]) ** 2).sum(-1).min(1)
+    return (d2 <= r * r * (1 + 1e-9)).reshape(occ.shape)
+
+
+@given(
+    shape=st.tuples(*(st.integers(1, 6),) * 3),
+    fill=st.sampled_from([0.0, 0.05, 0.3]),
+    r=st.sampled_from([0.5, 1.0, math.sqrt(2), math.sqrt(3), 2.0, 2.9, 4.0, 6.0, 7.5, 9.0]),
+    edges=st.booleans(),
+    seed=st.integers(0, 2**16),
+)
+def test_inflate_is_the_exact_ball_dilation_both_ways(shape, fill, r, edges, seed):
+    """inflate = brute-force ball dilation, by shifted windows (radius <= 6) and by the
+    distance transform (beyond): both forms computed for every example."""
+    from tgaco_jax.world import _inflate_edt, _inflate_windows
+
+    occ = np.random.default_rng(seed).random(shape) < fill
+    want = _ball_dilation(occ, r, edges)
+    assert np.array_equal(tj.inflate(occ, r, edges=edges), want)
+    r2 = r * r * (1 + 1e-9)
+    assert np.array_equal(_inflate_edt(occ, r2, edges), want)
+    assert np.array_equal(_inflate_windows(occ, r2, int(math.floor(math.sqrt(r2))), edges), want)
+
+
+def test_available_memory_is_the_tightest_limit(monkeypatch):
+    """MemAvailable, the cgroup's room and RLIMIT_AS's room: the smallest one counts."""
+    from tgaco_jax import memory
+
+    for rooms, want in (((8, 5, 7), 5), ((8, None, 3), 3), ((8, None, None), 8)):
+        monkeypatch.setattr(memory, "_meminfo_available", lambda v=rooms[0]: v * 2**30)
+        monkeypatch.setattr(memory, "_cgroup_room", lambda v=rooms[1]: v and v * 2**30)
+        monkeypatch.setattr(memory, "_address_space_room", lambda v=rooms[2]: v and v * 2**30)
+        assert memory.available_bytes() == want * 2**30
+
+
+def test_address_space_room_reads_rlimit_as(monkeypatch):
+    """Under ``ulimit -v`` the room is the soft limit minus the address space in use."""
+    import resource
+
+    from tgaco_jax import memory
+
+    monkeypatch.setattr(resource, "getrlimit", lambda _: (2**40, resource.RLIM_INFINITY))
+    room = memory._address_space_room()
+    assert room is not None and 0 < room < 2**40
+    monkeypatch.setattr(resource, "getrlimit", lambda _: (resource.RLIM_INFINITY,) * 2)
+    assert memory._address_space_room() is None
+
+
+@pytest.mark.parametrize("suffix", [".npy", ".npz"])
+def test_a_header_beyond_memory_is_refused_before_loading(tmp_path, monkeypatch, suffix):
+    """A 1000³ map (1e9 cells, under the cell cap) declared by its header is refused by the
+    memory check, against a 1 GiB budget, before a byte of it is read."""
+    import zipfile
+
+    from tgaco_jax import memory
+
+    monkeypatch.setattr(memory, "available_bytes", lambda: 2**30)
+    head = _npy_header((1000, 1000, 1000))
+    f = tmp_path / f"m{suffix}"
+    if suffix == ".npy":
+        f.write_bytes(head)
+    else:
+        with zipfile.ZipFile(f, "w") as z:
+            z.writestr("occupancy.npy", head)
+    with pytest.raises(ValueError, match=r"a map of 1000x1000x1000 cells \(bool\) needs about"):
+        tj.load_map(f)
+
+
+def test_resume_refuses_a_manifest_that_is_not_an_object(tmp_path):
+    """manifest.json holding ``[]``, a string or nesting too deep: one ValueError."""
+    for body in ("[]", '"x"', "[" * 100_000 + "]" * 100_000):
+        out = tmp_path / f"s{len(body)}"
+        out.mkdir()
+        (out / "manifest.json").write_text(body)
+        with pytest.raises(ValueError, match="not a readable sweep manifest"):
+            _first_sweep(out, resume=True)
+
+
+def test_a_deeply_nested_chunk_is_recomputed(tmp_path):
+    """A chunk nested too deeply for json is reported and its runs computed again, the
+    resumed sweep equal to the uninterrupted one."""
+    out = tmp_path / "s"
+    first = _first_sweep(out)
+    chunk = sorted(out.glob("runs_*.json"))[0]
+    _deep_json(chunk.parent, chunk.name)
+    again, caught = _resume(out)
+    msgs = [str(w.message) for w in caught if issubclass(w.category, StoreWarning)]
+    assert len(msgs) == 1 and chunk.name in msgs[0] and "nested too deeply" in msgs[0]
+    for a, b in zip(first.results, again.results, strict=True):
+        np.testing.assert_array_equal(a.path, b.path)

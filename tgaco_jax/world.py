@@ -161,10 +161,10 @@ def inflate(occupancy, radius: float, *, edges: bool = False) -> np.ndarray:
         return occ.copy()
     X, Y, Z = occ.shape
     # bounded by the map: every cell lies within the diagonal of every other one, and within
-    # (min(X, Y, Z) + 1) / 2 of the outside; a larger ball blocks everything at once
+    # floor((min(X, Y, Z) + 1) / 2) of the outside; a larger ball blocks everything at once
     blocked = bool(occ.any())
     if (blocked and r2 >= (X - 1) ** 2 + (Y - 1) ** 2 + (Z - 1) ** 2) or (
-        edges and 4 * r2 >= (min(X, Y, Z) + 1) ** 2
+        edges and r2 >= ((min(X, Y, Z) + 1) // 2) ** 2
     ):
         return np.ones_like(occ)
     if not (blocked or edges):
