@@ -776,12 +776,12 @@ def test_colony_names_the_limit_that_makes_the_goal_unreachable(capsys):
     cases = [
         (
             ["--set", "max_pitch_deg=30"],
-            "not reachable from the start under rule 'strict' with "
+            "not reachable from the start under rule 'strict' within the limits "
             "max_turn_deg 90 and max_pitch_deg 30",
         ),
         (
             ["--set", "l_max=2"],
-            "no path fits l_max 2: the shortest path within max_turn_deg 90 "
+            "no path fits the limit l_max 2: the shortest path within max_turn_deg 90 "
             "and max_pitch_deg 90 is 38.366 long",
         ),
         (["--set", "max_steps=5"], "although a path within the limits exists"),

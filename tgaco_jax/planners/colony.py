@@ -405,21 +405,24 @@ def _limits_verdict(world: World, problem: Problem) -> tuple[str | None, str]:
             legal=world.legal,
         )
         if not best.success:
-            return f"{where} with max_turn_deg {turn:g} and max_pitch_deg {pitch:g}", ""
+            return (
+                f"{where} within the limits max_turn_deg {turn:g} and max_pitch_deg {pitch:g}",
+                "",
+            )
         if best.distance > l_max * (1 + 1e-9):
             return (
-                f"no path fits l_max {l_max:g}: the shortest path within max_turn_deg {turn:g} "
-                f"and max_pitch_deg {pitch:g} is {best.distance:.3f} long"
+                f"no path fits the limit l_max {l_max:g}: the shortest path within max_turn_deg "
+                f"{turn:g} and max_pitch_deg {pitch:g} is {best.distance:.3f} long"
             ), ""
         return None, "a path within the limits exists"
     if pitch < 90:
         lg = world.legal & np.uint32(move_bits(pitch_mask(pitch)))
         if moves_between(world.occupancy, s, g, world.rule, legal=lg) < 0:
-            return f"{where} with moves of pitch <= {pitch:g} deg", ""
+            return f"{where} within the limit max_pitch_deg {pitch:g}", ""
     d = np.asarray(g, np.int64) - np.asarray(s, np.int64)
     bound = float(octile_xyz(float(d[0]), float(d[1]), float(d[2])))
     if bound > l_max * (1 + 1e-9):
-        return f"no path fits l_max {l_max:g}: the goal lies {bound:.3f} away", ""
+        return f"no path fits the limit l_max {l_max:g}: the goal lies {bound:.3f} away", ""
     return (
         None,
         "it is reachable under the rule and the pitch limit (the turn limit is not checked on a map this large)",
