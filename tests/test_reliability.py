@@ -363,7 +363,7 @@ API_CASES = [
         ValueError,
         "owns its rule",
     ),
-    ("problem_f32_overflow", lambda: tj.Problem(lambda1=1e39), ValueError, "becomes inf"),
+    ("problem_f32_overflow", lambda: tj.Problem(l_max=1e39), ValueError, "becomes inf"),
     (
         "check_path_problem_dict",
         lambda: tj.check_path([[0, 0, 0], [1, 1, 1]], OCC, problem={"max_turn_deg": 400}),
@@ -767,7 +767,7 @@ def test_a_write_that_fails_names_the_file(tmp_path, capsys):
     )
     assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
     assert f"{f}: cannot write there (File too large)" in p.stderr
-    assert not f.exists() and not list(tmp_path.glob(".big.npy.*"))
+    assert not f.exists() and not list(tmp_path.glob(".tgaco-*"))
 
 
 def test_colony_names_the_limit_that_makes_the_goal_unreachable(capsys):

@@ -88,10 +88,13 @@ def prepare_world(
     # its default corner
     s = start if start is not None else md.start
     g = goal if goal is not None else md.goal
-    if s is None:
-        s = default_endpoint(md.occupancy, "start")
-    if g is None:
-        g = default_endpoint(md.occupancy, "goal")
+    try:
+        if s is None:
+            s = default_endpoint(md.occupancy, "start")
+        if g is None:
+            g = default_endpoint(md.occupancy, "goal")
+    except InputError as e:
+        raise InputError(f"{md.name}: {e}") from None
     return md, make_world(md.occupancy, s, g, rule)
 
 

@@ -139,7 +139,12 @@ def plan_many(
 
 def _base_world(map_spec, starts, goals, rule) -> tuple[Any, World]:
     """The map prepared once (its legal-move mask), with the first query's endpoints."""
-    a, b = np.asarray(starts), np.asarray(goals)
+    try:
+        a, b = np.asarray(starts), np.asarray(goals)
+    except (ValueError, TypeError):  # ragged lists
+        raise InputError(
+            "starts and goals must be lists of (x, y, z) cells, three integers each"
+        ) from None
     if a.ndim != 2 or b.ndim != 2 or not len(a) or not len(b):
         raise InputError("starts and goals must be non-empty lists of (x, y, z) cells")
     try:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, show
 from .grid import (
     MOVE_LENGTHS,
     MOVE_LOOKUP,
@@ -46,11 +46,18 @@ __all__ += ["ANGLE_TOL_DEG", "LENGTH_TOL"]
 
 
 def _as_path(path) -> np.ndarray:
-    p = np.asarray(path)
+    try:
+        p = np.asarray(path)
+    except (ValueError, TypeError):  # ragged lists: cells of different lengths
+        raise InputError(f"a path must be an array of shape (K, 3), got {show(path)}") from None
     if p.ndim != 2 or p.shape[1] != 3:
         raise InputError(f"a path must be an array of shape (K, 3), got shape {p.shape}")
     if p.shape[0] == 0:
         raise InputError("a path must contain at least one cell")
+    if p.dtype.kind not in "iuf" or (p.dtype.kind == "u" and p.dtype.itemsize == 8):
+        raise InputError(
+            f"a path must hold integer cell coordinates (int64 at most), got dtype {p.dtype}"
+        )
     if not np.issubdtype(p.dtype, np.integer):
         if not np.all(np.isfinite(p)) or not np.all(p == np.round(p)):
             raise InputError("a path must hold integer cell coordinates")

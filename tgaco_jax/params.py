@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -500,7 +501,7 @@ def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
         if not np.all(ok):
             bad = float(a[~ok].ravel()[0])
             raise InputError(
-                f"{where}: parameter {k!r} = {bad:g} is out of range; allowed: {_range_text(k)}"
+                f"{where}: parameter {k!r} = {bad!r} is out of range; allowed: {_range_text(k)}"
             )
         with np.errstate(over="ignore", under="ignore"):
             f32 = a.astype(np.float32).astype(np.float64)  # what the engine runs on
@@ -513,9 +514,20 @@ def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
             )
 
 
-def param_value(key: str, value: Any) -> Any:
-    """A checked flat-params value as stored: ``angle_unit`` a word, every other key a float."""
-    return str(value) if key == "angle_unit" else float(value)
+def param_value(key: str, value: Any, where: str = "params") -> Any:
+    """A checked flat-params value as stored: ``angle_unit`` a word, every other key a float
+    (one number: a list or an array is an error naming ``where`` and the key)."""
+    if key == "angle_unit":
+        return str(value)
+    if isinstance(value, list | tuple | dict) or np.ndim(value) != 0:
+        raise InputTypeError(
+            f"{where}: {key} must be one number, got {show(value)} (one parameter set holds one "
+            "value a key; several values are an axis of a sweep)"
+        )
+    try:
+        return float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise InputTypeError(f"{where}: {key} must be a number, got {show(value)}") from None
 
 
 def split_params(values: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -572,7 +584,9 @@ def params_to_dict(p: NamedTuple) -> dict[str, float]:
 
 def load_toml(path: str | Path) -> dict[str, Any]:
     """Read a TOML file; a syntax error names the file."""
-    p = Path(path)
+    from .provenance import input_file
+
+    p = input_file(path, "TOML file")
     try:
         with p.open("rb") as f:
             return tomllib.load(f)
@@ -615,6 +629,14 @@ def config_from_dict(
         raise InputError(f"{where}: {e}") from None
 
 
+#: A number on the command line: ASCII digits only (``float()`` and ``int()`` would also take
+#: ``'１'``, ``'٤'`` and ``'1_0'``), as the file readers read them.
+_FLOAT_TEXT = re.compile(
+    r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)", re.IGNORECASE
+)
+_INT_TEXT = re.compile(r"[+-]?[0-9]{1,18}")
+
+
 def _parse_config_value(item: str, k: str, v: str, where: str):
     typ = type(getattr(Config(), k))
     try:
@@ -622,6 +644,10 @@ def _parse_config_value(item: str, k: str, v: str, where: str):
             if v.lower() not in ("true", "false", "1", "0"):
                 raise ValueError
             return v.lower() in ("true", "1")
+        if typ is int and not _INT_TEXT.fullmatch(v):
+            raise ValueError
+        if typ is float and not _FLOAT_TEXT.fullmatch(v):
+            raise ValueError
         return typ(v)
     except ValueError:
         raise InputError(
@@ -649,6 +675,8 @@ def parse_overrides(
             check_params({k: v}, where=f"{where} {shown!r}")
         elif k in PARAM_RANGES:
             try:
+                if not _FLOAT_TEXT.fullmatch(v):
+                    raise ValueError(v)
                 params[k] = float(v)
             except ValueError:
                 raise InputError(f"{where} {shown!r}: {k} must be a number") from None

@@ -58,8 +58,9 @@ ANGLE_UNITS: tuple[str, ...] = ("deg", "rad")
 
 #: Valid range of every numeric field: (low, high, low_inclusive, high_inclusive).
 PROBLEM_RANGES: dict[str, tuple[float, float, bool, bool]] = {
-    "lambda1": (0.0, math.inf, True, False),
-    "lambda2": (0.0, math.inf, True, False),
+    # the weights of Eq. (1) are relative; up to 1e6 keeps every f far inside float32
+    "lambda1": (0.0, 1e6, True, True),
+    "lambda2": (0.0, 1e6, True, True),
     "max_turn_deg": (0.0, 180.0, True, True),
     "max_pitch_deg": (0.0, 90.0, True, True),
     "l_max": (0.0, math.inf, False, True),
@@ -137,7 +138,7 @@ class Problem:
             lo, hi, lo_inc, hi_inc = PROBLEM_RANGES[f.name]
             rng = f"{'[' if lo_inc else '('}{lo:g}, {hi:g}{']' if hi_inc else ')'}"
             if math.isnan(v) or not _inside(v, lo, hi, lo_inc, hi_inc):
-                raise InputError(f"problem.{f.name} = {v:g} is out of range; allowed: {rng}")
+                raise InputError(f"problem.{f.name} = {v!r} is out of range; allowed: {rng}")
             with np.errstate(over="ignore", under="ignore"):
                 v32 = float(np.float32(v))
             if math.isinf(v32) and not math.isinf(v):

@@ -13,10 +13,12 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from .errors import InputError
+from .errors import InputError, show
 
 __all__ = [
     "environment",
+    "input_file",
+    "check_out_dir",
     "output_path",
     "write_bytes_atomic",
     "write_json_atomic",
@@ -82,6 +84,10 @@ def output_path(path: str | os.PathLike) -> Path:
     :class:`InputError` naming it). Checked before any work, so a bad output fails at once."""
     if str(path) == "":
         raise InputError("an output file name is empty; give the name of a file to write")
+    if "\0" in str(path):
+        raise InputError(f"{show(str(path))}: a file name cannot hold a NUL character")
+    if str(path).endswith(("/", os.sep)):
+        raise InputError(f"{path}: names a folder (it ends in /); give the name of a file to write")
     p = Path(path)
     target = Path(os.path.realpath(p))
     if target.is_symlink():  # realpath stops at a link it cannot resolve: a loop
@@ -98,6 +104,48 @@ def output_path(path: str | os.PathLike) -> Path:
     return target
 
 
+def input_file(path: str | os.PathLike, what: str = "file") -> Path:
+    """``path`` as a ``Path`` if it is a regular file (or a link to one) that exists: a
+    folder, FIFO, device or socket is refused with one :class:`InputError` naming it before
+    anything opens it (a FIFO without a writer would block the read for ever)."""
+    if "\0" in str(path):
+        raise InputError(f"{show(str(path))}: a file name cannot hold a NUL character")
+    p = Path(path)
+    try:
+        st = p.stat()
+    except FileNotFoundError:
+        raise InputError(f"{p}: {what} not found") from None
+    except OSError as e:
+        raise InputError(f"{p}: cannot read the {what} ({e.strerror or e})") from None
+    import stat
+
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError(f"{p}: is a folder, not a {what}")
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(f"{p}: exists but is not a regular file (a device, FIFO or socket)")
+    return p
+
+
+def check_out_dir(out: str | os.PathLike, marker: str, what: str) -> Path:
+    """An output folder for a run that writes many files: a new folder, an empty one, or
+    one that holds ``marker`` (the run's own record: a manifest, a saved state). An empty
+    name, a path that is a file, or a folder of other files is refused, so that nothing of
+    the user's is overwritten."""
+    if str(out) == "":
+        raise InputError("--out is empty; give the name of a folder to write into")
+    p = Path(out)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"{p}: exists and is not a folder; choose another --out")
+    if p.is_dir() and not (p / marker).exists() and not (p / marker).is_symlink():
+        others = sorted(q.name for q in p.iterdir())
+        if others:
+            raise InputError(
+                f"{p}: holds other files ({', '.join(others[:3])}{', ...' if len(others) > 3 else ''}) "
+                f"but no {marker}, so not {what}; choose a new or empty folder for --out"
+            )
+    return p
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
@@ -110,7 +158,8 @@ def _write_atomic(path: str | os.PathLike, data: str | bytes) -> None:
     target = output_path(path)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+        # a short name: a legal target name of 255 characters leaves no room for more
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".tgaco-", suffix=".tmp")
     except OSError as e:
         raise InputError(f"{path}: cannot write there ({e.strerror or e})") from None
     perm = target.stat().st_mode & 0o7777 if target.exists() else 0o666 & ~_umask()

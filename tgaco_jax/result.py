@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, clip, show
 from .metrics import path_metrics
 from .problem import Problem
 
@@ -84,7 +84,7 @@ class PlanResult:
         """The result of a dict written by :meth:`to_dict` (or a ``tgaco plan --json`` file's
         object); ``ValueError`` naming the first missing or malformed field."""
         try:
-            path = np.asarray(d["path"], dtype=np.int64).reshape(-1, 3)
+            path = _path(d["path"])
             history = d.get("history")
             return cls(
                 algorithm=str(d["algorithm"]),
@@ -92,7 +92,7 @@ class PlanResult:
                 path=path,
                 distance=number(d["distance"]),
                 total_angle_deg=number(d["total_angle_deg"]),
-                turns=int(d["turns"]),
+                turns=_count(d["turns"], "turns"),
                 objective=number(d["objective"]),
                 runtime_s=number(d.get("runtime_s", 0.0)),
                 compile_s=number(d.get("compile_s", 0.0)),
@@ -104,8 +104,27 @@ class PlanResult:
             )
         except KeyError as e:
             raise InputError(f"a result needs the field {e.args[0]!r}") from None
-        except (TypeError, ValueError, AttributeError) as e:
-            raise InputError(f"a malformed result: {e}") from None
+        except (TypeError, ValueError, AttributeError, OverflowError) as e:
+            raise InputError(f"a malformed result: {clip(str(e), 200)}") from None
+
+
+def _path(v) -> np.ndarray:
+    """A stored path: a list of ``[x, y, z]`` integer triples (``int64[K, 3]``); floats,
+    deeper nesting or numbers beyond int64 are refused, never rounded or reshaped."""
+    if not isinstance(v, list) or not all(
+        isinstance(c, list)
+        and len(c) == 3
+        and all(isinstance(x, int) and not isinstance(x, bool) and abs(x) < 2**62 for x in c)
+        for c in v
+    ):
+        raise InputError(f"path must be a list of [x, y, z] integer cells, got {show(v)}")
+    return np.asarray(v, dtype=np.int64).reshape(-1, 3)
+
+
+def _count(v, what: str) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+        raise InputError(f"{what} must be a non-negative integer, got {show(v)}")
+    return v
 
 
 def _bool(v) -> bool:
@@ -128,7 +147,9 @@ def number(v) -> float:
 
 def load_result(file: str | Path) -> PlanResult:
     """The :class:`PlanResult` of a ``tgaco plan --json`` file (or a saved :meth:`~PlanResult.to_dict`)."""
-    p = Path(file)
+    from .provenance import input_file
+
+    p = input_file(file, "result file")
 
     def no_constant(name):
         raise ValueError(f'{name} is not strict JSON (infinity is written as "inf")')

@@ -52,6 +52,10 @@ def scenario_map(file: str | Path) -> Path:
     if len(lines) < 2 or not lines[1].strip():
         raise InputError(f"{p}:2: missing map name; expected the name of the .3dmap file")
     m = p.parent / lines[1].strip()
+    if m.exists() and not m.is_file():
+        from .provenance import input_file
+
+        input_file(m, "map file")  # a folder, FIFO or device beside it: said as such
     if not m.is_file():
         raise InputError(f"{p}:2: the map {lines[1].strip()!r} is not beside the file ({m})")
     return m

@@ -12,7 +12,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from .errors import InputError
+from .errors import InputError, show
 
 __all__ = ["table", "check_keys", "choice", "integer", "number", "seed_list"]
 
@@ -55,18 +55,29 @@ def number(v: Any, where: str, key: str, *, positive: bool = True) -> float:
     return float(v)
 
 
+#: The most seeds a count or a list may name (each seed is a map to build or a run to make).
+MAX_SEEDS = 100_000
+
+
 def seed_list(v: Any, where: str, key: str) -> tuple[int, ...]:
-    """A count ``n`` (the seeds ``0..n-1``) or a list of distinct non-negative integers."""
+    """A count ``n`` (the seeds ``0..n-1``, ``1 <= n <=`` :data:`MAX_SEEDS`) or a list of
+    distinct integer seeds in ``[0, 2**32)``."""
     if isinstance(v, int) and not isinstance(v, bool):
-        v = list(range(v)) if v >= 1 else []
+        if not 1 <= v <= MAX_SEEDS:
+            raise InputError(
+                f"{where}: {key} must be a count from 1 to {MAX_SEEDS} or a list, got {v}"
+            )
+        v = list(range(v))
     if (
         not isinstance(v, list)
         or not v
-        or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in v)
+        or len(v) > MAX_SEEDS
+        or not all(isinstance(s, int) and not isinstance(s, bool) and 0 <= s < 2**32 for s in v)
     ):
         raise InputError(
-            f"{where}: {key} must be a non-empty list of non-negative integer seeds, got {v!r}"
+            f"{where}: {key} must be a count or a non-empty list of at most {MAX_SEEDS} integer "
+            f"seeds in [0, 2**32), got {show(v)}"
         )
     if len(set(v)) != len(v):
-        raise InputError(f"{where}: {key} repeats a seed: {v!r}")
+        raise InputError(f"{where}: {key} repeats a seed: {show(v)}")
     return tuple(int(s) for s in v)

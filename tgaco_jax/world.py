@@ -91,7 +91,15 @@ def as_occupancy(
         cell's value ``>= threshold`` counts as 1 (blocked; free with ``free_is_one``). A
         finite number; NaN cells are refused either way.
     """
-    a = np.asarray(array)
+    if not isinstance(free_is_one, bool | np.bool_):
+        raise InputTypeError(f"free_is_one must be True or False, got {show(free_is_one)}")
+    occ_field = getattr(array, "occupancy", None)  # a MapData or a World: its occupancy
+    if occ_field is not None and isinstance(array, tuple):
+        array = occ_field
+    try:
+        a = np.asarray(array)
+    except (ValueError, TypeError):  # ragged nested lists
+        raise InputError(f"{name}: occupancy must be a 3D array, got {show(array)}") from None
     if a.ndim != 3:
         raise InputError(f"{name}: occupancy must be a 3D array, got shape {a.shape}")
     if min(a.shape) < 1:
@@ -152,7 +160,14 @@ def inflate(occupancy, radius: float, *, edges: bool = False) -> np.ndarray:
     occ = as_occupancy(occupancy)
     if isinstance(radius, bool) or not isinstance(radius, int | float | np.integer | np.floating):
         raise InputTypeError(f"inflate radius must be a number of cells, got {show(radius)}")
-    r = float(radius)
+    if not isinstance(edges, bool | np.bool_):
+        raise InputTypeError(f"inflate edges must be True or False, got {show(edges)}")
+    try:
+        r = float(radius)
+    except OverflowError:  # an int beyond float64
+        raise InputError(
+            f"inflate radius must be a finite number >= 0 cells, got {show(radius)}"
+        ) from None
     if not (math.isfinite(r) and r >= 0.0):
         raise InputError(f"inflate radius must be a finite number >= 0 cells, got {show(radius)}")
     r2 = r * r * (1.0 + 1e-9)  # inclusive: radius sqrt(k) reaches distance sqrt(k) (float r²)
@@ -235,15 +250,25 @@ def _inflate_edt(occ: np.ndarray, r2: float, edges: bool) -> np.ndarray:
 def parse_cell(value, *, what: str = "cell") -> np.ndarray:
     """Turn ``"x,y,z"`` or a 3-sequence of integers into ``int32[3]``."""
     if isinstance(value, str):
-        parts = [p.strip() for p in value.split(",")]
-        try:
-            vals = [int(p) for p in parts]
-        except ValueError:
-            raise InputError(f"{what}: expected three integers 'x,y,z', got {value!r}") from None
+        import re
+
+        parts = [p.strip(" \t") for p in value.split(",")]
+        # ASCII digits only (int() would take '１' or '1_0'), at most 18 of them
+        if not all(re.fullmatch(r"[+-]?[0-9]{1,18}", p) for p in parts):
+            raise InputError(f"{what}: expected three integers 'x,y,z', got {show(value)}")
+        vals = [int(p) for p in parts]
     else:
-        if any(isinstance(v, bool | np.bool_) for v in np.ravel(np.asarray(value, dtype=object))):
-            raise InputError(f"{what}: coordinates must be integers, not booleans, got {value!r}")
-        arr = np.asarray(value)
+        try:
+            obj = np.ravel(np.asarray(value, dtype=object))
+            arr = np.asarray(value)
+        except (ValueError, TypeError):  # ragged or not array-like
+            raise InputError(
+                f"{what}: expected three integers (x, y, z), got {show(value)}"
+            ) from None
+        if any(isinstance(v, bool | np.bool_) for v in obj):
+            raise InputError(
+                f"{what}: coordinates must be integers, not booleans, got {show(value)}"
+            )
         if arr.shape != (3,) or arr.dtype.kind not in "iuf":
             raise InputError(f"{what}: expected three integers (x, y, z), got {show(value)}")
         if not np.issubdtype(arr.dtype, np.integer):

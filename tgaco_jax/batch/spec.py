@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, InputTypeError
+from ..errors import InputError, InputTypeError, show
 from ..grid import check_rule
 from ..params import (
     PAPER_DEFAULTS,
@@ -145,18 +145,22 @@ class SweepResult:
         (distance, angle, turns, objective) are empty cells, not ``inf`` or -1, so a spreadsheet
         or ``pandas.read_csv`` reads them as missing; an infinite parameter is ``inf``."""
         import csv
+        import io
+
+        from ..provenance import write_text_atomic
 
         rows = self.rows()
-        p = Path(file)
         names = list(rows[0]) if rows else ["run"]
-        with p.open("w", newline="", encoding="utf-8") as fh:
-            w = csv.DictWriter(fh, fieldnames=names)
-            w.writeheader()
-            figures = ("distance", "total_angle_deg", "turns", "objective")
-            for row in rows:
-                w.writerow(
-                    {k: ("" if k in figures and not row["success"] else v) for k, v in row.items()}
-                )
+        buf = io.StringIO(newline="")
+        w = csv.DictWriter(buf, fieldnames=names)
+        w.writeheader()
+        figures = ("distance", "total_angle_deg", "turns", "objective")
+        for row in rows:
+            w.writerow(
+                {k: ("" if k in figures and not row["success"] else v) for k, v in row.items()}
+            )
+        p = Path(file)
+        write_text_atomic(p, buf.getvalue())  # atomically, through symlinks; a FIFO is refused
         return p
 
     def summary(self) -> list[dict[str, Any]]:
@@ -192,6 +196,8 @@ def _axis_values(name: str, vals, where: str) -> list[float]:
         raise InputTypeError(f"{where}: axis {name!r} must be a list of values, got {vals!r}")
     if len(vals) == 0:
         raise InputError(f"{where}: axis {name!r} is empty; give a non-empty list of values")
+    for v in vals:
+        param_value(name, v, where=f"{where}: axis {name!r}")  # each value one number
     check_params({name: list(vals)}, where=f"{where}: axis {name!r}")
     return [float(v) for v in vals]
 
@@ -271,11 +277,39 @@ def _cases(cases, base: Mapping[str, float], where: str):
             raise InputTypeError(f"{where}: [[cases]] entry {i} must be a table, got {c!r}")
         c = dict(c)
         label = str(c.pop("name", f"case {i}"))
-        check_params(c, where=f"{where} [[cases]] {label!r}")
-        sets.append({**base, **{k: param_value(k, v) for k, v in c.items()}})
+        w = f"{where} [[cases]] {label!r}"
+        values = {k: param_value(k, v, where=w) for k, v in c.items()}
+        check_params(c, where=w)
+        sets.append({**base, **values})
         labels.append(label)
         meta.append({"case": label})
     return sets, labels, meta
+
+
+def _first_repeat(values):
+    """The first value that occurs a second time."""
+    seen = set()
+    for v in values:
+        if v in seen:
+            return v
+        seen.add(v)
+    return None
+
+
+def check_run_count(n_sets: int, seeds, where: str) -> None:
+    """Parameter sets x seeds at most :data:`MAX_RUNS`, checked before any list of seeds or
+    runs is built (a 2 KB file may ask for 10**13 runs)."""
+    n_seeds = seeds if isinstance(seeds, int) and not isinstance(seeds, bool) else None
+    if n_seeds is None:
+        try:
+            n_seeds = len(seeds)
+        except TypeError:
+            return  # not a count or a list: the seeds' own check says so
+    if n_sets * n_seeds > MAX_RUNS:
+        raise InputError(
+            f"{where}: {n_sets:g} parameter sets x {n_seeds:g} seeds make {n_sets * n_seeds:g} "
+            f"runs; a sweep has at most {MAX_RUNS:g}"
+        )
 
 
 def _sweep_seeds(seeds, where: str) -> list[int]:
@@ -294,7 +328,11 @@ def _sweep_seeds(seeds, where: str) -> list[int]:
         raise InputError(
             f"{where}: seeds must be a positive count or a non-empty list of non-negative integers"
         )
-    return [check_seed(x, where=f"{where}: seeds") for x in seeds]
+    out = [check_seed(x, where=f"{where}: seeds") for x in seeds]
+    if len(set(out)) != len(out):
+        dup = _first_repeat(out)
+        raise InputError(f"{where}: seeds repeat the seed {dup}; each seed runs once a set")
+    return out
 
 
 def load_sweep_config(path: str | Path) -> SweepSpec:
@@ -302,6 +340,18 @@ def load_sweep_config(path: str | Path) -> SweepSpec:
     where = str(path)
     d = load_toml(path)
     check_keys(d, _SWEEP_KEYS, where)
+    from ..grid import CORNER_RULES
+    from ..schema import choice
+    from ..world import parse_cell
+
+    if not isinstance(d.get("map", "paper-20"), str):
+        raise InputTypeError(
+            f"{where}: map must be a built-in name or a file path (a string), got {show(d['map'])}"
+        )
+    for key in ("start", "goal"):
+        if key in d:
+            parse_cell(d[key], what=f"{where}: {key}")
+    choice(d.get("rule", "strict"), CORNER_RULES, where, "rule")
     algorithm = d.get("algorithm", "tgaco")
     if algorithm not in COLONY_ALGORITHMS:
         raise InputError(
@@ -311,8 +361,9 @@ def load_sweep_config(path: str | Path) -> SweepSpec:
     cfg = config_from_dict(table(d, "config", where), where=f"{where} [config]", base=cfg0)
     base = {**PAPER_DEFAULTS, **par0}
     b = table(d, "base", where)
+    values = {k: param_value(k, v, where=f"{where} [base]") for k, v in b.items()}
     check_params(b, where=f"{where} [base]")
-    base.update({k: param_value(k, v) for k, v in b.items()})
+    base.update(values)
     mode = d.get("mode", "cases" if "cases" in d else "one-at-a-time")
     if mode != "cases" and "cases" in d or mode == "cases" and "axes" in d:
         raise InputError(f"{where}: give [axes] (modes one-at-a-time, grid) or [[cases]], not both")
@@ -320,6 +371,7 @@ def load_sweep_config(path: str | Path) -> SweepSpec:
         sets, labels, meta = _cases(d.get("cases"), base, where)
     else:
         sets, labels, meta = build_param_sets(base, d.get("axes", {}), mode, where=where)
+    check_run_count(len(sets), d.get("seeds", 10), where)
     return SweepSpec(
         name=str(d.get("name", Path(path).stem)),
         map=str(d.get("map", "paper-20")),

@@ -94,6 +94,8 @@ def _reject(f: Path, why: str) -> None:
 
 def _chunk_doc(f: Path) -> tuple[int, list] | str:
     """``(lo, runs)`` of a chunk file, or why it is unusable."""
+    if not f.is_file():  # a FIFO would block the read for ever
+        return "not a regular file"
     try:
         doc = json.loads(f.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
@@ -192,13 +194,15 @@ def open_store(
     """Open the store of a sweep in ``out_path``: the runs already stored (run index ->
     record). A new folder gets the manifest; a folder of another sweep, a folder of this
     sweep without ``resume``, or a path that is not a folder is a ``ValueError``."""
-    if out_path.exists() and not out_path.is_dir():
-        raise InputError(f"{out_path}: exists and is not a folder; choose another --out")
+    from ..provenance import check_out_dir, input_file
+
+    check_out_dir(out_path, "manifest.json", "a sweep")
     manifest = out_path / "manifest.json"
     fp = spec.fingerprint(world)
-    if not manifest.exists():
+    if not manifest.exists() and not manifest.is_symlink():
         write_json_atomic(manifest, _manifest(spec, md, world, fp))
         return {}
+    input_file(manifest, "sweep manifest")
     try:
         old = json.loads(manifest.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):

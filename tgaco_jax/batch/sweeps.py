@@ -10,7 +10,7 @@ from typing import Any
 import jax
 import numpy as np
 
-from ..errors import InputError, InputTypeError
+from ..errors import InputError, InputTypeError, show
 from ..grid import check_rule
 from ..params import (
     PAPER_DEFAULTS,
@@ -25,7 +25,7 @@ from ..params import (
 from ..planners.colony import COLONY_ALGORITHMS
 from .plan import DEFAULT_BUDGET_MB, plan_chunks
 from .runner import chunk_results, prepare_device_world, problems_of, run_chunk
-from .spec import MAX_RUNS, SweepResult, SweepSpec
+from .spec import MAX_RUNS, SweepResult, SweepSpec, _first_repeat, check_run_count
 from .store import open_store, record_result, run_record, write_chunk
 
 __all__ = ["sweep", "summary_markdown"]
@@ -59,8 +59,12 @@ def _spec_from_arguments(
     for i, s in enumerate(params_batch):
         if isinstance(s, ColonyParams):
             s = {k: float(v) for k, v in s._asdict().items()}
+        if not isinstance(s, Mapping):
+            raise InputTypeError(f"params_batch[{i}] must be a dict of parameters, got {show(s)}")
+        values = {k: param_value(k, v, where=f"params_batch[{i}]") for k, v in s.items()}
         check_params(s, where=f"params_batch[{i}]")
-        sets.append({**PAPER_DEFAULTS, **par0, **{k: param_value(k, v) for k, v in s.items()}})
+        sets.append({**PAPER_DEFAULTS, **par0, **values})
+    check_run_count(len(sets), seeds, "sweep")
     if isinstance(seeds, int) and not isinstance(seeds, bool):  # a count, as in a sweep file
         if not 1 <= seeds <= MAX_RUNS:
             raise InputError(f"seeds must be a count from 1 to {MAX_RUNS:g} or a list, got {seeds}")
@@ -68,6 +72,9 @@ def _spec_from_arguments(
     seeds = [check_seed(s, where="seeds") for s in seeds]
     if not seeds:
         raise InputError("seeds must be a non-empty list of non-negative integers")
+    if len(set(seeds)) != len(seeds):
+        dup = _first_repeat(seeds)
+        raise InputError(f"seeds repeat the seed {dup}; each seed runs once a set")
     if isinstance(config, Mapping):
         config = config_from_dict(config, base=cfg0)
     return SweepSpec(
@@ -261,6 +268,9 @@ def sweep(
     out_path = Path(out_dir) if out_dir is not None else None
     stored: dict[int, dict[str, Any]] = {}  # run index -> record, from earlier (interrupted) runs
     if out_path is not None:
+        from ..provenance import output_path
+
+        output_path(Path(out_dir) / "runs.csv")  # written at the end: checked before any work
         stored = open_store(
             out_path,
             spec,

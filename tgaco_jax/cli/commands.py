@@ -83,8 +83,10 @@ def add_maps(sub) -> None:
         "--export",
         nargs=2,
         metavar=("NAME", "FILE"),
-        help="write built-in map NAME to FILE (.npy, .npz or .3dmap)",
+        help="write built-in map NAME to FILE (.npy, .npz or .3dmap; an existing file is not "
+        "overwritten)",
     )
+    p.add_argument("--force", action="store_true", help="with --export: overwrite FILE")
     p.set_defaults(func=_cmd_maps)
 
 
@@ -123,8 +125,13 @@ def _cmd_scen(args) -> int:
     from ..result import jsonable
     from ..scen import run_scenarios
 
-    if args.json:
+    if args.json is not None:
+        from .common import check_not_inputs
+
         output_path(args.json)
+        check_not_inputs(
+            (("--json", args.json),), (("scenario file", args.file), ("config", args.config))
+        )
     index = None
     if args.index is not None:
         parts = args.index.split(",")
@@ -133,6 +140,9 @@ def _cmd_scen(args) -> int:
                 f"--index {clip(args.index)!r}: expected scenario numbers I,J,... (0-based)"
             )
         index = [int(v) for v in parts]
+        if len(set(index)) != len(index):
+            dup = next(i for k, i in enumerate(index) if i in index[:k])
+            raise InputError(f"--index names scenario {dup} twice; each scenario runs once")
     params, config, _ = load_settings(args)
     executor, address = _executor(args)
     rep = run_scenarios(
@@ -265,9 +275,16 @@ def add_tune(sub) -> None:
 def _cmd_maps(args) -> int:
     from ..maps import builtin_map, list_maps, save_map
 
+    if args.force and not args.export:
+        raise InputError("--force needs --export")
     if args.export:
+        from ..provenance import output_path
+
         name, file = args.export
         md = builtin_map(name)
+        target = output_path(file)
+        if (Path(file).is_symlink() or target.exists()) and not args.force:
+            raise InputError(f"{file}: exists; choose another file or pass --force")
         save_map(file, md.occupancy, md.start, md.goal)
         print(f"wrote {name} {md.occupancy.shape} to {file}")
         return 0
@@ -281,9 +298,11 @@ def _cmd_maps(args) -> int:
 
 def _cmd_sweep(args) -> int:
     from ..batch import load_sweep_config, summary_markdown, sweep
-    from ..provenance import write_text_atomic
+    from ..provenance import check_out_dir, output_path, write_text_atomic
 
     spec = load_sweep_config(args.config)
+    check_out_dir(args.out, "manifest.json", "a sweep")
+    output_path(Path(args.out) / "summary.md")  # written at the end: checked before any work
     if args.budget_mb <= 0:
         raise InputError(f"--budget-mb must be positive, got {args.budget_mb:g}")
     executor, address = _executor(args)

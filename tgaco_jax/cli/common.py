@@ -7,7 +7,15 @@ import math
 
 from ..errors import InputError
 
-__all__ = ["EXIT_CODES", "CLIError", "Parser", "fmt", "load_settings", "join_negative_values"]
+__all__ = [
+    "EXIT_CODES",
+    "CLIError",
+    "Parser",
+    "fmt",
+    "load_settings",
+    "join_negative_values",
+    "check_not_inputs",
+]
 
 
 #: The exit status of every command (``--help`` and the README say the same).
@@ -73,14 +81,49 @@ def load_settings(args) -> tuple[dict, dict, str | None]:
         if "rule" in d:
             rule = choice(d["rule"], CORNER_RULES, where, "rule")
     p2, c2 = parse_overrides(args.set)
+    config_from_dict(c2, where="--set")  # a bad value is named as the flag's
     params.update(p2)
     config.update(c2)
     return params, config, getattr(args, "rule", None) or rule
 
 
-#: Options whose value may start with a minus (a cell such as ``-1,0,0``): argparse would
-#: read it as an option, so ``--start -1,0,0`` is joined to ``--start=-1,0,0`` first.
-_CELL_OPTIONS = ("--start", "--goal")
+def check_not_inputs(outputs, inputs) -> None:
+    """No output (``(flag, file)`` pairs) is one of the inputs (``(what, file)`` pairs): a
+    ``--json`` onto the map it plans on would replace the map."""
+    import os
+    from pathlib import Path
+
+    seen = {}
+    for what, f in inputs:
+        if f is not None and Path(f).is_file():
+            seen[os.path.realpath(f)] = what
+    for flag, f in outputs:
+        if f is not None and str(f) and os.path.realpath(f) in seen:
+            raise InputError(
+                f"{flag} {f} is the input {seen[os.path.realpath(f)]}: writing it would replace "
+                "it; choose another file"
+            )
+
+
+#: Options whose value may start with a minus (a cell such as ``-1,0,0``, a camera angle
+#: ``-10,30``, a number such as ``-1e3`` that argparse does not take for one): argparse
+#: would read it as an option, so ``--view -10,30`` is joined to ``--view=-10,30`` first
+#: (and the option's own check says what is allowed).
+_CELL_OPTIONS = (
+    "--start",
+    "--goal",
+    "--view",
+    "--inflate",
+    "--threshold",
+    "--time-limit",
+    "--memory-budget",
+    "--budget-mb",
+    "--v-max",
+    "--a-max",
+    "--seed",
+    "--sample",
+    "--width",
+)
 
 
 def join_negative_values(argv: list[str]) -> list[str]:
@@ -89,7 +132,12 @@ def join_negative_values(argv: list[str]) -> list[str]:
     while i < len(argv):
         a = argv[i]
         nxt = argv[i + 1] if i + 1 < len(argv) else None
-        if a in _CELL_OPTIONS and nxt is not None and nxt[:1] == "-" and nxt[1:2].isdigit():
+        if (
+            a in _CELL_OPTIONS
+            and nxt is not None
+            and nxt[:1] == "-"
+            and (nxt[1:2].isdigit() or nxt[1:2] == "." or nxt[1:].lower() in ("inf", "nan"))
+        ):
             out.append(f"{a}={nxt}")
             i += 2
             continue

@@ -332,8 +332,13 @@ def _check_outputs(args) -> None:
             check_limits(args.v_max, args.a_max)
         except InputError as e:
             raise InputError(f"--{str(e).replace('_', '-', 1)}") from None
-    seen: dict = {}
+    from .common import check_not_inputs
+
     outputs = (("--json", args.json), ("--csv", args.csv), ("--plot", args.plot))
+    check_not_inputs(
+        (*outputs, ("--html", args.html)), (("map", args.map), ("config", args.config))
+    )
+    seen: dict = {}
     for flag, file in (*outputs, ("--html", args.html)):
         if file is not None:
             try:

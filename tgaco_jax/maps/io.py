@@ -31,7 +31,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..errors import InputError, show
-from ..provenance import write_bytes_atomic, write_text_atomic
+from ..provenance import input_file, write_bytes_atomic, write_text_atomic
 from ..world import as_occupancy, check_cell, parse_cell
 
 __all__ = [
@@ -99,9 +99,10 @@ def _check_header(where: str, shape: tuple[int, ...], dtype: np.dtype) -> None:
         )
 
 
-def _npy_header(f, where: str) -> tuple[tuple[int, ...], np.dtype] | None:
+def _npy_header(f, where: str, size: int | None = None) -> tuple[tuple[int, ...], np.dtype] | None:
     """``(shape, dtype)`` from the header of the ``.npy`` stream ``f`` (at its start), or
-    ``None`` when the header is unreadable (the loader then says why)."""
+    ``None`` when the header is unreadable (the loader then says why). ``size``: the
+    stream's length, when known; bytes after the array are refused (never ignored)."""
     fmt = np.lib.format
     try:
         version = fmt.read_magic(f)
@@ -109,9 +110,21 @@ def _npy_header(f, where: str) -> tuple[tuple[int, ...], np.dtype] | None:
             shape, _, dtype = fmt.read_array_header_1_0(f)
         else:
             shape, _, dtype = fmt.read_array_header_2_0(f)
-    except (ValueError, OSError, EOFError, SyntaxError, TypeError):
+        shape = tuple(int(v) for v in shape)
+        dtype = np.dtype(dtype)
+    except (ValueError, OSError, EOFError, SyntaxError, TypeError, OverflowError):
         return None
-    return tuple(int(v) for v in shape), np.dtype(dtype)
+    if size is not None and not dtype.hasobject and all(v >= 0 for v in shape):
+        n = 1
+        for v in shape:
+            n *= v
+        extra = size - f.tell() - n * dtype.itemsize
+        if extra > 0:
+            raise InputError(
+                f"{where}: holds {extra} bytes after its {'x'.join(map(str, shape))} array; "
+                "a .npy file is one array and nothing else"
+            )
+    return shape, dtype
 
 
 def load_npy(
@@ -127,10 +140,10 @@ def load_npy(
       free_is_one: the paper's convention (0 = obstacle, 1 = free) instead of ours.
       threshold: values ``>= threshold`` count as 1 (see :func:`~tgaco_jax.world.as_occupancy`).
     """
-    p = Path(path)
+    p = input_file(path, "map file")
     try:
         with p.open("rb") as f:
-            head = _npy_header(f, str(p))
+            head = _npy_header(f, str(p), p.stat().st_size)
     except FileNotFoundError:
         raise InputError(f"{p}: file not found") from None
     except OSError as e:
@@ -141,7 +154,7 @@ def load_npy(
         a = np.load(p, allow_pickle=False)
     except FileNotFoundError:
         raise InputError(f"{p}: file not found") from None
-    except (ValueError, OSError, EOFError) as e:
+    except (ValueError, OSError, EOFError, TypeError, OverflowError) as e:
         raise InputError(f"{p}: not a readable .npy array without pickles ({e})") from None
     except MemoryError:
         raise InputError(f"{p}: the array does not fit in memory") from None
@@ -152,14 +165,14 @@ def load_npy(
 
 def _unpack_bits(npz, where: str) -> np.ndarray:
     """The packed form of the built-in files: ``occupancy_bits`` (np.packbits) and ``shape``."""
-    raw_shape = np.asarray(npz["shape"]).ravel()
+    raw_shape = np.asarray(_member(npz, "shape", where)).ravel()
     if raw_shape.dtype.kind not in "iu" or raw_shape.size != 3 or (raw_shape < 1).any():
         raise InputError(
             f"{where}: 'shape' must hold three positive integers, got {show(raw_shape[:4])}"
         )
     shape = tuple(int(v) for v in raw_shape)
     _check_header(f"{where}: occupancy_bits", shape, np.dtype(bool))
-    bits = np.asarray(npz["occupancy_bits"])
+    bits = np.asarray(_member(npz, "occupancy_bits", where))
     n = shape[0] * shape[1] * shape[2]
     if bits.dtype != np.uint8 or bits.ndim != 1 or bits.size != (n + 7) // 8:
         raise InputError(
@@ -172,13 +185,17 @@ def _unpack_bits(npz, where: str) -> np.ndarray:
 def _member(npz, key: str, where: str) -> np.ndarray:
     """The array ``key`` of an open ``.npz``, its header checked against memory first."""
     try:
-        with npz.zip.open(f"{key}.npy") as f:
-            head = _npy_header(f, where)
+        info = npz.zip.getinfo(f"{key}.npy")
+        with npz.zip.open(info) as f:
+            head = _npy_header(f, f"{where}: {key}", info.file_size)
     except (KeyError, OSError, EOFError, zipfile.BadZipFile, RuntimeError, NotImplementedError):
         head = None
     if head is not None:
         _check_header(f"{where}: {key}", *head)
-    return npz[key]
+    try:
+        return npz[key]
+    except (ValueError, TypeError, OverflowError, OSError, EOFError, zipfile.BadZipFile) as e:
+        raise InputError(f"{where}: cannot read the array {key!r} ({e})") from None
 
 
 def _optional_cell(npz, key: str, occ: np.ndarray, where: str) -> np.ndarray | None:
@@ -186,7 +203,7 @@ def _optional_cell(npz, key: str, occ: np.ndarray, where: str) -> np.ndarray | N
         return None
     what = f"{where}: {key}"
     try:
-        cell = parse_cell(np.asarray(npz[key]), what=what)
+        cell = parse_cell(np.asarray(_member(npz, key, where)), what=what)
     except OverflowError:
         raise InputError(f"{what}: coordinates out of the int32 range: {npz[key]!r}") from None
     return check_cell(occ, cell, what=what)
@@ -207,7 +224,7 @@ def load_npz(
       free_is_one: the paper's convention (0 = obstacle, 1 = free) instead of ours.
       threshold: values ``>= threshold`` count as 1 (see :func:`~tgaco_jax.world.as_occupancy`).
     """
-    p = Path(path)
+    p = input_file(path, "map file")
     where = str(p)
     try:
         npz = np.load(p, allow_pickle=False)
@@ -219,6 +236,12 @@ def load_npz(
         raise InputError(f"{p}: expected a .npz archive, found a single .npy array")
     with npz:
         keys = list(npz.files)
+        names = npz.zip.namelist()
+        if len(set(names)) != len(names):
+            dup = next(n for n in names if names.count(n) > 1)
+            raise InputError(
+                f"{p}: holds the member {dup!r} more than once; which one is the map is ambiguous"
+            )
         try:
             if "occupancy" in keys:
                 raw = _member(npz, "occupancy", where)
@@ -249,7 +272,7 @@ def load_npz(
 def _stored_name(npz, where: str) -> str:
     """The ``name`` of a ``.npz`` map: one line of printable text (a 0-d string array, or
     UTF-8 bytes), else an error; never shown as ``b'…'`` or ``['a' 'b']``."""
-    a = np.asarray(npz["name"])
+    a = np.asarray(_member(npz, "name", where))
     if a.ndim != 0 or a.dtype.kind not in "US":
         raise InputError(
             f"{where}: 'name' must be a single string, got a {a.dtype} array of shape {a.shape}"
@@ -284,7 +307,7 @@ _BLANK = " \t\r"
 def _read_lines(path: PathLike) -> list[str]:
     """The lines of an ASCII text file, split at ``\\n`` only (a form feed or a group
     separator is a character of its line, never a line break that would shift the numbers)."""
-    p = Path(path)
+    p = input_file(path)
     try:
         return p.read_text(encoding="ascii", errors="strict").split("\n")
     except FileNotFoundError:
@@ -466,6 +489,11 @@ def load_3dscen(path: PathLike, *, shape: Iterable[int] | None = None) -> list[S
                     f"{p}:{i}: {what} {shown!r} is negative; a path cost and its ratio are >= 0"
                 )
             costs.append(v)
+        if costs[0] < 1.0 and c[:3] != c[3:]:  # two cells are at least one move apart
+            raise InputError(
+                f"{p}:{i}: optimal cost {parts[6]!r} is below 1, the length of one move; a path "
+                "between two different cells costs at least 1"
+            )
         if any(abs(v) > _INT32_MAX for v in c):
             raise InputError(f"{p}:{i}: coordinate out of the int32 range in {line.strip()!r}")
         ca = np.array(c, dtype=np.int64)

@@ -7,9 +7,11 @@ caller.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, InputTypeError, show
+from ..provenance import input_file
 from .builtin import builtin_map, builtin_names
 from .io import MAP_SUFFIXES, MapData, PathLike, file_suffix, load_3dmap, load_npy, load_npz
 
@@ -39,8 +41,14 @@ def load_map(
                 f"{spec}: {what} applies to .npy/.npz files only; built-in maps are True = blocked"
             )
         return builtin_map(spec)
+    if not isinstance(spec, str | os.PathLike):
+        raise InputTypeError(
+            f"a map is a built-in name or a file path, got {type(spec).__name__} {show(spec)}"
+        )
     p = Path(spec)
     suffix = file_suffix(p)
+    if p.exists() and not p.is_file():
+        input_file(p, "map file")  # a folder, FIFO or device: said as such
     if not p.is_file():
         known = ", ".join(builtin_names())
         kind = "map file not found" if p.suffix or p.parent != Path(".") else "unknown map"

@@ -483,7 +483,11 @@ def _failure_reason(world: World, cfg: Config, max_steps: int, hist, problem: Pr
         hints.append(
             f"loosen the limits ({', '.join(limits)}), which narrow the ways an ant can take"
         )
-    hints.append("more ants or iterations, or tgaco-plus (its geodesic pull leads around walls)")
+    hints.append(
+        "more ants or iterations"
+        if cfg.geo_field
+        else "more ants or iterations, or tgaco-plus (its geodesic pull leads around walls)"
+    )
     return why + "." + behind + " To do: " + "; ".join(hints)
 
 

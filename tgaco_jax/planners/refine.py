@@ -45,7 +45,16 @@ def tube_cells(path, shape, radius: int) -> np.ndarray:
     """The sorted flat indices of every in-map cell within Chebyshev distance ``radius`` of a
     cell of ``path`` (``int[K, 3]``)."""
     p = np.asarray(path, dtype=np.int64).reshape(-1, 3)
-    r = int(radius)
+    # a radius past the map's largest side reaches every cell: the tube is the whole map
+    r = min(int(radius), max(int(v) for v in shape))
+    n = int(np.prod(shape))
+    if len(p) * (2 * r + 1) ** 3 > max(4 * n, 1 << 22):
+        # a wide tube: dilate the path's cells by the cube (separable, linear in the map)
+        from scipy import ndimage
+
+        mask = np.zeros(tuple(int(v) for v in shape), bool)
+        mask[p[:, 0], p[:, 1], p[:, 2]] = True
+        return np.flatnonzero(ndimage.maximum_filter(mask, size=2 * r + 1, mode="constant"))
     ax = np.arange(-r, r + 1)
     ball = np.stack(np.meshgrid(ax, ax, ax, indexing="ij"), -1).reshape(-1, 3)
     cells = (p[:, None, :] + ball[None, :, :]).reshape(-1, 3)

@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import NamedTuple
 
-from ..errors import InputError
+from ..errors import InputError, InputTypeError, clip, show
 from ..metrics import check_path
 from ..problem import Problem
 from ..result import PlanResult, failed_result
@@ -53,8 +53,13 @@ def register(planner: Planner) -> Planner:
 
 def get_planner(name: str) -> Planner:
     """The planner called ``name``, else ``ValueError`` naming the allowed ones."""
+    if not isinstance(name, str):
+        raise InputTypeError(
+            f"algorithm must be a planner's name (a string), got {show(name)}; allowed: "
+            f"{', '.join(PLANNERS)}"
+        )
     if name not in PLANNERS:
-        raise InputError(f"unknown algorithm {name!r}; allowed: {', '.join(PLANNERS)}")
+        raise InputError(f"unknown algorithm {clip(name, 60)!r}; allowed: {', '.join(PLANNERS)}")
     return PLANNERS[name]
 
 

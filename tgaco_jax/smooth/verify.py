@@ -259,7 +259,10 @@ def _simplify(points: np.ndarray, tol: float) -> np.ndarray:
 
 def validate_grid_path(path: ArrayLike, occ: np.ndarray, rule: str) -> np.ndarray:
     """The grid path as ``int64[K, 3]``, or a one-line ``ValueError`` naming the problem."""
-    p = np.asarray(path)
+    try:
+        p = np.asarray(path)
+    except (ValueError, TypeError):  # ragged lists
+        raise InputError("invalid path: expected an array of shape (K, 3) of cells") from None
     if p.ndim != 2 or p.shape[1] != 3:
         raise InputError(f"invalid path: expected an array of shape (K, 3), got shape {p.shape}")
     if p.dtype == np.bool_ or not (

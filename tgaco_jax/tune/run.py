@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 import json
 import time
+import zipfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -138,11 +139,18 @@ def _start(
     if resume and out is None:
         raise InputError("resume needs out_dir (--out), the folder of the interrupted tune")
     state_path = out / "state.npz" if out is not None else None
-    if state_path is not None and state_path.exists():
+    if out is not None:
+        from ..provenance import check_out_dir
+
+        check_out_dir(out, "state.npz", "a tune")
+    if state_path is not None and (state_path.exists() or state_path.is_symlink()):
         if not resume:
             raise InputError(
                 f"{out}: already holds a tune; pass --resume to continue it, or choose another --out"
             )
+        from ..provenance import input_file
+
+        input_file(state_path, "tune state")
         try:
             step, state, history = _load_state(state_path, spec.fingerprint(), state0)
             _check_state(step, state, history, state0, spec)
@@ -151,7 +159,16 @@ def _start(
             if "holds a different tune" in str(e):
                 raise
             why: Exception = e
-        except (OSError, ValueError, KeyError, TypeError, json.JSONDecodeError) as e:
+        except (
+            OSError,
+            EOFError,
+            ValueError,
+            KeyError,
+            TypeError,
+            OverflowError,
+            RecursionError,
+            zipfile.BadZipFile,
+        ) as e:  # a state from disk: anything can be in it
             why = e
         import warnings
 

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, show
 from ..grid import CORNER_RULES
 from ..params import (
     COLONY_DEFAULTS,
@@ -177,6 +177,10 @@ def _dim(name: str, t: Mapping[str, Any], where: str) -> Dim:
         lo, hi = float(b[0]), float(b[1])
         if not math.isfinite(lo) or math.isnan(hi) or not lo < hi:
             raise InputError(f"{w}: bounds must be [lo, hi] with finite lo < hi, got {b!r}")
+        if not math.isfinite(hi) and math.isfinite(r_hi):
+            raise InputError(
+                f"{w}: bounds {b!r}: hi {hi:g} exceeds {name}'s range; at most {r_hi:g}"
+            )
         if name == "mu_balance":
             if lo < 0.0 or hi > 1.0:
                 raise InputError(
@@ -209,7 +213,16 @@ def _maps(d: Mapping[str, Any], where: str) -> dict[str, Any]:
         or len(shape) != 3
         or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 2 for v in shape)
     ):
-        raise InputError(f"{wm}: shape must be three integers >= 2, got {shape!r}")
+        raise InputError(f"{wm}: shape must be three integers >= 2, got {show(shape)}")
+    from ..memory import available_bytes, check_memory, map_bytes
+
+    # before a map is generated: its occupancy, legal-move mask and the generator's canvas
+    check_memory(
+        f"{wm}: a map of shape {'x'.join(map(str, shape))}",
+        2 * map_bytes(shape),
+        available_bytes(),
+        explicit=False,
+    )
     fill = m.get("fill", 0.25)
     if isinstance(fill, bool) or not isinstance(fill, int | float) or not 0.0 <= fill <= 0.9:
         raise InputError(f"{wm}: fill must be a number in [0, 0.9], got {fill!r}")
@@ -403,6 +416,8 @@ def _grid(d: Mapping[str, Any], where: str) -> dict[str, Any]:
                 v = g[k]
                 if not isinstance(v, list) or not v:
                     raise InputError(f"{wg}: {k} must be a non-empty list of values")
+                for x in v:
+                    param_value(k, x, where=f"{wg} {k}")
                 check_params({k: v}, where=f"{wg} {k}")
                 g_axes[k] = tuple(float(x) for x in v)
     return {"grid_base": g_base, "grid_axes": g_axes}
