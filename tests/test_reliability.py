@@ -502,6 +502,27 @@ def _npy_header(shape, descr="|b1") -> bytes:
     return b"\x93NUMPY\x01\x00" + struct.pack("<H", len(hdr)) + hdr.encode()
 
 
+def _npy_bytes(a) -> bytes:
+    import io
+
+    buf = io.BytesIO()
+    np.save(buf, a)
+    return buf.getvalue()
+
+
+def _dup_npz(p):
+    """An .npz holding the member occupancy.npy twice (two different maps)."""
+    import zipfile
+
+    o = np.zeros((5, 5, 5), bool)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # zipfile warns of the duplicate name
+        with zipfile.ZipFile(p, "w") as z:
+            z.writestr("occupancy.npy", _npy_bytes(o))
+            o[2, 2, 2] = True
+            z.writestr("occupancy.npy", _npy_bytes(o))
+
+
 def _write_huge(tmp_path, name):
     import zipfile
 
@@ -540,6 +561,30 @@ FILES = {
         p, occupancy=np.zeros((5, 5, 5), bool), name=np.array(["a", "b"])
     ),
     "fifo": lambda p: os.mkfifo(p),
+    "fifo.3dmap.3dscen": lambda p: os.mkfifo(p),
+    "inf_shape.npz": lambda p: np.savez(
+        p, occupancy_bits=np.packbits(np.zeros(125, bool)), shape=np.array([np.inf, 5, 5])
+    ),
+    "frac_shape.npz": lambda p: np.savez(
+        p, occupancy_bits=np.packbits(np.zeros(125, bool)), shape=np.array([5.7, 5, 5])
+    ),
+    "object_start.npz": lambda p: np.savez(
+        p, occupancy=np.zeros((5, 5, 5), bool), start=np.array([0, 0, 0], object), allow_pickle=True
+    ),
+    "trailing.npy": lambda p: p.write_bytes(_npy_bytes(np.zeros((5, 5, 5), bool)) + b"junk"),
+    "dup.npz": lambda p: _dup_npz(p),
+    "v.npy": lambda p: np.save(p, np.zeros((5, 5, 5), bool)),
+    "keep.npy": lambda p: np.save(p, np.zeros((5, 5, 5), bool)),
+    "zero.3dmap.3dscen": SCEN_HEAD + "0 0 0 5 5 3 0 1.0\n",
+    "base_list.toml": 'map = "paper-20"\nseeds = 1\n[base]\nalpha = [1, 2]\n[axes]\nbeta = [1]\n',
+    "seeds_repeat.toml": 'map = "paper-20"\nseeds = [1, 1]\n[axes]\nalpha = [1]\n',
+    "many_runs.toml": 'map = "paper-20"\nmode = "grid"\nseeds = 10000000\n[axes]\nrho = ['
+    + ", ".join(str(0.001 + 0.001 * i) for i in range(40))
+    + "]\nmu1 = [0.01, 0.02]\n",
+    "sweep_map_int.toml": "map = 5\n[axes]\nalpha = [1]\n",
+    "turn_a_hair_over.toml": "[problem]\nmax_turn_deg = 180.0000001\n",
+    "sweep.toml": 'map = "paper-20"\nseeds = 1\n[config]\nn_ants = 2\nn_iters = 1\n[axes]\nalpha = [1]\n',
+    "occupied/runs.csv": "precious\n",
     "loop.json": lambda p: os.symlink(p.name, p),
     "loop.npz": lambda p: os.symlink(p.name, p),
 }
@@ -702,6 +747,115 @@ HOSTILE_CLI = [
         ["'name' must be a single string", "shape (2,)"],
     ),
     ("bare_tgaco", [], ["no command given; choose one of plan"]),
+    (
+        "scen_fifo",
+        ["scen", "fifo.3dmap.3dscen"],
+        ["fifo.3dmap.3dscen: exists but is not a regular file"],
+    ),
+    (
+        "npz_shape_inf",
+        ["plan", "--map", "inf_shape.npz", *ASTAR],
+        ["inf_shape.npz: 'shape' must hold three positive integers"],
+    ),
+    (
+        "npz_shape_fraction",
+        ["plan", "--map", "frac_shape.npz", *ASTAR],
+        ["frac_shape.npz: 'shape' must hold three positive integers", "5.7"],
+    ),
+    (
+        "npz_object_start",
+        ["plan", "--map", "object_start.npz", *ASTAR],
+        ["object_start.npz: cannot read the array 'start'"],
+    ),
+    (
+        "npy_trailing_bytes",
+        ["plan", "--map", "trailing.npy", *ASTAR],
+        ["trailing.npy: holds 4 bytes after its 5x5x5 array"],
+    ),
+    (
+        "npz_member_twice",
+        ["plan", "--map", "dup.npz", *ASTAR],
+        ["dup.npz: holds the member 'occupancy.npy' more than once"],
+    ),
+    (
+        "json_onto_the_map",
+        ["plan", "--map", "v.npy", *ASTAR, "--json", "v.npy"],
+        ["--json v.npy is the input map"],
+    ),
+    (
+        "export_over_a_file",
+        ["maps", "--export", "paper-20", "keep.npy"],
+        ["keep.npy: exists; choose another file or pass --force"],
+    ),
+    ("scen_cost_zero", ["scen", "zero.3dmap.3dscen", *ASTAR], ["optimal cost '0' is below 1"]),
+    (
+        "scen_index_twice",
+        ["scen", "small.3dmap.3dscen", "--index", "0,0", *ASTAR],
+        ["--index names scenario 0 twice"],
+    ),
+    (
+        "json_trailing_slash",
+        ["plan", *ASTAR, "--json", "newdir/"],
+        ["names a folder (it ends in /)"],
+    ),
+    (
+        "start_unicode_digits",
+        ["plan", *ASTAR, "--start", "\uff11,\uff12,\uff13"],
+        ["start: expected three integers 'x,y,z'"],
+    ),
+    ("set_underscore_digits", ["plan", "--set", "n_ants=4_0"], ["n_ants must be of type int"]),
+    ("set_arabic_digits", ["plan", "--set", "alpha=\u0664"], ["alpha must be a number"]),
+    (
+        "negative_inflate",
+        ["plan", *ASTAR, "--inflate", "-1e3"],
+        ["inflate radius must be a finite number >= 0 cells, got -1000.0"],
+    ),
+    (
+        "lambda_huge",
+        ["plan", *ASTAR, "--set", "lambda1=1e38"],
+        ["'lambda1' = 1e+38 is out of range; allowed: [0, 1e+06]"],
+    ),
+    (
+        "range_shows_the_value",
+        ["plan", *ASTAR, "--config", "turn_a_hair_over.toml"],
+        ["max_turn_deg = 180.0000001 is out of range"],
+    ),
+    (
+        "set_names_the_flag",
+        ["plan", "--set", "heuristic=x"],
+        ["--set: config.heuristic = 'x' is not allowed"],
+    ),
+    (
+        "map_is_a_device",
+        ["plan", "--map", "/dev/null", *ASTAR],
+        ["/dev/null: exists but is not a regular file"],
+    ),
+    (
+        "sweep_base_list",
+        ["sweep", "--config", "base_list.toml", "--out", "o"],
+        ["base_list.toml [base]: alpha must be one number"],
+    ),
+    (
+        "sweep_seeds_repeat",
+        ["sweep", "--config", "seeds_repeat.toml", "--out", "o"],
+        ["seeds repeat the seed 1"],
+    ),
+    (
+        "sweep_too_many_runs",
+        ["sweep", "--config", "many_runs.toml", "--out", "o"],
+        ["80 parameter sets x 1e+07 seeds make 8e+08 runs"],
+    ),
+    (
+        "sweep_map_not_a_string",
+        ["sweep", "--config", "sweep_map_int.toml", "--out", "o"],
+        ["sweep_map_int.toml: map must be a built-in name or a file path"],
+    ),
+    ("sweep_out_empty", ["sweep", "--config", "sweep.toml", "--out", ""], ["--out is empty"]),
+    (
+        "sweep_out_of_other_files",
+        ["sweep", "--config", "sweep.toml", "--out", "occupied"],
+        ["occupied: holds other files (runs.csv) but no manifest.json"],
+    ),
 ]
 
 
@@ -711,7 +865,12 @@ def test_hostile_cli_table(name, args, words, tmp_path, capsys, monkeypatch):
     output written that the case refused (``v.json`` of the bad view)."""
     monkeypatch.chdir(tmp_path)
     for key, make in FILES.items():
-        if key in args or (key == "small.3dmap" and any(".3dscen" in a for a in args)):
+        if (
+            key in args
+            or (key == "small.3dmap" and any(".3dscen" in a for a in args))
+            or (key == "occupied/runs.csv" and "occupied" in args)
+        ):
+            (tmp_path / key).parent.mkdir(exist_ok=True)
             if callable(make):
                 make(tmp_path / key)
             elif make == key:
@@ -728,6 +887,11 @@ def test_hostile_cli_table(name, args, words, tmp_path, capsys, monkeypatch):
     for link in ("loop.json", "loop.npz"):
         if link in args:  # the loop is left as it was
             assert os.readlink(tmp_path / link) == link
+    for kept in ("v.npy", "keep.npy"):  # an input, an existing file: still the same map
+        if kept in args:
+            assert np.load(tmp_path / kept).shape == (5, 5, 5)
+    if "occupied" in args:
+        assert (tmp_path / "occupied" / "runs.csv").read_text() == "precious\n"
 
 
 def test_missing_plotly_is_said_before_planning(tmp_path, capsys, monkeypatch):
@@ -867,6 +1031,97 @@ HOSTILE_API = [
 ]
 
 
+def _fifo(t, name):
+    os.mkfifo(t / name)
+    return t / name
+
+
+def _result_with(t, **changes):
+    """A result file of A* on OCC with fields changed (a string value is written as raw JSON
+    text: ``"1e400"``, which Python's json cannot write)."""
+    f = t / "r.json"
+    d = tj.plan(OCC, algorithm="astar").to_dict()
+    raw = {k: v for k, v in changes.items() if isinstance(v, str)}
+    d.update({k: v for k, v in changes.items() if k not in raw})
+    text = json.dumps(d)
+    for k, v in raw.items():
+        text = text.replace(f'"{k}": {json.dumps(d[k])}', f'"{k}": {v}')
+    f.write_text(text)
+    return f
+
+
+HOSTILE_API += [
+    (
+        "load_result_fifo",
+        lambda t: tj.load_result(_fifo(t, "r.json")),
+        ValueError,
+        "not a regular file",
+    ),
+    ("load_map_fifo", lambda t: tj.load_map(_fifo(t, "m.npy")), ValueError, "not a regular file"),
+    (
+        "load_result_turns_1e400",
+        lambda t: tj.load_result(_result_with(t, turns="1e400")),
+        ValueError,
+        "turns must be a non-negative integer",
+    ),
+    (
+        "load_result_float_path",
+        lambda t: tj.load_result(_result_with(t, path=[[0, 0, 0.7], [1, 1, 1.9]])),
+        ValueError,
+        "path must be a list of [x, y, z] integer cells",
+    ),
+    (
+        "load_result_huge_path",
+        lambda t: tj.load_result(_result_with(t, path=[[10**30, 0, 0]])),
+        ValueError,
+        "path must be a list",
+    ),
+    ("inflate_mapdata", lambda t: tj.inflate(tj.load_map("paper-20"), 1), None, ""),
+    ("inflate_1e400", lambda t: tj.inflate(OCC, 10**400), ValueError, "finite number >= 0"),
+    ("inflate_edges_str", lambda t: tj.inflate(OCC, 1, edges="no"), TypeError, "True or False"),
+    (
+        "free_is_one_str",
+        lambda t: tj.plan(np.ones((5, 5, 5)), algorithm="astar", free_is_one="no"),
+        TypeError,
+        "free_is_one must be True or False",
+    ),
+    (
+        "plan_many_ragged",
+        lambda t: tj.plan_many(OCC, [[0, 0, 0], [1, 1]], [[4, 4, 4], [3, 3, 3]], algorithm="astar"),
+        ValueError,
+        "starts and goals must be lists of (x, y, z) cells",
+    ),
+    ("smooth_ragged", lambda t: tj.smooth([[0, 0, 0], [1, 1]], OCC), ValueError, "shape (K, 3)"),
+    ("save_map_nul", lambda t: tj.save_map(t / "a\0.npy", OCC), ValueError, "NUL character"),
+    ("algorithm_list", lambda t: tj.plan(OCC, algorithm=["astar"]), TypeError, "a planner's name"),
+    ("load_map_int", lambda t: tj.load_map(5), TypeError, "a built-in name or a file path"),
+    (
+        "sweep_array_value",
+        lambda t: sweep(OCC, params_batch=[{"alpha": np.array([1.0])}], progress=False),
+        TypeError,
+        "params_batch[0]: alpha must be one number",
+    ),
+    (
+        "sweep_seeds_repeat",
+        lambda t: sweep(OCC, params_batch=[{}], seeds=[1, 1], progress=False),
+        ValueError,
+        "seeds repeat the seed 1",
+    ),
+    (
+        "sweep_too_many_runs",
+        lambda t: sweep(OCC, params_batch=[{}] * 3, seeds=5_000_000, progress=False),
+        ValueError,
+        "make 1.5e+07 runs; a sweep has at most 1e+07",
+    ),
+    (
+        "refine_radius_beyond_the_map",
+        lambda t: tj.plan(OCC, algorithm="tgaco-plus", config={**SMALL, "refine_radius": 1000}),
+        None,
+        "",
+    ),
+]
+
+
 @pytest.mark.parametrize("name, call, exc, words", HOSTILE_API, ids=[c[0] for c in HOSTILE_API])
 def test_hostile_api_table(name, call, exc, words, tmp_path):
     """Hostile API input: the documented ValueError/TypeError (or, ``None``, a result)."""
@@ -989,5 +1244,34 @@ def test_a_deeply_nested_chunk_is_recomputed(tmp_path):
     again, caught = _resume(out)
     msgs = [str(w.message) for w in caught if issubclass(w.category, StoreWarning)]
     assert len(msgs) == 1 and chunk.name in msgs[0] and "nested too deeply" in msgs[0]
+    for a, b in zip(first.results, again.results, strict=True):
+        np.testing.assert_array_equal(a.path, b.path)
+
+
+def test_a_long_legal_output_name_is_written(tmp_path, capsys):
+    """A 246-character name (under the 255 of the file system) is written: the temporary
+    file beside it has a short name of its own."""
+    f = tmp_path / ("d" * 241 + ".json")
+    rc, _, err = run(["plan", *ASTAR, "--json", str(f)], capsys)
+    assert rc == 0 and f.is_file(), err
+
+
+def test_a_negative_camera_angle_is_a_value(tmp_path, capsys):
+    """--view -10,30 is an elevation of -10 degrees, not an unknown option."""
+    png = tmp_path / "p.png"
+    rc, _, err = run(["plan", *ASTAR, "--plot", str(png), "--view", "-10,30"], capsys)
+    assert rc == 0 and png.read_bytes()[:4] == b"\x89PNG", err
+
+
+def test_a_fifo_chunk_is_rejected_and_recomputed(tmp_path):
+    """A chunk file that is a FIFO is never read (it would block): reported, recomputed."""
+    out = tmp_path / "s"
+    first = _first_sweep(out)
+    chunk = sorted(out.glob("runs_*.json"))[0]
+    chunk.unlink()
+    os.mkfifo(chunk)
+    again, caught = _resume(out)
+    msgs = [str(w.message) for w in caught if issubclass(w.category, StoreWarning)]
+    assert len(msgs) == 1 and "not a regular file" in msgs[0]
     for a, b in zip(first.results, again.results, strict=True):
         np.testing.assert_array_equal(a.path, b.path)

@@ -122,8 +122,9 @@ def _path(v) -> np.ndarray:
 
 
 def _count(v, what: str) -> int:
-    if isinstance(v, bool) or not isinstance(v, int) or v < 0:
-        raise InputError(f"{what} must be a non-negative integer, got {show(v)}")
+    """A stored count: an integer >= 0, or -1 (a failed run's)."""
+    if isinstance(v, bool) or not isinstance(v, int) or v < -1:
+        raise InputError(f"{what} must be a non-negative integer (-1 for no path), got {show(v)}")
     return v
 
 

@@ -305,6 +305,8 @@ def check_run_count(n_sets: int, seeds, where: str) -> None:
             n_seeds = len(seeds)
         except TypeError:
             return  # not a count or a list: the seeds' own check says so
+    if not 1 <= n_seeds <= MAX_RUNS:
+        return  # the seeds' own check says what is allowed
     if n_sets * n_seeds > MAX_RUNS:
         raise InputError(
             f"{where}: {n_sets:g} parameter sets x {n_seeds:g} seeds make {n_sets * n_seeds:g} "
