@@ -270,7 +270,7 @@ def sweep(
     if out_path is not None:
         from ..provenance import output_path
 
-        output_path(Path(out_dir) / "runs.csv")  # written at the end: checked before any work
+        output_path(out_path / "runs.csv")  # written at the end: checked before any work
         stored = open_store(
             out_path,
             spec,

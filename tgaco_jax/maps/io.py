@@ -236,7 +236,7 @@ def load_npz(
         raise InputError(f"{p}: expected a .npz archive, found a single .npy array")
     with npz:
         keys = list(npz.files)
-        names = npz.zip.namelist()
+        names = npz.zip.namelist() if npz.zip is not None else []
         if len(set(names)) != len(names):
             dup = next(n for n in names if names.count(n) > 1)
             raise InputError(

@@ -446,8 +446,8 @@ def _failure_reason(world: World, cfg: Config, max_steps: int, hist, problem: Pr
             f"the goal {tuple(int(v) for v in world.goal)} is not reachable from the start "
             f"under rule {world.rule!r}"
         )
-    limits = (problem.max_turn_deg, problem.max_pitch_deg, problem.l_max)
-    blocked, reach = _per_map(("limits", *limits), world, lambda: _limits_verdict(world, problem))
+    key = ("limits", problem.max_turn_deg, problem.max_pitch_deg, problem.l_max)
+    blocked, reach = _per_map(key, world, lambda: _limits_verdict(world, problem))
     if blocked is not None:
         return blocked
     straight = int(np.max(np.abs(np.asarray(world.goal) - np.asarray(world.start))))
