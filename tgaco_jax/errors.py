@@ -8,7 +8,7 @@ with exit code 2. Any other exception is a bug and keeps its traceback.
 
 from __future__ import annotations
 
-__all__ = ["InputError", "InputTypeError", "show", "clip"]
+__all__ = ["InputError", "InputTypeError", "show", "clip", "exact"]
 
 
 class InputError(ValueError):
@@ -24,6 +24,16 @@ def clip(text: str, limit: int = 80) -> str:
     100,000 characters is shown by its start, never whole in a one-line message."""
     text = str(text)
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def exact(v: float) -> str:
+    """A number for a message, short (``%g``) unless that would round it: ``180.0000001``
+    is never shown as ``180`` beside an allowed range of ``[0, 180]``."""
+    short = f"{v:g}"
+    try:
+        return short if float(short) == float(v) else repr(float(v))
+    except (TypeError, ValueError, OverflowError):
+        return repr(v)
 
 
 def show(v, limit: int = 80) -> str:

@@ -28,7 +28,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .errors import InputError, InputTypeError, clip, show
+from .errors import InputError, InputTypeError, clip, exact, show
 from .problem import ANGLE_UNITS, PROBLEM_DEFAULTS, PROBLEM_RANGES, Problem, make_problem
 
 __all__ = [
@@ -501,7 +501,7 @@ def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
         if not np.all(ok):
             bad = float(a[~ok].ravel()[0])
             raise InputError(
-                f"{where}: parameter {k!r} = {bad!r} is out of range; allowed: {_range_text(k)}"
+                f"{where}: parameter {k!r} = {exact(bad)} is out of range; allowed: {_range_text(k)}"
             )
         with np.errstate(over="ignore", under="ignore"):
             f32 = a.astype(np.float32).astype(np.float64)  # what the engine runs on
@@ -584,26 +584,15 @@ def params_to_dict(p: NamedTuple) -> dict[str, float]:
 
 def load_toml(path: str | Path) -> dict[str, Any]:
     """Read a TOML file; a syntax error names the file."""
-    from .provenance import input_file
+    from .provenance import read_text_input
 
-    p = input_file(path, "TOML file")
+    text = read_text_input(path, "TOML file")
     try:
-        with p.open("rb") as f:
-            return tomllib.load(f)
-    except FileNotFoundError:
-        raise InputError(f"{p}: no such file") from None
-    except IsADirectoryError:
-        raise InputError(f"{p}: is a folder, not a TOML file") from None
-    except UnicodeDecodeError as e:
-        raise InputError(f"{p}: not UTF-8 text (byte {e.start}); a TOML file is UTF-8") from None
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise InputError(f"{p}: invalid TOML: {clip(str(e), 200)}") from None
+        raise InputError(f"{path}: invalid TOML: {clip(str(e), 200)}") from None
     except RecursionError:
-        raise InputError(f"{p}: invalid TOML: values nested too deeply") from None
-    except MemoryError:
-        raise InputError(f"{p}: the file does not fit in memory") from None
-    except OSError as e:
-        raise InputError(f"{p}: cannot read the file ({e.strerror or e})") from None
+        raise InputError(f"{path}: invalid TOML: values nested too deeply") from None
 
 
 def config_from_dict(

@@ -21,7 +21,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .errors import InputError, InputTypeError
+from .errors import InputError, InputTypeError, exact
 
 __all__ = [
     "ANGLE_UNITS",
@@ -138,7 +138,7 @@ class Problem:
             lo, hi, lo_inc, hi_inc = PROBLEM_RANGES[f.name]
             rng = f"{'[' if lo_inc else '('}{lo:g}, {hi:g}{']' if hi_inc else ')'}"
             if math.isnan(v) or not _inside(v, lo, hi, lo_inc, hi_inc):
-                raise InputError(f"problem.{f.name} = {v!r} is out of range; allowed: {rng}")
+                raise InputError(f"problem.{f.name} = {exact(v)} is out of range; allowed: {rng}")
             with np.errstate(over="ignore", under="ignore"):
                 v32 = float(np.float32(v))
             if math.isinf(v32) and not math.isinf(v):

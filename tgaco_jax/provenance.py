@@ -18,6 +18,7 @@ from .errors import InputError, show
 __all__ = [
     "environment",
     "input_file",
+    "read_text_input",
     "check_out_dir",
     "output_path",
     "write_bytes_atomic",
@@ -124,6 +125,22 @@ def input_file(path: str | os.PathLike, what: str = "file") -> Path:
     if not stat.S_ISREG(st.st_mode):
         raise InputError(f"{p}: exists but is not a regular file (a device, FIFO or socket)")
     return p
+
+
+def read_text_input(path: str | os.PathLike, what: str, encoding: str = "utf-8") -> str:
+    """The text of the input file ``path`` (checked by :func:`input_file` first): a file
+    that cannot be read, is not ``encoding`` text or does not fit in memory is one
+    :class:`InputError` naming it."""
+    p = input_file(path, what)
+    try:
+        return p.read_text(encoding=encoding, errors="strict")
+    except UnicodeDecodeError as e:
+        name = "ASCII" if encoding == "ascii" else "UTF-8" if encoding == "utf-8" else encoding
+        raise InputError(f"{p}: not {name} text (byte {e.start}); a {what} is {name}") from None
+    except OSError as e:  # removed since the check, permissions, an I/O error
+        raise InputError(f"{p}: cannot read the {what} ({e.strerror or e})") from None
+    except MemoryError:
+        raise InputError(f"{p}: the {what} does not fit in memory") from None
 
 
 def check_out_dir(out: str | os.PathLike, marker: str, what: str) -> Path:

@@ -148,23 +148,18 @@ def number(v) -> float:
 
 def load_result(file: str | Path) -> PlanResult:
     """The :class:`PlanResult` of a ``tgaco plan --json`` file (or a saved :meth:`~PlanResult.to_dict`)."""
-    from .provenance import input_file
+    from .provenance import read_text_input
 
-    p = input_file(file, "result file")
+    p = Path(file)
+    text = read_text_input(p, "result file")
 
     def no_constant(name):
         raise ValueError(f'{name} is not strict JSON (infinity is written as "inf")')
 
     try:
-        d = json.loads(p.read_text(encoding="utf-8"), parse_constant=no_constant)
-    except FileNotFoundError:
-        raise InputError(f"{p}: no such file") from None
-    except IsADirectoryError:
-        raise InputError(f"{p}: is a folder, not a result file") from None
-    except ValueError as e:
-        raise InputError(f"{p}: not a JSON result file: {e}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise InputError(f"{p}: not a JSON result file: {e}") from None
+        d = json.loads(text, parse_constant=no_constant)
+    except ValueError as e:  # json.JSONDecodeError too
+        raise InputError(f"{p}: not a JSON result file: {clip(str(e), 200)}") from None
     except RecursionError:
         raise InputError(f"{p}: not a JSON result file: values nested too deeply") from None
     if not isinstance(d, dict):

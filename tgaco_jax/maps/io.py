@@ -31,7 +31,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..errors import InputError, show
-from ..provenance import input_file, write_bytes_atomic, write_text_atomic
+from ..provenance import input_file, read_text_input, write_bytes_atomic, write_text_atomic
 from ..world import as_occupancy, check_cell, parse_cell
 
 __all__ = [
@@ -307,19 +307,7 @@ _BLANK = " \t\r"
 def _read_lines(path: PathLike) -> list[str]:
     """The lines of an ASCII text file, split at ``\\n`` only (a form feed or a group
     separator is a character of its line, never a line break that would shift the numbers)."""
-    p = input_file(path)
-    try:
-        return p.read_text(encoding="ascii", errors="strict").split("\n")
-    except FileNotFoundError:
-        raise InputError(f"{p}: file not found") from None
-    except IsADirectoryError:
-        raise InputError(f"{p}: is a folder, not a text file") from None
-    except UnicodeDecodeError as e:
-        raise InputError(f"{p}: not an ASCII text file (byte {e.start})") from None
-    except OSError as e:
-        raise InputError(f"{p}: cannot read the file ({e.strerror or e})") from None
-    except MemoryError:
-        raise InputError(f"{p}: the file does not fit in memory") from None
+    return read_text_input(path, "text file", encoding="ascii").split("\n")
 
 
 def _shown(line: str) -> str:
