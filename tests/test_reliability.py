@@ -1141,6 +1141,9 @@ def test_inflating_beyond_the_diagonal_blocks_everything_at_once():
     assert not tj.inflate(occ, 1e9).any()
     assert tj.inflate(occ, 2.0, edges=True).all()  # no cell lies over 2 from the outside
     assert not tj.inflate(occ, 1.9, edges=True)[2:4, 2:4, 1:3].any()
+    odd = np.zeros((5, 7, 5), bool)  # odd sides: (2, 2..4, 2) lie 3 from the outside
+    assert tj.inflate(odd, 2.9, edges=True).sum() == odd.size - 3
+    assert tj.inflate(odd, 3.0, edges=True).all()
     occ[5, 5, 3] = True
     assert tj.inflate(occ, math.sqrt(5**2 + 5**2 + 3**2)).all()  # exactly the diagonal
     assert not tj.inflate(occ, math.sqrt(5**2 + 5**2 + 3**2) - 1e-3)[0, 0, 0]
