@@ -2,12 +2,20 @@
 
     python experiments/check_results.py        # lists them; exit 1 when one is stale
 
-A results file under ``experiments/results/`` is *stale* when a file it depends on — the
-script that writes it, the shared report helpers, the configs it reads and the package
-``tgaco_jax/`` itself — was changed by a later commit than the last one that wrote the
-results file, or has uncommitted changes now. Each line names the results file, the commit
-that wrote it, and the newest change to what it depends on (commit and file). Rerun the
-named command to bring it up to date.
+A results file under ``experiments/results/`` is *stale* when
+
+* a file it depends on — the script that writes it, the shared report helpers, the configs
+  it reads — was changed by a later commit than the last one that wrote the results file, or
+  has uncommitted changes now; or
+* the package ``tgaco_jax/`` changed since and its *behaviour* changed with it: the behaviour
+  fingerprint (:func:`golden.fingerprint`: every planner's paths, figures and histories on the
+  golden maps and seeds, messages left out) of the code now differs from the one recorded in
+  ``tests/golden/golden.json`` at the commit that wrote the results file. A comment, a
+  refactor or a reworded message costs no regeneration.
+
+Each line names the results file, the commit that wrote it, and what changed since. Rerun the
+named command to bring it up to date. The fingerprint of the code now is computed only when
+the package changed after some results file (about 30 s: ``golden.collect()``).
 """
 
 from __future__ import annotations
@@ -89,8 +97,31 @@ RECORDS: dict[str, str] = {
     "rad/figures/compare_*": "rad/compare.json",
     "rad/figures/ablation_*": "rad/ablation.json",
 }
-#: What every results file depends on besides its own producer.
-COMMON = ("tgaco_jax", "experiments/_report.py")
+#: What every results file depends on besides its own producer (the package is checked by
+#: its behaviour instead: :data:`PACKAGE`).
+COMMON = ("experiments/_report.py",)
+#: The package whose changes count only when they change its behaviour fingerprint.
+PACKAGE = "tgaco_jax"
+GOLDEN = "tests/golden/golden.json"
+
+
+def golden_fingerprint(root: Path, commit: str | None) -> str | None:
+    """The behaviour fingerprint of the golden record at ``commit`` (``None``: of the code as
+    it is now, computed by running the planners), ``None`` where there is no record."""
+    import json
+
+    sys.path.insert(0, str(root / "experiments"))
+    try:
+        import golden
+    finally:
+        sys.path.pop(0)
+    if commit is None:
+        return golden.fingerprint(golden.collect())
+    try:
+        text = _git("show", f"{commit}:{GOLDEN}", root=root)
+    except subprocess.CalledProcessError:
+        return None
+    return golden.fingerprint(json.loads(text))
 
 
 def _git(*args: str, root: Path = ROOT) -> str:
@@ -127,11 +158,20 @@ def _newer(a: str, b: str, root: Path) -> bool:
 
 
 def stale_results(
-    root: Path = ROOT, producers=PRODUCERS, common=COMMON, records=RECORDS
+    root: Path = ROOT,
+    producers=PRODUCERS,
+    common=COMMON,
+    records=RECORDS,
+    package: str | None = PACKAGE,
+    behaviour=golden_fingerprint,
 ) -> list[str]:
-    """One line a stale results file (see the module docstring); empty when all are current."""
+    """One line a stale results file (see the module docstring); empty when all are current.
+
+    ``package``: the folder checked by behaviour, with ``behaviour(root, commit)`` the
+    fingerprint at a commit (``None``: now); ``None`` checks no package."""
     results = root / "experiments" / "results"
     lines = []
+    now: list[str | None] = []  # the fingerprint of the code now, computed once when needed
     for f in sorted(p for p in results.rglob("*") if p.is_file()):
         rel = f.relative_to(results).as_posix()
         match = next((v for k, v in producers.items() if fnmatch.fnmatch(rel, k)), None)
@@ -151,6 +191,21 @@ def stale_results(
             lines.append(
                 f"{rel}: written at {h_res or 'no commit'}, but {what} changed since "
                 f"({h_dep}); rerun: {command}"
+            )
+            continue
+        if package is None:
+            continue
+        t_pkg, h_pkg, what = last_change([package], root)
+        if not (t_pkg == sys.maxsize or (h_pkg and _newer(h_pkg, h_res, root))):
+            continue  # the package has not changed since the results were written
+        then = behaviour(root, h_res) if h_res else None
+        if not now:
+            now.append(behaviour(root, None))
+        if then is None or then != now[0]:
+            lines.append(
+                f"{rel}: written at {h_res or 'no commit'}, but the behaviour of {package} "
+                f"changed since (fingerprint {then} then, {now[0]} now; {what} changed at "
+                f"{h_pkg}); rerun: {command}"
             )
     return lines
 

@@ -73,6 +73,22 @@ def collect(*, plans: bool = True, sweeps: bool = True) -> dict:
     return out
 
 
+def fingerprint(golden: dict) -> str:
+    """The behaviour fingerprint of a golden record: a hash of every path, figure, history and
+    extra, the messages left out (a reworded message is not a change of behaviour)."""
+    import hashlib
+
+    def strip(v):
+        if isinstance(v, dict):
+            return {k: strip(x) for k, x in v.items() if k != "message"}
+        if isinstance(v, list):
+            return [strip(x) for x in v]
+        return v
+
+    body = json.dumps(strip(golden), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(body.encode()).hexdigest()[:16]
+
+
 def compare(old, new, where="") -> list[str]:
     """Every difference between two records, as ``where: old != new`` lines."""
     if isinstance(old, dict) and isinstance(new, dict):

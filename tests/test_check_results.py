@@ -43,16 +43,19 @@ def test_a_results_file_is_stale_after_its_code_changes(tmp_path):
     (repo / "experiments" / "results" / "bench.json").write_text("{}\n")
     _commit(repo, "results")
     producers = {"bench.json": (("experiments/bench.py",), "python experiments/bench.py")}
-    assert cr.stale_results(repo, producers, ("tgaco_jax",)) == []
+    assert cr.stale_results(repo, producers, ("tgaco_jax",), package=None) == []
     (repo / "tgaco_jax" / "engine.py").write_text("x = 2.0\n")  # uncommitted: stale already
-    (line,) = cr.stale_results(repo, producers, ("tgaco_jax",))
+    (line,) = cr.stale_results(repo, producers, ("tgaco_jax",), package=None)
     assert "bench.json" in line and "uncommitted" in line
     _commit(repo, "engine change")
-    (line,) = cr.stale_results(repo, producers, ("tgaco_jax",))
+    (line,) = cr.stale_results(repo, producers, ("tgaco_jax",), package=None)
     assert "tgaco_jax/engine.py changed since" in line and "python experiments/bench.py" in line
     (repo / "experiments" / "results" / "other.md").write_text("?\n")
     _commit(repo, "unknown file")
-    assert any("other.md: no producer known" in x for x in cr.stale_results(repo, producers, ()))
+    assert any(
+        "other.md: no producer known" in x
+        for x in cr.stale_results(repo, producers, (), package=None)
+    )
 
 
 def test_a_figure_redrawn_unchanged_counts_from_its_record(tmp_path):
@@ -74,8 +77,59 @@ def test_a_figure_redrawn_unchanged_counts_from_its_record(tmp_path):
     _commit(repo, "engine change")
     producers = {"run.json": ((), "run"), "figures/run_*": ((), "run")}
     records = {"figures/run_*": "run.json"}
-    assert len(cr.stale_results(repo, producers, ("tgaco_jax",), records)) == 2
+    assert len(cr.stale_results(repo, producers, ("tgaco_jax",), records, package=None)) == 2
     (res / "run.json").write_text('{"t": 2}\n')  # the run again: the figure came out the same
     _commit(repo, "second run")
-    assert cr.stale_results(repo, producers, ("tgaco_jax",), records) == []
-    assert len(cr.stale_results(repo, producers, ("tgaco_jax",), {})) == 1  # without the record
+    assert cr.stale_results(repo, producers, ("tgaco_jax",), records, package=None) == []
+    assert (
+        len(cr.stale_results(repo, producers, ("tgaco_jax",), {}, package=None)) == 1
+    )  # without the record
+
+
+def test_a_package_change_counts_only_when_it_changes_the_behaviour(tmp_path):
+    """A comment in the package keeps a results file current (same fingerprint); a change
+    of behaviour (another fingerprint) makes it stale, and the fingerprint of the code now is
+    computed once for all files."""
+    if shutil.which("git") is None:
+        pytest.skip("git is not installed: no history to compare")
+    cr = _load()
+    repo = tmp_path / "r"
+    res = repo / "experiments" / "results"
+    res.mkdir(parents=True)
+    (repo / "tgaco_jax").mkdir()
+    subprocess.run(["git", "init", "-q", str(repo)], check=True)
+    (repo / "tgaco_jax" / "walk.py").write_text("x = 1\n")
+    _commit(repo, "code")
+    (res / "a.json").write_text("{}\n")
+    (res / "b.json").write_text("{}\n")
+    _commit(repo, "results")
+    producers = {"*.json": ((), "run")}
+    (repo / "tgaco_jax" / "walk.py").write_text("x = 1  # a comment\n")
+    _commit(repo, "comment")
+    calls = []
+
+    def same(root, commit):
+        calls.append(commit)
+        return "f1"
+
+    assert cr.stale_results(repo, producers, (), behaviour=same) == []
+    assert calls.count(None) == 1 and len(calls) == 3  # a.json's and b.json's commit, and now
+    lines = cr.stale_results(
+        repo, producers, (), behaviour=lambda root, c: "f2" if c is None else "f1"
+    )
+    assert len(lines) == 2 and all("the behaviour of tgaco_jax changed" in x for x in lines)
+
+
+def test_the_fingerprint_leaves_out_messages_only():
+    """golden.fingerprint: a reworded message keeps it, a changed figure changes it."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "experiments"))
+    try:
+        import golden
+    finally:
+        sys.path.pop(0)
+    rec = {"plans": {"a": {"message": "x", "distance": 1.0, "path": [[0, 0, 0]]}}}
+    other = {"plans": {"a": {"message": "y", "distance": 1.0, "path": [[0, 0, 0]]}}}
+    moved = {"plans": {"a": {"message": "x", "distance": 1.5, "path": [[0, 0, 0]]}}}
+    assert golden.fingerprint(rec) == golden.fingerprint(other) != golden.fingerprint(moved)
