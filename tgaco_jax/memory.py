@@ -24,6 +24,8 @@ __all__ = [
     "available_bytes",
     "run_bytes",
     "map_bytes",
+    "check_map_size",
+    "MAX_CELLS",
     "exact_bytes",
     "budget_bytes",
     "check_memory",
@@ -159,6 +161,29 @@ def run_bytes(shape, config) -> int:
     """An upper estimate of the device memory of one colony run on a map of ``shape``."""
     per_ant, per_iter, fixed = _run_terms(shape, config)
     return config.n_ants * per_ant + config.n_iters * per_iter + fixed
+
+
+#: The most cells a map may have: 2 GiB of bool, far beyond any map this project plans on.
+MAX_CELLS = 2**31
+
+
+def check_map_size(where: str, shape, dtype=bool) -> None:
+    """Refuse, before anything is allocated, a map whose file declares more cells than
+    :data:`MAX_CELLS` or more memory than is available: the array of ``dtype`` itself plus
+    what the map costs once (:func:`map_bytes`). Any other shape is left to the loader."""
+    if len(shape) != 3:
+        return
+    n = int(np.prod([int(v) for v in shape], dtype=object))
+    if n > MAX_CELLS:
+        raise InputError(
+            f"{where}: map size {tuple(int(v) for v in shape)} is too large; at most {MAX_CELLS} cells"
+        )
+    check_memory(
+        f"{where}: a map of {'x'.join(str(int(v)) for v in shape)} cells ({np.dtype(dtype)})",
+        n * np.dtype(dtype).itemsize + map_bytes(shape),
+        available_bytes(),
+        explicit=False,
+    )
 
 
 def map_bytes(shape, *, geodesic: bool = False) -> int:

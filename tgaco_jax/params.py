@@ -30,6 +30,7 @@ import numpy as np
 
 from .errors import InputError, InputTypeError, clip, exact, show
 from .problem import ANGLE_UNITS, PROBLEM_DEFAULTS, PROBLEM_RANGES, Problem, make_problem
+from .schema import INT_PATTERN, NUMBER_PATTERN
 
 __all__ = [
     "Config",
@@ -618,12 +619,9 @@ def config_from_dict(
         raise InputError(f"{where}: {e}") from None
 
 
-#: A number on the command line: ASCII digits only (``float()`` and ``int()`` would also take
-#: ``'１'``, ``'٤'`` and ``'1_0'``), as the file readers read them.
-_FLOAT_TEXT = re.compile(
-    r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)", re.IGNORECASE
-)
-_INT_TEXT = re.compile(r"[+-]?[0-9]{1,18}")
+#: Numbers on the command line, read as the file readers read them (ASCII digits only).
+_FLOAT_TEXT = re.compile(NUMBER_PATTERN)
+_INT_TEXT = re.compile(INT_PATTERN)
 
 
 def _parse_config_value(item: str, k: str, v: str, where: str):

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
-from .maps.io import Scenario, _read_lines, load_3dmap, load_3dscen
+from .maps.movingai import Scenario, read_lines, load_3dmap, load_3dscen
 
 __all__ = ["ScenReport", "scenario_map", "pick_scenarios", "run_scenarios"]
 
@@ -48,7 +48,7 @@ class ScenReport:
 def scenario_map(file: str | Path) -> Path:
     """The ``.3dmap`` a scenario file names on its second line, resolved beside the file."""
     p = Path(file)
-    lines = _read_lines(p)
+    lines = read_lines(p)
     if len(lines) < 2 or not lines[1].strip():
         raise InputError(f"{p}:2: missing map name; expected the name of the .3dmap file")
     m = p.parent / lines[1].strip()

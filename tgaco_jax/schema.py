@@ -14,7 +14,27 @@ from typing import Any
 
 from .errors import InputError, show
 
-__all__ = ["table", "check_keys", "choice", "integer", "number", "seed_list"]
+__all__ = [
+    "table",
+    "check_keys",
+    "choice",
+    "integer",
+    "number",
+    "seed_list",
+    "INT_PATTERN",
+    "FINITE_PATTERN",
+    "NUMBER_PATTERN",
+]
+
+#: An integer as text, in files and on the command line alike: ASCII digits with an optional
+#: sign, at most 18 (every value fits in int64). Python's ``int()`` would also take ``'１'``,
+#: ``'٤'`` and ``'1_0'``, and spend its time converting thousands of digits.
+INT_PATTERN = r"[+-]?[0-9]{1,18}"
+#: A finite decimal number as text (ASCII digits, an optional exponent).
+FINITE_PATTERN = r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+#: A number as ``float()`` spells it in ASCII: finite, or ``inf``/``infinity``/``nan`` in any
+#: case (the range checks after it say what is allowed).
+NUMBER_PATTERN = rf"(?:{FINITE_PATTERN}|[+-]?(?i:inf|infinity|nan))"
 
 
 def table(d: Mapping[str, Any], key: str, where: str) -> dict[str, Any]:

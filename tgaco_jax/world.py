@@ -252,9 +252,10 @@ def parse_cell(value, *, what: str = "cell") -> np.ndarray:
     if isinstance(value, str):
         import re
 
+        from .schema import INT_PATTERN
+
         parts = [p.strip(" \t") for p in value.split(",")]
-        # ASCII digits only (int() would take '１' or '1_0'), at most 18 of them
-        if not all(re.fullmatch(r"[+-]?[0-9]{1,18}", p) for p in parts):
+        if not all(re.fullmatch(INT_PATTERN, p) for p in parts):
             raise InputError(f"{what}: expected three integers 'x,y,z', got {show(value)}")
         vals = [int(p) for p in parts]
     else:
