@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
-from .maps.movingai import Scenario, read_lines, load_3dmap, load_3dscen
+from .maps.movingai import Scenario, load_3dmap, load_3dscen, read_lines
 
 __all__ = ["ScenReport", "scenario_map", "pick_scenarios", "run_scenarios"]
 
