@@ -111,9 +111,9 @@ def _devices_for(chunk: int):
 
 def _query_task(q, lo: int):
     from ..many import _base_device_world, query_chunk
-    from ..planners.colony import _digest
+    from ..planners.per_map import legal_digest
 
-    base = _per_worker(("queries", _digest(q.worlds[0].legal)), lambda: _base_device_world(q))
+    base = _per_worker(("queries", legal_digest(q.worlds[0].legal)), lambda: _base_device_world(q))
     return (query_chunk(q, lo, _devices_for(q.chunk), base),)
 
 

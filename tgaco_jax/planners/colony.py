@@ -8,10 +8,7 @@ dynamic parameters neither retraces nor recompiles — and turns the engine's ou
 
 from __future__ import annotations
 
-import hashlib
-import math
 import time
-import weakref
 from collections.abc import Mapping
 from typing import Any
 
@@ -27,6 +24,8 @@ from ..problem import Problem
 from ..result import PlanResult, failed_result, result_from_path
 from ..serial import compiler_options, serial_kernels
 from ..world import World
+from .failure import failure_reason
+from .per_map import per_map
 
 __all__ = [
     "COLONY_ALGORITHMS",
@@ -41,39 +40,6 @@ COLONY_ALGORITHMS = ("tgaco", "aco", "tgaco-plus")
 
 _COMPILED: dict[tuple, Any] = {}
 _MAX_COMPILED = 32
-_MAP_CACHE: dict[tuple, Any] = {}  # (what, legal-mask digest, endpoints) -> per-map result
-
-
-_DIGESTS: dict[int, tuple[Any, str]] = {}
-
-
-def _digest(legal) -> str:
-    """The SHA-1 of a legal-move mask, computed once per array object (a query on a 62 M-cell
-    map would otherwise hash 250 MB again)."""
-    hit = _DIGESTS.get(id(legal))
-    if hit is not None and hit[0]() is legal:
-        return hit[1]
-    d = hashlib.sha1(np.ascontiguousarray(legal).view(np.uint8).data).hexdigest()
-    if len(_DIGESTS) > 64:
-        _DIGESTS.clear()
-    _DIGESTS[id(legal)] = (weakref.ref(legal), d)
-    return d
-
-
-def _per_map(what, world: World, compute):
-    """``compute()`` once per map and endpoints (a few kept): the geodesic field, and
-    whether the goal is reachable at all (asked for every failed run of a sweep)."""
-    key = (
-        what,
-        _digest(world.legal),
-        tuple(int(v) for v in world.start),
-        tuple(int(v) for v in world.goal),
-    )
-    if key not in _MAP_CACHE:
-        if len(_MAP_CACHE) >= 16:
-            _MAP_CACHE.pop(next(iter(_MAP_CACHE)))
-        _MAP_CACHE[key] = compute()
-    return _MAP_CACHE[key]
 
 
 def _what(world_dev, config: Config) -> str:
@@ -228,7 +194,7 @@ def world_geo(world: World, cfg: Config, geodesic_weights, *, with_info: bool = 
         from ..engine.geodesic import geodesic_field
 
         # waited for here, so that it is never part of a run's runtime_s
-        field, info = _per_map(
+        field, info = per_map(
             ("geo", cfg.geo_cells),
             world,
             lambda: jax.block_until_ready(
@@ -365,132 +331,6 @@ def check_colony_memory(shape, cfg: Config, memory_budget_mb: float | None) -> N
     )
 
 
-#: The largest map (cells) on which a failed colony's reason runs the exact search over
-#: ``(cell, incoming move)`` states to decide whether the turn limit leaves a way to the goal
-#: (seconds there); on larger maps only the pitch limit and a bound on l_max are checked.
-LIMITS_CHECK_CELLS = 1_000_000
-
-
-def _limits_verdict(world: World, problem: Problem) -> tuple[str | None, str]:
-    """Whether the limits of Eqs. (2)-(4) leave any path from the start to the goal (that
-    the rule does is known): ``(why not, None)`` when they leave none, else ``(None, what
-    was shown)``, the words that follow "although" in the failure message.
-
-    Exact where the map has at most :data:`LIMITS_CHECK_CELLS` cells: the shortest path under
-    the turn and pitch limits (:func:`~tgaco_jax.planners.optimal.optimal` with λ2 = 0)
-    exists and is no longer than ``l_max``. On larger maps: reachability with the moves the
-    pitch limit allows, and the octile distance (a lower bound of every path) against l_max.
-    """
-    from ..grid import move_bits, octile_xyz
-    from ..maps.reach import moves_between
-    from ..problem import pitch_mask
-
-    turn, pitch, l_max = problem.max_turn_deg, problem.max_pitch_deg, problem.l_max
-    if turn >= 180 and pitch >= 90 and not math.isfinite(l_max):
-        return None, "it is reachable"
-    s, g = world.start, world.goal
-    where = f"the goal {tuple(int(v) for v in g)} is not reachable from the start under rule {world.rule!r}"
-    if world.occupancy.size <= LIMITS_CHECK_CELLS:
-        from .optimal import optimal
-
-        best = optimal(
-            world.occupancy,
-            s,
-            g,
-            rule=world.rule,
-            lambda1=1.0,
-            lambda2=0.0,
-            max_turn_deg=turn,
-            max_pitch_deg=pitch,
-            legal=world.legal,
-        )
-        if not best.success:
-            return (
-                f"{where} within the limits max_turn_deg {turn:g} and max_pitch_deg {pitch:g}",
-                "",
-            )
-        if best.distance > l_max * (1 + 1e-9):
-            return (
-                f"no path fits the limit l_max {l_max:g}: the shortest path within max_turn_deg "
-                f"{turn:g} and max_pitch_deg {pitch:g} is {best.distance:.3f} long"
-            ), ""
-        return None, "a path within the limits exists"
-    if pitch < 90:
-        lg = world.legal & np.uint32(move_bits(pitch_mask(pitch)))
-        if moves_between(world.occupancy, s, g, world.rule, legal=lg) < 0:
-            return f"{where} within the limit max_pitch_deg {pitch:g}", ""
-    d = np.asarray(g, np.int64) - np.asarray(s, np.int64)
-    bound = float(octile_xyz(float(d[0]), float(d[1]), float(d[2])))
-    if bound > l_max * (1 + 1e-9):
-        return f"no path fits the limit l_max {l_max:g}: the goal lies {bound:.3f} away", ""
-    return (
-        None,
-        "it is reachable under the rule and the pitch limit (the turn limit is not checked on a map this large)",
-    )
-
-
-def _failure_reason(world: World, cfg: Config, max_steps: int, hist, problem: Problem) -> str:
-    """Why no ant reached the goal, in the user's terms: unreachable under the rule, or what
-    the ants' walks ended in (a dead end, the step budget) and what to change."""
-    from ..maps.reach import moves_between
-
-    k = _per_map(
-        "moves",
-        world,
-        lambda: moves_between(
-            world.occupancy, world.start, world.goal, world.rule, legal=world.legal
-        ),
-    )
-    if k < 0:
-        return (
-            f"the goal {tuple(int(v) for v in world.goal)} is not reachable from the start "
-            f"under rule {world.rule!r}"
-        )
-    key = ("limits", problem.max_turn_deg, problem.max_pitch_deg, problem.l_max)
-    blocked, reach = _per_map(key, world, lambda: _limits_verdict(world, problem))
-    if blocked is not None:
-        return blocked
-    straight = int(np.max(np.abs(np.asarray(world.goal) - np.asarray(world.start))))
-    behind = (
-        f" The goal lies behind an obstacle: its fewest moves are {k}, a straight line "
-        f"takes {straight}, and the heuristic's pull towards the goal leads the walks into the obstacle first."
-        if k >= 2 * straight
-        else ""
-    )
-    stuck = 100 * float(np.mean(hist.get("stuck_rate", [0.0])))
-    out = 100 * float(np.mean(hist.get("exhausted_rate", [0.0])))
-    why = (
-        f"no ant reached the goal in {cfg.n_iters} iterations x {cfg.n_ants} ants, although {reach}: "
-        f"{stuck:.0f}% of the walks got stuck in a dead end"
-        + (" (no anti-deadlock backtracking)" if cfg.deadlock == "fail" else "")
-        + f", {out:.0f}% used up the step budget of {max_steps}"
-    )
-    hints = []
-    if out >= stuck:
-        hints.append("raise max_steps")
-    if cfg.deadlock == "fail" and stuck > out:
-        hints.append("use deadlock = backtrack (tgaco)")
-    limits = [
-        f"{name} {v:g}"
-        for name, v, on in (
-            ("max_turn_deg", problem.max_turn_deg, problem.max_turn_deg < 180),
-            ("max_pitch_deg", problem.max_pitch_deg, problem.max_pitch_deg < 90),
-            ("l_max", problem.l_max, math.isfinite(problem.l_max)),
-        )
-        if on
-    ]
-    if limits:
-        hints.append(
-            f"loosen the limits ({', '.join(limits)}), which narrow the ways an ant can take"
-        )
-    hints.append(
-        "more ants or iterations"
-        if cfg.geo_field
-        else "more ants or iterations, or tgaco-plus (its geodesic pull leads around walls)"
-    )
-    return why + "." + behind + " To do: " + "; ".join(hints)
-
-
 def colony_result(
     algorithm: str,
     out: ColonyOutput,
@@ -518,7 +358,7 @@ def colony_result(
     }
     path = output_path(out, world.occupancy.shape)
     if len(path) == 0:
-        why = _failure_reason(world, cfg.replace(n_iters=iters), max_steps, hist, problem)
+        why = failure_reason(world, cfg.replace(n_iters=iters), max_steps, hist, problem)
         return failed_result(
             algorithm, why, runtime_s=runtime_s, compile_s=compile_s, history=hist, extras=extras
         )
