@@ -29,8 +29,8 @@ def clip(text: str, limit: int = 80) -> str:
 def exact(v: float) -> str:
     """A number for a message, short (``%g``) unless that would round it: ``180.0000001``
     is never shown as ``180`` beside an allowed range of ``[0, 180]``."""
-    short = f"{v:g}"
     try:
+        short = f"{v:g}"
         return short if float(short) == float(v) else repr(float(v))
     except (TypeError, ValueError, OverflowError):
         return repr(v)

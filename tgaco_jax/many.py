@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .api import prepare_world
+from .api import prepare_world, resolve_map
 from .errors import InputError
 from .params import ColonyParams, Config, check_seed, resolve
 from .planners import checked, get_planner
@@ -87,20 +87,7 @@ def plan_many(
         )
     cfg, colony_params, prob = resolve(algorithm if colony else "tgaco", params, config, problem)
     t0 = time.perf_counter()
-    md, world = _base_world(map_spec, starts, goals, rule)
-    s = _cells(world.occupancy, starts, "starts")
-    g = _cells(world.occupancy, goals, "goals")
-    if len(s) != len(g) or len(s) == 0:
-        raise InputError(
-            f"starts and goals must be equally long and not empty ({len(s)}, {len(g)})"
-        )
-    same = np.flatnonzero((s == g).all(axis=1))
-    if len(same):
-        i = int(same[0])
-        raise InputError(
-            f"query {i}: start and goal are the same cell {tuple(int(v) for v in s[i])}; "
-            "a query needs two different cells"
-        )
+    md, world, s, g = _base_world(map_spec, starts, goals, rule)
     prepare_s = time.perf_counter() - t0
     worlds = [world._replace(start=a, goal=b) for a, b in zip(s, g, strict=True)]
     seed_arr = _seeds(seeds, len(s))
@@ -137,8 +124,10 @@ def plan_many(
     return out
 
 
-def _base_world(map_spec, starts, goals, rule) -> tuple[Any, World]:
-    """The map prepared once (its legal-move mask), with the first query's endpoints."""
+def _base_world(map_spec, starts, goals, rule) -> tuple[Any, World, np.ndarray, np.ndarray]:
+    """``(map data, world, starts, goals)``: every query checked against the map (inside,
+    free, two different cells; named by its index), then the map prepared once (its
+    legal-move mask) with the first query's endpoints."""
     try:
         a, b = np.asarray(starts), np.asarray(goals)
     except (ValueError, TypeError):  # ragged lists
@@ -147,12 +136,21 @@ def _base_world(map_spec, starts, goals, rule) -> tuple[Any, World]:
         ) from None
     if a.ndim != 2 or b.ndim != 2 or not len(a) or not len(b):
         raise InputError("starts and goals must be non-empty lists of (x, y, z) cells")
-    try:
-        return prepare_world(map_spec, a[0], b[0], rule)
-    except InputError as e:
-        if "start" in str(e) or "goal" in str(e):  # the first query's endpoints, named as such
-            raise InputError(f"query 0: {e}") from None
-        raise
+    md = resolve_map(map_spec)
+    s = _cells(md.occupancy, a, "starts")
+    g = _cells(md.occupancy, b, "goals")
+    if len(s) != len(g):
+        raise InputError(f"starts and goals must be equally long ({len(s)}, {len(g)})")
+    same = np.flatnonzero((s == g).all(axis=1))
+    if len(same):
+        i = int(same[0])
+        raise InputError(
+            f"query {i}: start and goal are the same cell {tuple(int(v) for v in s[i])}; "
+            "a query needs two different cells"
+        )
+    # a World keeps its legal-move mask; anything else is prepared from the map loaded here
+    md, world = prepare_world(map_spec if isinstance(map_spec, World) else md, s[0], g[0], rule)
+    return md, world, s, g
 
 
 def _bar(progress: bool, n: int, algorithm: str):

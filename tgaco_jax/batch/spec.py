@@ -314,26 +314,25 @@ def check_run_count(n_sets: int, seeds, where: str) -> None:
         )
 
 
-def _sweep_seeds(seeds, where: str) -> list[int]:
-    """A sweep's seeds: a positive count ``n`` (``0..n-1``) or a list of seeds."""
+def sweep_seeds(seeds, where: str | None = None) -> list[int]:
+    """A sweep's seeds, from a file (``where`` names it) or the API: a positive count ``n``
+    (``0..n-1``, at most :data:`MAX_RUNS`) or a non-empty sequence of distinct seeds (each
+    checked by :func:`~tgaco_jax.params.check_seed`)."""
+    at = f"{where}: " if where else ""
     if isinstance(seeds, int) and not isinstance(seeds, bool):
         if not 1 <= seeds <= MAX_RUNS:
             raise InputError(
-                f"{where}: seeds must be a count from 1 to {MAX_RUNS:g} or a non-empty list, got {seeds}"
+                f"{at}seeds must be a count from 1 to {MAX_RUNS:g} or a non-empty list, got {seeds}"
             )
-        seeds = list(range(seeds))
-    if (
-        not isinstance(seeds, list)
-        or not seeds
-        or not all(isinstance(s, int) and s >= 0 for s in seeds)
-    ):
+        seeds = range(seeds)
+    if isinstance(seeds, str | bytes | Mapping) or not hasattr(seeds, "__len__") or not len(seeds):
         raise InputError(
-            f"{where}: seeds must be a positive count or a non-empty list of non-negative integers"
+            f"{at}seeds must be a positive count or a non-empty list of non-negative integers"
         )
-    out = [check_seed(x, where=f"{where}: seeds") for x in seeds]
-    if len(set(out)) != len(out):
-        dup = _first_repeat(out)
-        raise InputError(f"{where}: seeds repeat the seed {dup}; each seed runs once a set")
+    out = [check_seed(x, where=f"{at}seeds") for x in seeds]
+    dup = _first_repeat(out)
+    if dup is not None:
+        raise InputError(f"{at}seeds repeat the seed {dup}; each seed runs once a set")
     return out
 
 
@@ -380,7 +379,7 @@ def load_sweep_config(path: str | Path) -> SweepSpec:
         config=cfg,
         param_sets=sets,
         labels=labels,
-        seeds=_sweep_seeds(d.get("seeds", 10), where),
+        seeds=sweep_seeds(d.get("seeds", 10), where),
         algorithm=algorithm,
         start=d.get("start"),
         goal=d.get("goal"),

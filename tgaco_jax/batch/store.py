@@ -193,10 +193,10 @@ def open_store(
 ) -> dict[int, dict[str, Any]]:
     """Open the store of a sweep in ``out_path``: the runs already stored (run index ->
     record). A new folder gets the manifest; a folder of another sweep, a folder of this
-    sweep without ``resume``, or a path that is not a folder is a ``ValueError``."""
-    from ..provenance import check_out_dir, input_file
+    sweep without ``resume`` is a ``ValueError``; ``out_path`` is a folder checked by
+    :func:`~tgaco_jax.provenance.check_out_dir` (new, empty, or this store's)."""
+    from ..provenance import input_file
 
-    check_out_dir(out_path, "manifest.json", "a sweep")
     manifest = out_path / "manifest.json"
     fp = spec.fingerprint(world)
     if not manifest.exists() and not manifest.is_symlink():

@@ -17,7 +17,6 @@ from ..params import (
     ColonyParams,
     Config,
     check_params,
-    check_seed,
     config_from_dict,
     param_value,
     preset,
@@ -25,7 +24,7 @@ from ..params import (
 from ..planners.colony import COLONY_ALGORITHMS
 from .plan import DEFAULT_BUDGET_MB, plan_chunks
 from .runner import chunk_results, prepare_device_world, problems_of, run_chunk
-from .spec import MAX_RUNS, SweepResult, SweepSpec, _first_repeat, check_run_count
+from .spec import SweepResult, SweepSpec, check_run_count, sweep_seeds
 from .store import open_store, record_result, run_record, write_chunk
 
 __all__ = ["sweep", "summary_markdown"]
@@ -65,16 +64,7 @@ def _spec_from_arguments(
         check_params(s, where=f"params_batch[{i}]")
         sets.append({**PAPER_DEFAULTS, **par0, **values})
     check_run_count(len(sets), seeds, "sweep")
-    if isinstance(seeds, int) and not isinstance(seeds, bool):  # a count, as in a sweep file
-        if not 1 <= seeds <= MAX_RUNS:
-            raise InputError(f"seeds must be a count from 1 to {MAX_RUNS:g} or a list, got {seeds}")
-        seeds = range(seeds)
-    seeds = [check_seed(s, where="seeds") for s in seeds]
-    if not seeds:
-        raise InputError("seeds must be a non-empty list of non-negative integers")
-    if len(set(seeds)) != len(seeds):
-        dup = _first_repeat(seeds)
-        raise InputError(f"seeds repeat the seed {dup}; each seed runs once a set")
+    seeds = sweep_seeds(seeds)
     if isinstance(config, Mapping):
         config = config_from_dict(config, base=cfg0)
     return SweepSpec(
@@ -265,11 +255,12 @@ def sweep(
     )
     map_spec = None if from_spec else map_spec
     su = _setup(spec, map_spec, start, goal, budget_mb=budget_mb, devices=devices, width=width)
-    out_path = Path(out_dir) if out_dir is not None else None
+    out_path = None
     stored: dict[int, dict[str, Any]] = {}  # run index -> record, from earlier (interrupted) runs
-    if out_path is not None:
-        from ..provenance import output_path
+    if out_dir is not None:
+        from ..provenance import check_out_dir, output_path
 
+        out_path = check_out_dir(out_dir, "manifest.json", "a sweep")
         output_path(out_path / "runs.csv")  # written at the end: checked before any work
         stored = open_store(
             out_path,

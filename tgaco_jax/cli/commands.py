@@ -7,7 +7,7 @@ import re
 from pathlib import Path
 
 from ..errors import InputError, clip
-from .common import EXIT_CODES, fmt, load_settings
+from .common import EXIT_CODES, check_overwrite, fmt, load_settings
 
 __all__ = ["add_maps", "add_sweep", "add_scen", "add_tune", "add_config", "add_params"]
 
@@ -42,12 +42,10 @@ def _cmd_config(args) -> int:
     if args.action == "show":
         print(text, end="")
         return 0
-    from ..provenance import output_path, write_text_atomic
+    from ..provenance import write_text_atomic
 
     out = Path(args.file)
-    target = output_path(out)  # a folder, FIFO, device or symlink loop is refused here
-    if (out.is_symlink() or target.exists()) and not args.force:
-        raise InputError(f"{out}: exists; choose another file or pass --force")
+    check_overwrite(out, args.force)
     write_text_atomic(out, text)
     print(f"wrote {args.name} to {out}")
     return 0
@@ -278,13 +276,9 @@ def _cmd_maps(args) -> int:
     if args.force and not args.export:
         raise InputError("--force needs --export")
     if args.export:
-        from ..provenance import output_path
-
         name, file = args.export
         md = builtin_map(name)
-        target = output_path(file)
-        if (Path(file).is_symlink() or target.exists()) and not args.force:
-            raise InputError(f"{file}: exists; choose another file or pass --force")
+        check_overwrite(file, args.force)
         save_map(file, md.occupancy, md.start, md.goal)
         print(f"wrote {name} {md.occupancy.shape} to {file}")
         return 0
@@ -298,10 +292,9 @@ def _cmd_maps(args) -> int:
 
 def _cmd_sweep(args) -> int:
     from ..batch import load_sweep_config, summary_markdown, sweep
-    from ..provenance import check_out_dir, output_path, write_text_atomic
+    from ..provenance import output_path, write_text_atomic
 
     spec = load_sweep_config(args.config)
-    check_out_dir(args.out, "manifest.json", "a sweep")
     output_path(Path(args.out) / "summary.md")  # written at the end: checked before any work
     if args.budget_mb <= 0:
         raise InputError(f"--budget-mb must be positive, got {args.budget_mb:g}")

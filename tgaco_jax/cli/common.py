@@ -15,6 +15,7 @@ __all__ = [
     "load_settings",
     "join_negative_values",
     "check_not_inputs",
+    "check_overwrite",
 ]
 
 
@@ -87,6 +88,18 @@ def load_settings(args) -> tuple[dict, dict, str | None]:
     return params, config, getattr(args, "rule", None) or rule
 
 
+def check_overwrite(file, force: bool) -> None:
+    """``file`` may be written: a checked output path (no folder, FIFO, device or looping
+    link) that does not exist yet, or ``force``."""
+    from pathlib import Path
+
+    from ..provenance import output_path
+
+    target = output_path(file)
+    if (Path(file).is_symlink() or target.exists()) and not force:
+        raise InputError(f"{file}: exists; choose another file or pass --force")
+
+
 def check_not_inputs(outputs, inputs) -> None:
     """No output (``(flag, file)`` pairs) is one of the inputs (``(what, file)`` pairs): a
     ``--json`` onto the map it plans on would replace the map."""
@@ -109,7 +122,7 @@ def check_not_inputs(outputs, inputs) -> None:
 #: ``-10,30``, a number such as ``-1e3`` that argparse does not take for one): argparse
 #: would read it as an option, so ``--view -10,30`` is joined to ``--view=-10,30`` first
 #: (and the option's own check says what is allowed).
-_CELL_OPTIONS = (
+_VALUE_OPTIONS = (
     "--start",
     "--goal",
     "--view",
@@ -133,7 +146,7 @@ def join_negative_values(argv: list[str]) -> list[str]:
         a = argv[i]
         nxt = argv[i + 1] if i + 1 < len(argv) else None
         if (
-            a in _CELL_OPTIONS
+            a in _VALUE_OPTIONS
             and nxt is not None
             and nxt[:1] == "-"
             and (nxt[1:2].isdigit() or nxt[1:2] == "." or nxt[1:].lower() in ("inf", "nan"))
