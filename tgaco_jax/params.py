@@ -411,7 +411,7 @@ ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
     # leaves them off). Straightness 6 with a graded turn penalty of 1 (was straightness 8
     # alone): on the MovingAI Simple level f / optimum 1.074 instead of 1.125 over 100
     # scenarios, and the same or better on the paper and walls maps (experiments/results/
-    # real_maps.md, README "Real maps: where the colony loses"). The tube refinement (issue
+    # real_maps.md, docs/real-maps.md). The tube refinement (issue
     # 17): the exact search of f among the cells within 4 of the colony's path, up to three
     # times — 1.074 -> 1.007 on Simple (worst 1.364 -> 1.081), in milliseconds.
     "tgaco-plus": (

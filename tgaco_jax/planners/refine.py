@@ -2,7 +2,7 @@
 
 A colony finds *where* a good path runs — which side of each obstacle, through which gap —
 but its walks are local, and on open real levels its best path overshoots the point where
-the optimum bends and then turns more sharply (README "Real maps: where the colony loses").
+the optimum bends and then turns more sharply (docs/real-maps.md).
 :func:`refine_path` keeps the colony's corridor and fixes the rest: it runs the exact search
 of :mod:`~tgaco_jax.planners.optimal` (A* over ``(cell, incoming move)`` states, Eq. 1 under
 the turn and pitch limits of Eqs. 2–3) restricted to the *tube* of the path — every cell
