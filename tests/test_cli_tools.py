@@ -10,7 +10,8 @@ import pytest
 
 from tgaco_jax import configs
 from tgaco_jax.cli import main
-from tgaco_jax.params import COLONY_DEFAULTS, PARAM_RANGES, Config, key_table
+from tgaco_jax.keys import key_table
+from tgaco_jax.params import COLONY_DEFAULTS, PARAM_RANGES, Config
 
 
 def run_cli(args, capsys):

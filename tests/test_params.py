@@ -13,6 +13,7 @@ import pytest
 from tgaco_jax.engine.heuristics import HEURISTICS
 from tgaco_jax.engine.pheromone import DEPOSITS, PHEROMONES
 from tgaco_jax.engine.plugins import DEADLOCKS
+from tgaco_jax.keys import parse_overrides
 from tgaco_jax.params import (
     COLONY_DEFAULTS,
     COLONY_RANGES,
@@ -22,15 +23,14 @@ from tgaco_jax.params import (
     config_from_dict,
     load_toml,
     make_colony_params,
-    parse_overrides,
     preset,
     resolve,
 )
-from tgaco_jax.params import DEADLOCKS as DEADLOCK_NAMES
-from tgaco_jax.params import DEPOSITS as DEPOSIT_NAMES
-from tgaco_jax.params import HEURISTICS as HEURISTIC_NAMES
-from tgaco_jax.params import PHEROMONES as PHEROMONE_NAMES
 from tgaco_jax.problem import PROBLEM_DEFAULTS, Problem, make_problem
+from tgaco_jax.static import DEADLOCKS as DEADLOCK_NAMES
+from tgaco_jax.static import DEPOSITS as DEPOSIT_NAMES
+from tgaco_jax.static import HEURISTICS as HEURISTIC_NAMES
+from tgaco_jax.static import PHEROMONES as PHEROMONE_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,9 +1,10 @@
-"""Static config and colony parameters, their presets and their TOML tables.
+"""Colony parameters, the presets of every algorithm, and how a user's settings resolve.
 
 Three kinds of value, never mixed (STYLE):
 
-* :class:`Config` is static: a frozen, hashable dataclass of everything that changes shapes
-  or program structure (ants, iterations, step budget, the plug-ins). Changing it recompiles.
+* :class:`~tgaco_jax.static.Config` is static: a frozen, hashable dataclass of everything
+  that changes shapes or program structure (ants, iterations, step budget, the plug-ins).
+  Changing it recompiles. It lives in :mod:`tgaco_jax.static` and is re-exported here.
 * :class:`ColonyParams` is dynamic: a pytree of float32 scalars (or of equal-length float32
   vectors for a sweep): the colony's hyperparameters α, β, ρ, Q, τ0, ... Changing it never
   recompiles. Build it with :func:`make_colony_params`, the one constructor that converts
@@ -18,9 +19,7 @@ may hold keys of both the colony and the problem: :func:`split_params` sorts the
 
 from __future__ import annotations
 
-import dataclasses
 import math
-import re
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -30,7 +29,10 @@ import numpy as np
 
 from .errors import InputError, InputTypeError, clip, exact, show
 from .problem import ANGLE_UNITS, PROBLEM_DEFAULTS, PROBLEM_RANGES, Problem, make_problem
-from .schema import INT_PATTERN, NUMBER_PATTERN
+from .static import (
+    Config,
+    config_from_dict,
+)
 
 __all__ = [
     "Config",
@@ -47,7 +49,6 @@ __all__ = [
     "params_to_dict",
     "load_toml",
     "config_from_dict",
-    "parse_overrides",
     "ALGORITHM_PRESETS",
     "preset",
     "resolve",
@@ -114,289 +115,6 @@ PARAM_RANGES: dict[str, tuple[float, float, bool, bool]] = {**COLONY_RANGES, **P
 #: The defaults of every key of :data:`PARAM_RANGES`.
 PAPER_DEFAULTS: dict[str, float] = {**COLONY_DEFAULTS, **PROBLEM_DEFAULTS}
 
-#: What each key of :data:`PARAM_RANGES` means (``tgaco params`` prints these).
-PARAM_HELP: dict[str, str] = {
-    "alpha": "pheromone exponent α (Eq. 6)",
-    "beta": "heuristic exponent β (Eq. 6)",
-    "rho": "evaporation rate ρ (Eqs. 7, 10)",
-    "q": "deposit constant Q (Eqs. 7, 11)",
-    "tau0": "initial pheromone τ0",
-    "tau_min": "lower pheromone bound (0 = none)",
-    "tau_max": "upper pheromone bound (inf = none)",
-    "mu1": "weight μ1 of the distance heuristic 1/d_ij (Eq. 8)",
-    "mu2": "weight μ2 of the target guidance T_G (Eq. 8)",
-    "straightness": "TGACO-plus: heuristic bonus for keeping the previous move (0 = off)",
-    "geodesic": "TGACO-plus: weight of the geodesic distance-to-goal pull (0 = off)",
-    "turn_penalty": "TGACO-plus: log-weight lost per 90° of turn into a move (0 = off)",
-    "lambda1": "weight λ1 of the path length in f (Eq. 1)",
-    "lambda2": "weight λ2 of the summed turn angle in f (Eq. 1), per angle_unit",
-    "max_turn_deg": "largest turn between two moves, degrees (Eq. 2)",
-    "max_pitch_deg": "largest climb or dive angle of a move, degrees (Eq. 3)",
-    "l_max": "longest allowed path (Eq. 4; inf = none)",
-    "angle_unit": "unit of θ in f (Eq. 1): deg or rad (the paper does not say)",
-}
-
-#: What each static :class:`Config` key means (``tgaco params`` prints these); changing one
-#: compiles a new program.
-CONFIG_HELP: dict[str, str] = {
-    "n_ants": "ants per iteration (m in Eqs. 7 and 11)",
-    "n_iters": "iterations of the colony",
-    "max_steps": "step budget of one walk (0 = 4·(X+Y+Z) of the map)",
-    "early_fraction": "share of the iterations in which only the best-so-far path deposits (Eq. 11)",
-    "pheromone": "node (one τ per cell, Eq. 10) or edge (one τ per cell and move, Eq. 7)",
-    "heuristic": "target (Eqs. 8-9), goal (1/d(j, goal)) or step (1/d_ij, Eq. 5)",
-    "deadlock": "backtrack (anti-deadlock, §3.3) or fail (a stuck ant fails)",
-    "dead_marks": "walk (a dead cell stays blocked for the walk) or release (the paper's §3.3: "
-    "released at the next forward move; a cell dead twice stays dead)",
-    "deposit": "tgaco (Eq. 11) or ant_system (Eq. 7: Q/L_k by every successful ant)",
-    "chunk": "steps per inner lax.scan (speed only; never changes a result)",
-    "postopt": "TGACO-plus: shortcut loops and detours of every returned path",
-    "geo_field": "TGACO-plus: compute the geodesic distance-to-goal field (needed by geodesic)",
-    "geo_scale": "fixed or detour: how the geodesic weight is scaled",
-    "geo_cells": "budget of the geodesic field in cells: on a bigger map it covers the paths "
-    "up to a radius (2 at most, 1.05 at least) whose region fits it (0 = no budget)",
-    "refine": "none or tube: refine the returned path by the exact search of f in its tube "
-    "(host, after the colony; never makes f worse)",
-    "refine_radius": "the tube's Chebyshev radius in cells (refine = tube)",
-    "refine_rounds": "tube searches at most, each around the last one's path, while f improves",
-    "refine_budget": "states a tube search may expand; past it, the radius is halved",
-    "refine_window": "a longer path is refined in stretches of this many moves (0 = whole)",
-}
-
-PHEROMONES = ("node", "edge")
-HEURISTICS = ("target", "goal", "step")
-DEADLOCKS = ("backtrack", "fail")
-DEAD_MARKS = ("walk", "release")
-DEPOSITS = ("tgaco", "ant_system")
-GEO_SCALES = ("fixed", "detour")
-REFINES = ("none", "tube")
-#: Config fields that act on the host after the compiled colony: not part of its program.
-HOST_FIELDS = (
-    "geo_cells",
-    "refine",
-    "refine_radius",
-    "refine_rounds",
-    "refine_budget",
-    "refine_window",
-)
-
-
-#: The planners that come with the package (``tgaco_jax.api.ALGORITHMS`` is the registry,
-#: which starts with these); here so that the command line can list them without JAX.
-BUILTIN_ALGORITHMS: tuple[str, ...] = ("tgaco", "aco", "tgaco-plus", "astar", "optimal")
-
-
-def key_table() -> list[tuple[str, str, str, str, str]]:
-    """Every ``--set`` key: (key, kind, default, allowed, meaning), as ``tgaco params`` prints.
-
-    kind: ``colony`` (dynamic, never recompiles), ``problem`` (what a good path is, Eqs.
-    1-4; dynamic) or ``config`` (static: a new value compiles once more)."""
-    rows = []
-    for k in PARAM_RANGES:
-        kind = "colony" if k in COLONY_RANGES else "problem"
-        rows.append((k, kind, _num_text(PAPER_DEFAULTS[k]), _range_text(k), PARAM_HELP[k]))
-    rows.append(("angle_unit", "problem", "deg", " | ".join(ANGLE_UNITS), PARAM_HELP["angle_unit"]))
-    choices = {
-        "pheromone": PHEROMONES,
-        "heuristic": HEURISTICS,
-        "deadlock": DEADLOCKS,
-        "dead_marks": DEAD_MARKS,
-        "deposit": DEPOSITS,
-        "geo_scale": GEO_SCALES,
-        "refine": REFINES,
-    }
-    for f in dataclasses.fields(Config):
-        default = f.default
-        if f.name in choices:
-            allowed = " | ".join(choices[f.name])
-        elif isinstance(default, bool):
-            allowed = "true | false"
-        elif f.name == "early_fraction":
-            allowed = "[0, 1]"
-        elif f.name in ("max_steps", "refine_radius", "geo_cells"):
-            allowed = "integer >= 0"
-        elif f.name == "refine_window":
-            allowed = "0 | integer >= 3"
-        else:
-            allowed = "integer >= 1"
-        shown = str(default).lower() if isinstance(default, bool) else _num_text(default)
-        rows.append((f.name, "config", shown, allowed, CONFIG_HELP[f.name]))
-    return rows
-
-
-def _num_text(v: Any) -> str:
-    if isinstance(v, float):
-        return "inf" if math.isinf(v) else f"{v:g}"
-    return str(v)
-
-
-@dataclasses.dataclass(frozen=True)
-class Config:
-    """Static configuration: whatever changes shapes or program structure (recompiles).
-
-    Attributes:
-      n_ants: ants per iteration (m in Eqs. 7 and 11).
-      n_iters: iterations of the colony.
-      max_steps: step budget of one walk (a forward move or a backtrack is one step);
-        0 = automatic, ``4·(X+Y+Z)`` of the map.
-      early_fraction: the share of the iterations in which only the best-so-far path
-        deposits (Eq. 11, "the early of iteration").
-      pheromone: ``node`` (one τ per cell, Eq. 10) or ``edge`` (one τ per cell × move, Eq. 7).
-      heuristic: ``target`` (Eqs. 8–9), ``goal`` (1/d(j, goal)) or ``step`` (1/d_ij, Eq. 5).
-      deadlock: ``backtrack`` (anti-deadlock, §3.3) or ``fail`` (a stuck ant fails).
-      dead_marks: how long a backtracking ant's dead mark lasts: ``walk`` (the rest of the
-        walk: each cell entered at most once, the project's default) or ``release`` (the
-        paper's §3.3: the marks of a dead end are released when the ant next moves forward;
-        a cell that dies a second time in one walk stays dead, so every walk ends within
-        5·N steps whatever the budget — see :mod:`tgaco_jax.engine.walk`).
-      deposit: ``tgaco`` (Eq. 11: best-so-far early, every ant later) or ``ant_system``
-        (Eq. 7: every successful ant, Q/L_k).
-      chunk: steps per inner ``lax.scan``; the walk stops early between chunks once every
-        ant has finished.
-      postopt: TGACO-plus: shortcut loops and detours of every returned path before it is
-        scored and deposits (never makes f worse; see ``engine/postopt.py``).
-      geo_field: TGACO-plus: compute the geodesic distance-to-goal field of the map once, so
-        that the dynamic weight ``geodesic`` can pull the ants along it. Off, ``geodesic``
-        must be 0.
-      geo_scale: ``fixed`` (the pull's weight is ``geodesic``) or ``detour`` (it is
-        ``geodesic × (D(start)/octile(start, goal) − 1)``: no pull where the obstacles do not
-        bend the way, a strong one through a maze).
-      geo_cells: the geodesic field's budget of cells (a host step: never recompiles). The
-        field covers the cells on the paths from the start at most a radius times the
-        shortest (cells outside count as unable to reach the goal: a wall to the ants); the
-        radius is 2 where the map has at most ``geo_cells`` cells or the radius-2 region
-        fits them, and shrinks (to 1.05 at least) until it does on a bigger one — so a long
-        query of a big map costs about ``geo_cells`` cells of search, not the map's. 0: no
-        budget. ``extras["geodesic"]`` says what a run's field covered; see
-        :func:`tgaco_jax.engine.geodesic.geodesic_field`.
-      refine: ``none`` or ``tube``: after the colony, replace its best path by the least-f
-        path among the cells within ``refine_radius`` of it (the exact search of
-        ``planners/optimal.py`` restricted to that tube; never makes f worse; see
-        ``planners/refine.py``). A host step: changing it (or the two below) never
-        recompiles the colony.
-      refine_radius: the tube's Chebyshev radius in cells.
-      refine_rounds: how many tube searches at most, each around the previous one's path,
-        stopping once a search changes nothing.
-      refine_budget: the most states one tube search may expand (about 15 µs each); a
-        search that spends it is tried again at half the radius (a maze's wide tube is
-        costly: turning makes nearly all 27 states of each cell worth a look).
-      refine_window: a path of more moves is refined stretch by stretch, ``refine_window``
-        moves each (every second round shifted by half), so that the work grows with the
-        path's length; 0 = the whole path in one search.
-    """
-
-    n_ants: int = 50
-    n_iters: int = 50
-    max_steps: int = 0
-    early_fraction: float = 1.0 / 3.0
-    pheromone: str = "node"
-    heuristic: str = "target"
-    deadlock: str = "backtrack"
-    dead_marks: str = "walk"
-    deposit: str = "tgaco"
-    chunk: int = 8
-    postopt: bool = False
-    geo_field: bool = False
-    geo_scale: str = "fixed"
-    geo_cells: int = 4194304  # 2**22, engine.geodesic.GEO_CELLS
-    refine: str = "none"
-    refine_radius: int = 4
-    refine_rounds: int = 3
-    refine_budget: int = 15000
-    refine_window: int = 64
-
-    def __post_init__(self):
-        for name in (
-            "n_ants",
-            "n_iters",
-            "chunk",
-            "max_steps",
-            "geo_cells",
-            "refine_radius",
-            "refine_rounds",
-            "refine_budget",
-            "refine_window",
-        ):
-            # NumPy integers are integers
-            v = getattr(self, name)
-            if isinstance(v, np.integer):
-                object.__setattr__(self, name, int(v))
-        for name in ("n_ants", "n_iters", "chunk", "refine_rounds", "refine_budget"):
-            v = getattr(self, name)
-            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
-                raise InputError(f"config.{name} must be a positive integer, got {v!r}")
-        if (
-            not isinstance(self.max_steps, int)
-            or isinstance(self.max_steps, bool)
-            or self.max_steps < 0
-        ):
-            raise InputError(
-                f"config.max_steps must be an integer >= 0 (0 = automatic), got {self.max_steps!r}"
-            )
-        gc = self.geo_cells
-        if not isinstance(gc, int) or isinstance(gc, bool) or gc < 0:
-            raise InputError(
-                f"config.geo_cells must be an integer >= 0 (cells; 0 = no budget), got {gc!r}"
-            )
-        r = self.refine_radius
-        if not isinstance(r, int) or isinstance(r, bool) or r < 0:
-            raise InputError(f"config.refine_radius must be an integer >= 0, got {r!r}")
-        w = self.refine_window
-        if not isinstance(w, int) or isinstance(w, bool) or w < 0 or w in (1, 2):
-            raise InputError(
-                f"config.refine_window must be 0 (the whole path) or an integer >= 3 (a stretch "
-                f"of fewer moves, its two end moves held, cannot change), got {w!r}"
-            )
-        ef = self.early_fraction
-        if isinstance(ef, bool) or not isinstance(ef, int | float | np.integer | np.floating):
-            raise InputTypeError(f"config.early_fraction must be a number in [0, 1], got {ef!r}")
-        if not (0.0 <= float(ef) <= 1.0):
-            raise InputError(f"config.early_fraction must be in [0, 1], got {ef!r}")
-        object.__setattr__(self, "early_fraction", float(ef))
-        for name, allowed in (
-            ("pheromone", PHEROMONES),
-            ("heuristic", HEURISTICS),
-            ("deadlock", DEADLOCKS),
-            ("dead_marks", DEAD_MARKS),
-            ("deposit", DEPOSITS),
-            ("geo_scale", GEO_SCALES),
-            ("refine", REFINES),
-        ):
-            v = getattr(self, name)
-            if v not in allowed:
-                raise InputError(
-                    f"config.{name} = {v!r} is not allowed; allowed: {', '.join(allowed)}"
-                )
-        for name in ("postopt", "geo_field"):
-            if not isinstance(getattr(self, name), bool):
-                raise InputError(
-                    f"config.{name} must be true or false, got {getattr(self, name)!r}"
-                )
-
-    def replace(self, **changes) -> Config:
-        return dataclasses.replace(self, **changes)
-
-    def engine(self) -> Config:
-        """This config without its host-only fields (:data:`HOST_FIELDS` at their defaults):
-        what the compiled colony depends on, so the key of its program."""
-        defaults = _HOST_DEFAULTS
-        return (
-            self
-            if all(getattr(self, k) == v for k, v in defaults.items())
-            else self.replace(**defaults)
-        )
-
-    def steps_for(self, shape) -> int:
-        """The step budget for a map of ``shape``."""
-        return int(self.max_steps) if self.max_steps > 0 else 4 * int(sum(shape))
-
-
-#: The defaults of the host-only fields (what :meth:`Config.engine` resets).
-_HOST_DEFAULTS: dict[str, Any] = {
-    f.name: f.default for f in dataclasses.fields(Config) if f.name in HOST_FIELDS
-}
-
-#: Algorithm presets: the static config and parameter changes that make each colony.
 ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
     "tgaco": ({}, {}),
     # classic ACO scores its ants by length (Eq. 7's L_k: the ant_system deposit rule)
@@ -445,7 +163,7 @@ def check_seed(seed, *, where: str = "seed") -> int:
     return int(seed)
 
 
-def _range_text(name: str) -> str:
+def range_text(name: str) -> str:
     lo, hi, lo_inc, hi_inc = PARAM_RANGES[name]
     return f"{'[' if lo_inc else '('}{lo:g}, {hi:g}{']' if hi_inc else ')'}"
 
@@ -496,13 +214,13 @@ def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
             )
         a = _numbers(v, where, k)
         if np.isnan(a).any():
-            raise InputError(f"{where}: parameter {k!r} is NaN; allowed: {_range_text(k)}")
+            raise InputError(f"{where}: parameter {k!r} is NaN; allowed: {range_text(k)}")
         lo, hi, lo_inc, hi_inc = PARAM_RANGES[k]
         ok = _in_range(a, lo, hi, lo_inc, hi_inc)
         if not np.all(ok):
             bad = float(a[~ok].ravel()[0])
             raise InputError(
-                f"{where}: parameter {k!r} = {exact(bad)} is out of range; allowed: {_range_text(k)}"
+                f"{where}: parameter {k!r} = {exact(bad)} is out of range; allowed: {range_text(k)}"
             )
         with np.errstate(over="ignore", under="ignore"):
             f32 = a.astype(np.float32).astype(np.float64)  # what the engine runs on
@@ -511,7 +229,7 @@ def check_params(values: Mapping[str, Any], *, where: str = "params") -> None:
             bad, got = float(a[~ok32].ravel()[0]), float(f32[~ok32].ravel()[0])
             raise InputError(
                 f"{where}: parameter {k!r} = {bad:g} becomes {got:g} in the engine's float32 "
-                f"(magnitudes {_F32_TINY:.1e} to {_F32_MAX:.1e}); allowed: {_range_text(k)}"
+                f"(magnitudes {_F32_TINY:.1e} to {_F32_MAX:.1e}); allowed: {range_text(k)}"
             )
 
 
@@ -594,87 +312,6 @@ def load_toml(path: str | Path) -> dict[str, Any]:
         raise InputError(f"{path}: invalid TOML: {clip(str(e), 200)}") from None
     except RecursionError:
         raise InputError(f"{path}: invalid TOML: values nested too deeply") from None
-
-
-def config_from_dict(
-    d: Mapping[str, Any], *, where: str = "config", base: Config | None = None
-) -> Config:
-    """A :class:`Config` from a ``[config]`` table; unknown keys name the key and ``where``."""
-    if not isinstance(d, Mapping):
-        raise InputTypeError(f"{where}: the config must be a table of key = value, got {show(d)}")
-    fields = {f.name for f in dataclasses.fields(Config)}
-    for k in d:
-        if k == "rule":
-            raise InputError(
-                f"{where}: 'rule' is not a config key: the corner rule belongs to the map "
-                "(pass rule= to plan, --rule on the command line, or a top-level rule key)"
-            )
-        if k not in fields:
-            raise InputError(
-                f"{where}: unknown config key {k!r}; allowed: {', '.join(sorted(fields))}"
-            )
-    try:
-        return (base or Config()).replace(**dict(d))
-    except ValueError as e:
-        raise InputError(f"{where}: {e}") from None
-
-
-#: Numbers on the command line, read as the file readers read them (ASCII digits only).
-_FLOAT_TEXT = re.compile(NUMBER_PATTERN)
-_INT_TEXT = re.compile(INT_PATTERN)
-
-
-def _parse_config_value(item: str, k: str, v: str, where: str):
-    typ = type(getattr(Config(), k))
-    try:
-        if typ is bool:
-            if v.lower() not in ("true", "false", "1", "0"):
-                raise ValueError
-            return v.lower() in ("true", "1")
-        if typ is int and not _INT_TEXT.fullmatch(v):
-            raise ValueError
-        if typ is float and not _FLOAT_TEXT.fullmatch(v):
-            raise ValueError
-        return typ(v)
-    except ValueError:
-        raise InputError(
-            f"{where} {clip(item, 60)!r}: {k} must be of type {typ.__name__}"
-        ) from None
-
-
-def parse_overrides(
-    items: list[str] | None, *, where: str = "--set"
-) -> tuple[dict[str, float], dict[str, Any]]:
-    """Parse ``key=value`` overrides into (params, config) dicts.
-
-    ``params`` holds colony parameters and problem fields alike (see :func:`split_params`).
-    """
-    params: dict[str, float] = {}
-    config: dict[str, Any] = {}
-    cfg_fields = {f.name for f in dataclasses.fields(Config)}
-    for item in items or []:
-        shown = clip(item, 60)
-        if "=" not in item:
-            raise InputError(f"{where} {shown!r}: expected key=value")
-        k, v = (s.strip() for s in item.split("=", 1))
-        if k == "angle_unit":
-            params[k] = v  # type: ignore[assignment]
-            check_params({k: v}, where=f"{where} {shown!r}")
-        elif k in PARAM_RANGES:
-            try:
-                if not _FLOAT_TEXT.fullmatch(v):
-                    raise ValueError(v)
-                params[k] = float(v)
-            except ValueError:
-                raise InputError(f"{where} {shown!r}: {k} must be a number") from None
-            check_params({k: params[k]}, where=f"{where} {shown!r}")
-        elif k in cfg_fields:
-            config[k] = _parse_config_value(item, k, v, where)
-        else:
-            allowed = sorted(PARAM_RANGES) + ["angle_unit"] + sorted(cfg_fields)
-            raise InputError(f"{where}: unknown key {clip(k, 40)!r}; allowed: {', '.join(allowed)}")
-    check_params(params, where=where)
-    return params, config
 
 
 def resolve(

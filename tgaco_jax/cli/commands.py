@@ -62,7 +62,7 @@ def add_params(sub) -> None:
 
 
 def _cmd_params(args) -> int:
-    from ..params import key_table
+    from ..keys import key_table
 
     rows = [("key", "kind", "default", "allowed", "meaning"), *key_table()]
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
@@ -89,7 +89,7 @@ def add_maps(sub) -> None:
 
 
 def add_scen(sub) -> None:
-    from ..params import BUILTIN_ALGORITHMS as ALGORITHMS
+    from ..static import BUILTIN_ALGORITHMS as ALGORITHMS
 
     p = sub.add_parser(
         "scen",

@@ -48,7 +48,8 @@ def load_settings(args) -> tuple[dict, dict, str | None]:
     (problem fields), ``[config]`` and an optional top-level ``rule``.
     """
     from ..grid import CORNER_RULES
-    from ..params import check_params, config_from_dict, load_toml, parse_overrides
+    from ..keys import parse_overrides
+    from ..params import check_params, config_from_dict, load_toml
     from ..problem import make_problem
     from ..schema import check_keys, choice, table
 

@@ -13,9 +13,9 @@ __all__ = ["add_plan"]
 
 
 def add_plan(sub) -> None:
+    from ..keys import key_table
     from ..maps import DEFAULT_MAP
-    from ..params import BUILTIN_ALGORITHMS as ALGORITHMS
-    from ..params import key_table
+    from ..static import BUILTIN_ALGORITHMS as ALGORITHMS
     from ..world import CORNER_RULES
 
     p = sub.add_parser(
