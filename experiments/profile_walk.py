@@ -116,7 +116,7 @@ def main(argv=None) -> int:
     _, world = prepare_world(args.map)
     cfg, params, prob = resolve("tgaco", None, {"n_ants": args.ants}, None)
     dev, pd = device_world(world), prob.device()
-    col = C.make_colony(cfg, dev.legal.shape)
+    col = C.make_colony(cfg, dev.size)
     step, s = (
         jax.jit(col.step(dev, pd, params)),
         col.init(jax.random.key(args.seed), dev, pd, params),
@@ -124,7 +124,7 @@ def main(argv=None) -> int:
     for _ in range(args.iteration):
         s, _ = step(s)
     tab, ch, log_table = (
-        make_tables(dev.legal, dev.goal, pd),
+        make_tables(dev.legal, dev.goal, pd, dims=dev.dims, budget=C.walk_budget(cfg, dev.dims)),
         make_choice(params, col.plugins),
         col.log_table,
     )

@@ -20,6 +20,7 @@ import pytest
 from tgaco_jax.engine.ant import EXHAUSTED, FAILED, REACHED
 from tgaco_jax.engine.colony import colony_step, device_world, init
 from tgaco_jax.engine.pheromone import true_tau
+from tgaco_jax.engine.sizes import size_of
 from tgaco_jax.metrics import path_metrics
 from tgaco_jax.params import resolve
 from tgaco_jax.problem import Problem
@@ -79,7 +80,7 @@ def test_tgaco_plus_iterations_run_with_the_geodesic_field():
     cfg, p, prob = resolve("tgaco-plus", None, {"n_ants": 12, "n_iters": 3})
     geo = geodesic_field(world.legal, world.goal, rule=world.rule)
     dev = device_world(world, geo)
-    assert dev.geo.shape == (math.prod(SHAPE),)
+    assert dev.geo.shape == (size_of(SHAPE).cells,)
     pd = prob.device()
     step = jax.jit(colony_step(dev, pd, p, cfg, with_ants=True))
     s = init(jax.random.key(2), dev, pd, p, cfg)
@@ -124,7 +125,7 @@ def test_tgaco_follows_eq_11_early_then_late():
         else:  # every successful ant, Q / f_k
             for (cells, _), f in zip(paths, fs, strict=True):
                 ref[cells] += q / f
-        got = np.asarray(true_tau(s.tau, p.rho, p.tau_min))
+        got = np.asarray(true_tau(s.tau, p.rho, p.tau_min))[: math.prod(SHAPE)]  # the map's cells
         np.testing.assert_allclose(got, ref, rtol=2e-5, err_msg=f"iteration {t}")
     assert len(paths) >= 2  # several ants paid: a swapped phase would change τ
 
@@ -145,12 +146,13 @@ def test_aco_deposits_q_over_l_on_its_edges():
             paid += 1
         got = np.asarray(true_tau(s.tau, p.rho, p.tau_min))
         if s.tau.slot is not None:  # the slotted store: rows of the cells that got a deposit
-            slot = np.asarray(s.tau.slot)
+            slot = np.asarray(s.tau.slot)[: math.prod(SHAPE)]  # the map's cells
             dense = np.full_like(ref, np.nan)
             rows = slot >= 0
             dense[rows] = got[slot[rows]]
             dense[~rows] = float(p.tau0) * (1 - rho) ** (t + 1)
             got = dense
+        got = got[: math.prod(SHAPE)]
         np.testing.assert_allclose(got, ref, rtol=2e-5, err_msg=f"iteration {t}")
     assert paid >= 2
 

@@ -1010,8 +1010,9 @@ def _log_shapes(jaxpr) -> set:
 
 
 def test_the_colony_reads_the_log_table_where_the_rule_says(monkeypatch):
-    """paper-20 with 50 ants takes the table: an iteration logs the 8,000 stored τ once and the
-    walk's step takes no log of τ ([50, 26]); with the table ruled out, the step does."""
+    """paper-20 with 50 ants takes the table: an iteration logs the 9,408 stored τ of its size
+    class once and the walk's step takes no log of τ ([50, 26]); with the table ruled out,
+    the step does."""
     from tgaco_jax.api import prepare_world
     from tgaco_jax.engine import colony as C
     from tgaco_jax.params import resolve
@@ -1026,16 +1027,17 @@ def test_the_colony_reads_the_log_table_where_the_rule_says(monkeypatch):
         step = C.colony_step(dev, prob.device(), p, cfg)
         shapes.append(_log_shapes(jax.make_jaxpr(step)(state).jaxpr))
     on, off = shapes
-    assert (8000,) in on and (50, 26) not in on
-    assert (8000,) not in off and (50, 26) in off
+    assert (9408,) in on and (50, 26) not in on
+    assert (9408,) not in off and (50, 26) in off
 
 
 def test_a_slotted_store_is_counted_by_its_rows_for_the_log_table(monkeypatch):
     """ACO on paper-20 with 8 ants, 6 iterations and 60 steps keeps 6·9·61 = 3,294 rows plus
-    the spare τ0 row: 3,295·26 = 85,670 table entries (not the 8,000 cells' 208,000). The
-    bound is 8 ants·26·20 = 4,160 per unit of LOG_TABLE_READS: 85,660 / 4,160 puts it 10
-    below the entries (no table; without the spare row it would be), 30 puts it between the
-    rows' and the cells' count (a table; counting cells there would say no)."""
+    the spare τ0 row: 3,295·26 = 85,670 table entries (not the class's 9,408 cells'
+    244,608). The bound is 8 ants·26·21 = 4,368 per unit of LOG_TABLE_READS (21: the side of
+    the class's cube): 85,660 / 4,368 puts it 10 below the entries (no table; without the
+    spare row it would be), 30 puts it between the rows' and the cells' count (a table;
+    counting cells there would say no)."""
     from tgaco_jax.api import prepare_world
     from tgaco_jax.engine import colony as C
     from tgaco_jax.params import resolve
@@ -1043,8 +1045,8 @@ def test_a_slotted_store_is_counted_by_its_rows_for_the_log_table(monkeypatch):
     _, world = prepare_world("paper-20")
     cfg, _, _ = resolve("aco", None, {"n_iters": 6, "n_ants": 8, "max_steps": 60}, None)
     dev = C.device_world(world)
-    assert ph.store_capacity(ph.EDGE, 8000, 6, 8, 60) == 6 * 9 * 61
-    monkeypatch.setattr(ph, "LOG_TABLE_READS", 85_660 / 4_160)
+    assert ph.store_capacity(ph.EDGE, 9408, 6, 8, 60) == 6 * 9 * 61
+    monkeypatch.setattr(ph, "LOG_TABLE_READS", 85_660 / 4_368)
     assert not C.uses_log_table(dev, cfg)
     monkeypatch.setattr(ph, "LOG_TABLE_READS", 30)
     assert C.uses_log_table(dev, cfg)

@@ -28,7 +28,7 @@ def test_compiling_is_silent_without_a_reporter_and_announces_with_one():
             pass  # over before the notice is due: nothing said
     finally:
         feedback.set_reporter(old)
-    assert lines[0] == "compiling the colony … (first run for this shape)"
+    assert lines[0] == "compiling the colony … (first run for this size class)"
     assert lines[1].startswith("compiled the colony in ") and lines[1].endswith(" s")
     assert len(lines) == 2
 
@@ -38,7 +38,7 @@ def test_plan_says_compiling_on_stderr(monkeypatch, capsys):
     rc = main(["plan", "--set", "n_ants=3", "--set", "n_iters=3", "--set", "chunk=5"])
     err = capsys.readouterr().err
     assert rc == 0
-    assert "tgaco: compiling the colony (3 ants x 3 iterations, 20x20x20 map)" in err
+    assert "tgaco: compiling the colony (3 ants x 3 iterations, maps of up to 9,408 cells)" in err
     assert "tgaco: compiled the colony" in err
     assert feedback._reporter is None  # the CLI's reporter is gone after the command
 

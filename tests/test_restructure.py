@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import tgaco_jax as tj
+from tgaco_jax.engine.sizes import size_of
 from tgaco_jax.metrics import check_path
 from tgaco_jax.world import CORNER_RULES, make_world
 
@@ -210,8 +211,9 @@ def test_a_colony_is_assembled_once_and_its_parts_agree(monkeypatch):
     monkeypatch.setattr(C, "plugins_for", lambda c: calls.append(c) or real(c))
     jax.eval_shape(lambda k: C.run(k, dev, pd, params, cfg), jax.random.key(0))
     assert calls == [cfg]  # one assembly for init, the step and the scan
-    col = C.make_colony(cfg, dev.legal.shape)
-    assert col.plugins == real(cfg) and col.n_steps == cfg.steps_for(world.occupancy.shape)
+    col = C.make_colony(cfg, dev.size)
+    assert dev.size == size_of(world.occupancy.shape) == (9408, 254)  # paper-20's class
+    assert col.plugins == real(cfg) and col.n_steps == dev.size.steps
     assert col.memory.total(cfg.n_ants, cfg.n_iters) == run_bytes(world.occupancy.shape, cfg)
     a = jax.jit(lambda k: col.run(k, dev, pd, params))(jax.random.key(1))
     b = jax.jit(lambda k: C.run(k, dev, pd, params, cfg))(jax.random.key(1))

@@ -3,7 +3,7 @@
 Nothing is said unless a reporter is set (:func:`set_reporter`; ``tgaco`` sets one that
 writes to stderr): the API stays silent. :func:`compiling` wraps a compilation: if it is
 still running after ``after`` seconds (a compile from the persistent cache takes a fraction
-of one), the reporter gets ``compiling WHAT … (first run for this shape)``, and when it ends
+of one), the reporter gets ``compiling WHAT … (first run for this size class)``, and when it ends
 ``compiled WHAT in S s``.
 """
 
@@ -48,7 +48,7 @@ def compiling(what: str, after: float | None = None) -> Iterator[None]:
 
     def announce() -> None:
         shown.set()
-        report(f"compiling {what} … (first run for this shape)")
+        report(f"compiling {what} … (first run for this size class)")
 
     timer = threading.Timer(after, announce)
     timer.daemon = True

@@ -208,6 +208,7 @@ def query_chunk(q: _Queries, lo: int, devices, base) -> list[PlanResult]:
 
     # deferred: the batched runner loads JAX (only when a batch runs)
     from .batch.runner import chunk_results, run_chunk
+    from .engine.colony import pad_cells
     from .world_device import world_geo
 
     n = len(q.worlds)
@@ -222,7 +223,8 @@ def query_chunk(q: _Queries, lo: int, devices, base) -> list[PlanResult]:
     dev, geo_idx = base, np.zeros(n, np.int32)
     if geos[0] is not None:
         geos += [geos[-1]] * (q.chunk - len(geos))
-        dev = base._replace(geo=jnp.stack([jnp.asarray(x).reshape(-1) for x in geos]))
+        cells = base.size.cells
+        dev = base._replace(geo=jnp.stack([pad_cells(x, cells, np.float32) for x in geos]))
         geo_idx[lo:hi] = np.arange(hi - lo)
     full = {**params_to_dict(q.colony_params), **q.prob.to_dict()}
     out, cs, dt, tr = run_chunk(

@@ -142,8 +142,9 @@ def _run_terms(shape, config) -> tuple[int, int, int]:
     """``(per ant, per iteration, fixed)`` bytes of one colony run (the engine's own count)."""
     # imported here: the memory checks of the CLI's input validation need no JAX
     from .engine.colony import make_colony
+    from .engine.sizes import size_of
 
-    per_ant, per_iter, fixed = make_colony(config, shape).memory
+    per_ant, per_iter, fixed = make_colony(config, size_of(shape)).memory
     return per_ant, per_iter, fixed
 
 

@@ -116,4 +116,4 @@ def shared_device_world(world: World) -> ColonyWorld:
     """A map's device arrays with a leading map axis (one map for every query of a batch);
     no geodesic field (each query's is its own)."""
     one = device_world(world, None)
-    return one._replace(legal=one.legal[None], start=one.start[None], goal=one.goal[None])
+    return jax.tree.map(lambda a: a[None], one)

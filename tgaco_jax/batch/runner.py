@@ -62,7 +62,7 @@ def problems_of(sets: Sequence[Mapping[str, float]], *, where: str = "params") -
 
 
 def stack_worlds(devs: Sequence[ColonyWorld]) -> ColonyWorld:
-    """Device worlds of one shape stacked on a leading map axis (for ``map_idx``)."""
+    """Device worlds of one size class stacked on a leading map axis (for ``map_idx``)."""
     return jax.tree.map(lambda *a: jnp.stack(a), *devs)
 
 
@@ -79,8 +79,8 @@ class RunSlot(NamedTuple):
 def _device_runs(keys, params, slots, valid, worlds, config: Config, width: int):
     """The runs of one device: ``lax.map`` over them, ``width`` at a time in a ``vmap``.
 
-    ``worlds`` is a stack of maps of one shape (``legal uint32[M, X, Y, Z]``, ``geo
-    float32[G, N]`` or None); run ``i`` plans on map ``slots.map_idx[i]`` with field
+    ``worlds`` is a stack of maps of one size class (``legal uint32[M, C]``, ``dims
+    int32[M, 3]``, ``geo float32[G, C]`` or None); run ``i`` plans on map ``slots.map_idx[i]`` with field
     ``slots.geo_idx[i]`` from ``slots.start[i]`` to ``slots.goal[i]`` (a single map or field
     is used as it is, never copied per run). ``valid bool[n]`` marks the padding of the last
     chunk; with width 1 a padded slot is skipped by a ``lax.cond`` and costs nothing.
@@ -92,7 +92,9 @@ def _device_runs(keys, params, slots, valid, worlds, config: Config, width: int)
     def one_run(k, p, sl):
         legal = worlds.legal[0] if single else worlds.legal[sl.map_idx]
         geo = None if worlds.geo is None else worlds.geo[0 if one_geo else sl.geo_idx]
-        return run(k, ColonyWorld(legal, sl.start, sl.goal, geo), p.problem, p.colony, config)
+        dims = worlds.dims[0] if single else worlds.dims[sl.map_idx]
+        world = ColonyWorld(legal, dims, sl.start, sl.goal, geo, steps=worlds.steps)
+        return run(k, world, p.problem, p.colony, config)
 
     def one(kpsv):
         k, p, sl, v = kpsv
@@ -146,9 +148,9 @@ def run_batch(
     The batch axis is split over the devices with ``shard_map``; each device runs its share
     with :func:`_device_runs` (``width`` runs at a time, see :func:`default_width`). The
     batch size must be a multiple of the number of devices. With ``map_idx`` (``int[B]``)
-    ``world_dev`` is a stack of maps of one shape (a leading map axis on every field) and
+    ``world_dev`` is a stack of maps of one size class (a leading map axis on every field) and
     run ``i`` plans on map ``map_idx[i]`` — several maps in one call, as a tune needs. One
-    compilation per (map stack shape, config, batch size, devices, width).
+    compilation per (size class and stack depth, config, batch size, devices, width).
     """
     config = config.engine()  # host-only fields (the tube refinement) are no part of it
     devices = list(devices or jax.devices())
@@ -171,8 +173,8 @@ def run_batch(
     world_dev = jax.device_put(world_dev, jax.sharding.NamedSharding(mesh, spec_r))
     ck = (
         config,
-        tuple(world_dev.legal.shape),
-        None if world_dev.geo is None else tuple(world_dev.geo.shape),
+        jax.tree.structure(world_dev),
+        tuple(np.shape(x) for x in jax.tree.leaves(world_dev)),
         b,
         tuple(d.id for d in devices),
         width,

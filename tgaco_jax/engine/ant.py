@@ -70,12 +70,21 @@ class WalkTables(NamedTuple):
     l_max: jax.Array  # float32[], L_max (Eq. 4)
     geo: Any  # float32[N] geodesic distance to the goal, or None when the colony has none
     limit_bits: jax.Array  # uint32[27]: turn_ok[prev] & pitch_ok as move bits, by prev
+    budget: jax.Array  # int32[], the walk's step budget (at most the stack's capacity)
 
 
-def make_tables(legal3d, goal, problem, geo=None) -> WalkTables:
-    """The map's and the problem's constants of every step of every ant."""
-    X, Y, Z = legal3d.shape
-    flat_off = jnp.asarray(MOVES @ np.array([Y * Z, Z, 1]), jnp.int32)
+#: The budget of :func:`make_tables` when none is given: the stack's capacity decides.
+NO_BUDGET = 2**30
+
+
+def make_tables(legal, goal, problem, geo=None, *, dims=None, budget=NO_BUDGET) -> WalkTables:
+    """The map's and the problem's constants of every step of every ant.
+
+    ``legal``: the legal-move bits, ``uint32[X, Y, Z]`` or flat (then ``dims`` gives the
+    map's ``(X, Y, Z)``, data, and the array may be padded past the map's cells)."""
+    X, Y, Z = legal.shape if dims is None else dims
+    strides = jnp.stack([jnp.asarray(v, jnp.int32) for v in (Y * Z, Z, 1)])
+    flat_off = (jnp.asarray(MOVES, jnp.int32) @ strides).astype(jnp.int32)
     goal = jnp.asarray(goal, jnp.int32)
     goal_flat = (goal[0] * Y + goal[1]) * Z + goal[2]
     turn_ok = turn_mask(problem.max_turn_deg, jnp.asarray(TURN_EXT[:, :26]))
@@ -83,7 +92,7 @@ def make_tables(legal3d, goal, problem, geo=None) -> WalkTables:
     move_bit = jnp.left_shift(jnp.uint32(1), jnp.arange(26, dtype=jnp.uint32))
     limit_bits = jnp.sum(jnp.where(turn_ok & pitch_ok, move_bit, 0), axis=1, dtype=jnp.uint32)
     return WalkTables(
-        legal=legal3d.reshape(-1),
+        legal=legal.reshape(-1),
         flat_off=flat_off,
         goal_flat=goal_flat.astype(jnp.int32),
         goal_xyz=goal,
@@ -92,14 +101,20 @@ def make_tables(legal3d, goal, problem, geo=None) -> WalkTables:
         l_max=jnp.asarray(problem.l_max, jnp.float32),
         geo=geo,
         limit_bits=limit_bits,
+        budget=jnp.asarray(budget, jnp.int32),
     )
 
 
-def init_ant(start, shape, n_steps: int, deadlock: Deadlock = BACKTRACK) -> AntState:
+def init_ant(
+    start, dims, n_steps: int, deadlock: Deadlock = BACKTRACK, n_cells: int | None = None
+) -> AntState:
     """An ant at the start cell: an empty path but for the start, which is already blocked,
-    with the marks of the ``deadlock`` plug-in (:mod:`~tgaco_jax.engine.deadlock`)."""
-    X, Y, Z = shape
-    n = X * Y * Z
+    with the marks of the ``deadlock`` plug-in (:mod:`~tgaco_jax.engine.deadlock`).
+
+    ``dims``: the map's ``(X, Y, Z)`` (data or static); ``n_cells``: the bitset's cells
+    (static; default ``X·Y·Z``, a size class's when the world is padded)."""
+    X, Y, Z = dims
+    n = int(np.prod([int(v) for v in dims])) if n_cells is None else int(n_cells)
     start = jnp.asarray(start, jnp.int32)
     pos = (start[0] * Y + start[1]) * Z + start[2]
     visited = jnp.zeros(((n + 31) // 32,), jnp.uint32)

@@ -54,7 +54,7 @@ def _needs_field(choice, world):
 
 def _detour(choice, world):
     _needs_field(choice, world)
-    excess = detour_excess(world.geo, world.start, world.goal, world.legal.shape)
+    excess = detour_excess(world.geo, world.start, world.goal, world.dims)
     return choice._replace(geodesic=choice.geodesic * excess)
 
 

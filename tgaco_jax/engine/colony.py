@@ -22,7 +22,8 @@ the chunk size, a sweep's width and the number of devices cannot change a result
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+import functools
+from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import jax
@@ -37,6 +38,7 @@ from .paths import path_distance, turns_angle
 from .pheromone import TauState, deposit_paths, init_tau, store_capacity, tau_bytes, use_log_table
 from .plugins import Plugins, plugins_for
 from .postopt import shortcut_colony
+from .sizes import SizeClass, size_of
 from .walk import walk_colony
 
 __all__ = [
@@ -51,17 +53,40 @@ __all__ = [
     "colony_step",
     "run",
     "device_world",
+    "pad_cells",
+    "walk_budget",
     "uses_log_table",
 ]
 
 
-class ColonyWorld(NamedTuple):
-    """The world as the engine sees it (JAX arrays)."""
+@functools.partial(
+    jax.tree_util.register_dataclass,
+    data_fields=["legal", "dims", "start", "goal", "geo"],
+    meta_fields=["steps"],
+)
+@dataclasses.dataclass(frozen=True)
+class ColonyWorld:
+    """The world as the engine sees it: JAX arrays padded to a size class
+    (:mod:`~tgaco_jax.engine.sizes`), the map's own dimensions as data.
 
-    legal: jax.Array  # uint32[X, Y, Z], legal-move bits (see world.legal_move_mask)
+    ``steps`` is static (part of the pytree's structure): the walk's stack capacity, the size
+    class of the default budget ``4·(X + Y + Z)``. A leading axis on every array field is
+    a stack of maps of one class (a batch)."""
+
+    legal: jax.Array  # uint32[C], legal-move bits of the map's flat cells, 0 past them
+    dims: jax.Array  # int32[3], the map's (X, Y, Z): flat cell (x·Y + y)·Z + z
     start: jax.Array  # int32[3]
     goal: jax.Array  # int32[3]
-    geo: Any = None  # float32[N] geodesic distance to the goal (TGACO-plus), or None
+    geo: Any = None  # float32[C] geodesic distance to the goal (TGACO-plus), or None
+    steps: int = 0  # static: the stack capacity of the class
+
+    @property
+    def size(self) -> SizeClass:
+        """The static sizes of the programs that run on this world."""
+        return SizeClass(int(self.legal.shape[-1]), self.steps)
+
+    def _replace(self, **changes) -> ColonyWorld:
+        return dataclasses.replace(self, **changes)
 
 
 class ColonyState(NamedTuple):
@@ -99,13 +124,25 @@ class ColonyOutput(NamedTuple):
     useful_steps: jax.Array  # float32[], ant-steps of walking ants, summed over the run
 
 
+def pad_cells(x, cells: int, dtype) -> jax.Array:
+    """A map's per-cell array, flattened and padded with zeros to ``cells``."""
+    flat = np.ravel(np.asarray(x, dtype))
+    out = np.zeros((cells,), dtype)
+    out[: flat.size] = flat
+    return jnp.asarray(out)
+
+
 def device_world(world, geo=None) -> ColonyWorld:
-    """Move a :class:`~tgaco_jax.world.World` (NumPy) to the engine's JAX arrays."""
+    """Move a :class:`~tgaco_jax.world.World` (NumPy) to the engine's JAX arrays, padded to
+    its size class (:func:`~tgaco_jax.engine.sizes.size_of`)."""
+    size = size_of(world.legal.shape)
     return ColonyWorld(
-        legal=jnp.asarray(world.legal, jnp.uint32),
+        legal=pad_cells(world.legal, size.cells, np.uint32),
+        dims=jnp.asarray(world.legal.shape, jnp.int32),
         start=jnp.asarray(world.start, jnp.int32),
         goal=jnp.asarray(world.goal, jnp.int32),
-        geo=None if geo is None else jnp.asarray(geo, jnp.float32).reshape(-1),
+        geo=None if geo is None else pad_cells(geo, size.cells, np.float32),
+        steps=size.steps,
     )
 
 
@@ -126,9 +163,9 @@ class Colony:
     plug-ins and sizes, and the functions that run it."""
 
     config: Config
-    shape: tuple[int, ...]
+    size: SizeClass
     plugins: Plugins
-    n_steps: int  # the step budget of a walk
+    n_steps: int  # the stack capacity of a walk (config.max_steps when set)
     capacity: int  # rows of the slotted edge store (0: dense)
     log_table: bool  # the walks read log τ from a table computed once an iteration
     memory: ColonyMemory
@@ -157,20 +194,30 @@ def _memory(plugins: Plugins, n: int, n_steps: int, cap: int) -> ColonyMemory:
     return ColonyMemory(2 * per_ant, 2 * 4 * 8, 2 * fixed)
 
 
-def make_colony(config: Config, shape: Sequence[int]) -> Colony:
-    """The colony of ``config`` on a map of ``shape``: its plug-ins resolved and its sizes
-    computed once, and the functions that run it (pure and jittable; ``config`` static)."""
-    dims = tuple(int(v) for v in shape)
+def make_colony(config: Config, size: SizeClass) -> Colony:
+    """The colony of ``config`` on the maps of a size class (:class:`SizeClass`, of a world:
+    ``world.size``, of a map shape: :func:`~tgaco_jax.engine.sizes.size_of`): its plug-ins
+    resolved and its sizes computed once, and the functions that run it (pure and
+    jittable; ``config`` static)."""
+    size = SizeClass(int(size[0]), int(size[1]))
     plugins = plugins_for(config)
-    n = int(np.prod(dims))
-    n_steps = config.steps_for(dims)
+    n = size.cells
+    n_steps = int(config.max_steps) if config.max_steps > 0 else size.steps
     cap = store_capacity(plugins.pheromone, n, config.n_iters, config.n_ants, n_steps)
-    log_table = use_log_table(plugins.pheromone, cap + 1 if cap else n, config.n_ants, dims)
-    return Colony(config, dims, plugins, n_steps, cap, log_table, _memory(plugins, n, n_steps, cap))
+    side = round(n ** (1.0 / 3.0))
+    log_table = use_log_table(plugins.pheromone, cap + 1 if cap else n, config.n_ants, (side,))
+    return Colony(config, size, plugins, n_steps, cap, log_table, _memory(plugins, n, n_steps, cap))
 
 
 def _colony(world: ColonyWorld, config: Config) -> Colony:
-    return make_colony(config, world.legal.shape)
+    return make_colony(config, world.size)
+
+
+def walk_budget(config: Config, dims) -> jax.Array:
+    """The walk's step budget on a map of ``dims`` (data): :meth:`Config.steps_for`."""
+    if config.max_steps > 0:
+        return jnp.int32(config.max_steps)
+    return (4 * jnp.sum(jnp.asarray(dims, jnp.int32))).astype(jnp.int32)
 
 
 def uses_log_table(world: ColonyWorld, config: Config) -> bool:
@@ -180,7 +227,7 @@ def uses_log_table(world: ColonyWorld, config: Config) -> bool:
 
 
 def _first_ant(world: ColonyWorld, c: Colony) -> AntState:
-    return init_ant(world.start, c.shape, c.n_steps, c.plugins.deadlock)
+    return init_ant(world.start, world.dims, c.n_steps, c.plugins.deadlock, c.size.cells)
 
 
 def _init(c: Colony, key, world: ColonyWorld, problem: ProblemArrays, params: ColonyParams):
@@ -188,7 +235,7 @@ def _init(c: Colony, key, world: ColonyWorld, problem: ProblemArrays, params: Co
     return ColonyState(
         key=key,
         t=jnp.int32(0),
-        tau=init_tau(c.plugins.pheromone, int(np.prod(c.shape)), params.tau0, c.capacity),
+        tau=init_tau(c.plugins.pheromone, c.size.cells, params.tau0, c.capacity),
         ants=jax.tree.map(lambda x: jnp.broadcast_to(x, (c.config.n_ants,) + x.shape), ant0),
         best_f=jnp.float32(jnp.inf),
         best_cells=ant0.stack,
@@ -262,7 +309,14 @@ def _step(
 ) -> Callable[[ColonyState], tuple[ColonyState, Any]]:
     config, plugins = c.config, c.plugins
     n_early = int(round(config.early_fraction * config.n_iters))
-    tab = make_tables(world.legal, world.goal, problem, geo=world.geo)
+    tab = make_tables(
+        world.legal,
+        world.goal,
+        problem,
+        geo=world.geo,
+        dims=world.dims,
+        budget=walk_budget(config, world.dims),
+    )
     choice = plugins.bias.prepare(make_choice(params, plugins), world)
     ant0 = _first_ant(world, c)
 
@@ -272,7 +326,7 @@ def _step(
             key, s.ants, tab, choice, s.tau, plugins, c.n_steps, config.chunk, c.log_table
         )
         if config.postopt:
-            ants = shortcut_colony(ants, tab, problem, c.shape)
+            ants = shortcut_colony(ants, tab, problem, world.dims)
         ok = ants.status == REACHED
         cost = plugins.measure.cost(path_distance(ants.counts), turns_angle(ants.turns), problem)
         f = jnp.where(ok, cost, jnp.inf)

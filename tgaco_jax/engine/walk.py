@@ -100,7 +100,7 @@ def walk_step(
 
     reached = fwd & (new_pos == tab.goal_flat)
     stuck = back & ~can_back
-    exhausted = walking & ~reached & ~stuck & (steps >= n_steps)
+    exhausted = walking & ~reached & ~stuck & (steps >= jnp.minimum(tab.budget, n_steps))
     status = jnp.where(
         reached, REACHED, jnp.where(stuck, FAILED, jnp.where(exhausted, EXHAUSTED, ant.status))
     )

@@ -1,4 +1,4 @@
-"""The compiled colony programs of a plan, kept once per map shape and static config.
+"""The compiled colony programs of a plan, kept once per size class and static config.
 
 * :func:`compiled_run`: the whole run, ``lax.scan`` over ``n_iters`` iterations;
 * :func:`compiled_anytime`: a time-limited run's two programs, the colony's start and a
@@ -28,18 +28,21 @@ _COMPILED = ProgramCache()
 
 
 def _what(world_dev, config: Config) -> str:
-    shape = "x".join(map(str, world_dev.legal.shape))
-    return f"the colony ({config.n_ants} ants x {config.n_iters} iterations, {shape} map)"
+    size = world_dev.size
+    return (
+        f"the colony ({config.n_ants} ants x {config.n_iters} iterations, "
+        f"maps of up to {size.cells:,} cells)"
+    )
 
 
 def _program_key(world_dev, problem_dev, params, config: Config) -> tuple:
-    """What a compiled colony program depends on: the static config and every shape."""
+    """What a compiled colony program depends on: the static config, the world's size class
+    (its structure) and every shape; never the map's own dimensions (they are data)."""
+    leaves = jax.tree.leaves((world_dev, problem_dev, params))
     return (
         config,
-        tuple(world_dev.legal.shape),
-        None if world_dev.geo is None else tuple(world_dev.geo.shape),
-        jax.tree.structure((problem_dev, params)),
-        tuple(np.shape(x) for x in (*problem_dev, *params)),
+        jax.tree.structure((world_dev, problem_dev, params)),
+        tuple(np.shape(x) for x in leaves),
     )
 
 
@@ -58,9 +61,9 @@ def _compiled(key: tuple, what: str, build):
 
 
 def compiled_run(world_dev, problem_dev, params: ColonyParams, config: Config):
-    """The compiled engine for this map shape and config: ``(executable, compile_s, traces)``.
+    """The compiled engine for this size class and config: ``(executable, compile_s, traces)``.
 
-    ``traces`` counts how often the engine was traced to build it (1 on a new shape or
+    ``traces`` counts how often the engine was traced to build it (1 on a new class or
     config, 0 when the executable came from the cache, and then ``compile_s`` is 0 too).
     """
     config = config.engine()  # the host-only fields (the tube refinement) are no part of it
@@ -93,7 +96,7 @@ def compiled_anytime(world_dev, problem_dev, params: ColonyParams, config: Confi
     iteration's :class:`IterStats` into ``history`` (``float32[n_iters]`` each, from
     :func:`empty_history`) at its index: its states after ``k`` iterations are a full run's."""
     config = config.engine()
-    colony = make_colony(config, world_dev.legal.shape)
+    colony = make_colony(config, world_dev.size)
     args = (world_dev, problem_dev, params)
 
     def start(key, world, problem, params):
