@@ -20,10 +20,10 @@ import pytest
 from tgaco_jax.engine.ant import EXHAUSTED, FAILED, REACHED
 from tgaco_jax.engine.colony import colony_step, device_world, init
 from tgaco_jax.engine.pheromone import true_tau
-from tgaco_jax.engine.sizes import size_of
 from tgaco_jax.metrics import path_metrics
 from tgaco_jax.params import resolve
 from tgaco_jax.problem import Problem
+from tgaco_jax.sizes import size_of
 from tgaco_jax.world import make_world
 
 SHAPE = (6, 6, 4)

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 import tgaco_jax as tj
-from tgaco_jax.engine.sizes import size_of
 from tgaco_jax.metrics import check_path
+from tgaco_jax.sizes import size_of
 from tgaco_jax.world import CORNER_RULES, make_world
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 
 import tgaco_jax as tj
 from tgaco_jax.engine import colony as C
-from tgaco_jax.engine.sizes import RATIO, cell_class, size_of, step_class
 from tgaco_jax.params import resolve
+from tgaco_jax.sizes import RATIO, cell_class, size_of, step_class
 from tgaco_jax.world import make_world
 
 #: the three shapes of the issue: 8,000, 8,778 and 9,072 cells, within 15 % of each other

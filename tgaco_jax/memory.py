@@ -16,6 +16,7 @@ import os
 import numpy as np
 
 from .errors import InputError
+from .sizes import cell_class, size_of
 
 #: Default memory budget of one batched chunk of a sweep or tune, MiB (all devices together).
 DEFAULT_BUDGET_MB = 2048
@@ -142,7 +143,6 @@ def _run_terms(shape, config) -> tuple[int, int, int]:
     """``(per ant, per iteration, fixed)`` bytes of one colony run (the engine's own count)."""
     # imported here: the memory checks of the CLI's input validation need no JAX
     from .engine.colony import make_colony
-    from .engine.sizes import size_of
 
     per_ant, per_iter, fixed = make_colony(config, size_of(shape)).memory
     return per_ant, per_iter, fixed
@@ -179,9 +179,11 @@ def check_map_size(where: str, shape, dtype=bool) -> None:
 
 def map_bytes(shape, *, geodesic: bool = False) -> int:
     """The host and device memory a map costs once: occupancy and legal-move mask and their
-    temporaries (12 B a cell), with the geodesic field and its wavefront 40 B a cell more."""
+    temporaries (12 B a cell), with the geodesic field and its wavefront 40 B a cell more,
+    and the device world's copy padded to its size class (4 B a cell of the class, twice
+    with the field)."""
     n = int(np.prod(shape))
-    return n * (12 + (40 if geodesic else 0))
+    return n * (12 + (40 if geodesic else 0)) + 4 * cell_class(n) * (2 if geodesic else 1)
 
 
 def exact_bytes(shape, algorithm: str) -> int:

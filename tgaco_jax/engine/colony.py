@@ -17,6 +17,10 @@ layout, deposit rule, deadlock policy, bias) and the config's sizes. Random draw
 a function of (key, iteration, ant, step) only: iteration ``t`` walks with
 ``fold_in(key, t)`` and ant ``a`` with ``fold_in(·, a)`` (:func:`~.walk.walk_uniforms`), so
 the chunk size, a sweep's width and the number of devices cannot change a result.
+
+A :class:`ColonyWorld` is padded to its size class (:mod:`~tgaco_jax.sizes`) with the
+map's dimensions as data, so one program (and one persistent-cache entry) serves every map
+of the class, with the bits a program of the map's own size would give.
 """
 
 from __future__ import annotations
@@ -32,13 +36,13 @@ import numpy as np
 
 from ..params import ColonyParams, Config
 from ..problem import ProblemArrays
+from ..sizes import SizeClass, size_of
 from .ant import EXHAUSTED, FAILED, REACHED, AntState, init_ant, make_tables, reset_ants
 from .choice import make_choice
 from .paths import path_distance, turns_angle
 from .pheromone import TauState, deposit_paths, init_tau, store_capacity, tau_bytes, use_log_table
 from .plugins import Plugins, plugins_for
 from .postopt import shortcut_colony
-from .sizes import SizeClass, size_of
 from .walk import walk_colony
 
 __all__ = [
@@ -67,7 +71,7 @@ __all__ = [
 @dataclasses.dataclass(frozen=True)
 class ColonyWorld:
     """The world as the engine sees it: JAX arrays padded to a size class
-    (:mod:`~tgaco_jax.engine.sizes`), the map's own dimensions as data.
+    (:mod:`~tgaco_jax.sizes`), the map's own dimensions as data.
 
     ``steps`` is static (part of the pytree's structure): the walk's stack capacity, the size
     class of the default budget ``4·(X + Y + Z)``. A leading axis on every array field is
@@ -134,7 +138,7 @@ def pad_cells(x, cells: int, dtype) -> jax.Array:
 
 def device_world(world, geo=None) -> ColonyWorld:
     """Move a :class:`~tgaco_jax.world.World` (NumPy) to the engine's JAX arrays, padded to
-    its size class (:func:`~tgaco_jax.engine.sizes.size_of`)."""
+    its size class (:func:`~tgaco_jax.sizes.size_of`)."""
     size = size_of(world.legal.shape)
     return ColonyWorld(
         legal=pad_cells(world.legal, size.cells, np.uint32),
@@ -196,7 +200,7 @@ def _memory(plugins: Plugins, n: int, n_steps: int, cap: int) -> ColonyMemory:
 
 def make_colony(config: Config, size: SizeClass) -> Colony:
     """The colony of ``config`` on the maps of a size class (:class:`SizeClass`, of a world:
-    ``world.size``, of a map shape: :func:`~tgaco_jax.engine.sizes.size_of`): its plug-ins
+    ``world.size``, of a map shape: :func:`~tgaco_jax.sizes.size_of`): its plug-ins
     resolved and its sizes computed once, and the functions that run it (pure and
     jittable; ``config`` static)."""
     size = SizeClass(int(size[0]), int(size[1]))
