@@ -13,7 +13,6 @@ same algorithm is ``bench_peer.py``'s.
 from __future__ import annotations
 
 import argparse
-import json
 import resource
 import statistics
 import subprocess
@@ -35,13 +34,21 @@ def peak_rss_mb(cmd: list[str]) -> tuple[float, int]:
 
 
 CLI = "from tgaco_jax.cli import main; main(['plan', '--map', {}])"
+#: four ``tgaco plan`` commands in one new process, the run seconds of each on stdout
+AGAIN = (
+    "import json; from tgaco_jax.cli import main\nfor i in range(4):\n"
+    "    main(['plan', '--map', {name!r}, '--seed', str(i), '--json', {out!r}])\n"
+    "    print('RUN', json.load(open({out!r}))['runtime_s'], flush=True)"
+)
 
 
-def first_run(name: str, out: Path) -> float:
-    """The run seconds of ``tgaco plan --map NAME`` in a new process."""
-    cmd = [sys.executable, "-c", CLI.format(f"'{name}', '--json', '{out}'")]
-    subprocess.run(cmd, check=True, capture_output=True)
-    return json.loads(out.read_text())["runtime_s"]
+def first_run(name: str, out: Path) -> tuple[float, float]:
+    """The run seconds of the first ``tgaco plan --map NAME`` of a new process, and the
+    median of the next three in the same process (its steady)."""
+    cmd = [sys.executable, "-c", AGAIN.format(name=name, out=str(out))]
+    p = subprocess.run(cmd, check=True, capture_output=True, text=True)
+    runs = [float(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("RUN ")]
+    return runs[0], statistics.median(runs[1:])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -115,11 +122,17 @@ def main(argv: list[str] | None = None) -> int:
     ]
 
     ratios, tmp = [], Path(tempfile.mkdtemp()) / "first.json"
-    for name in ("paper-20", "paper-100"):  # a new process, its program from the cache
-        one = statistics.median(first_run(name, tmp) for _ in range(3))
-        figs[f"{name}:tgaco"].update(first_s=one, first_vs_steady=one / steady[(name, "tgaco")])
-        ratios.append(f"{name} **{one / steady[(name, 'tgaco')]:.2f}x**")
-    lines += ["", f"The first run of a new `tgaco plan` process, of steady: {', '.join(ratios)}."]
+    for name in ("paper-20", "paper-100"):  # new processes, the program from the cache
+        pairs = [first_run(name, tmp) for _ in range(3)]
+        ratio = statistics.median(a / b for a, b in pairs)
+        one = statistics.median(a for a, _ in pairs)
+        figs[f"{name}:tgaco"].update(first_s=one, first_vs_steady=ratio)
+        ratios.append(f"{name} **{ratio:.2f}x**")
+    lines += [
+        "",
+        "The first `tgaco plan` of a new process, of the next three in the same process "
+        f"(median of 3 processes): {', '.join(ratios)}.",
+    ]
 
     rss, rc = peak_rss_mb([sys.executable, "-c", CLI.format("'paper-100'")])
     figs["rss_mib"] = rss
