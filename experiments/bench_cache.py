@@ -48,7 +48,7 @@ def _neighbour(name: str, folder: Path) -> tuple[str, tuple, tuple]:
     from tgaco_jax.maps import load_map
     from tgaco_jax.sizes import size_of
 
-    occ = np.asarray(load_map(name)[0], bool)
+    occ = np.asarray(load_map(name).occupancy, bool)
     size = size_of(occ.shape)
     near = [
         tuple(s + d for s, d in zip(occ.shape, ds, strict=True))
