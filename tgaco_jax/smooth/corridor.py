@@ -1,0 +1,124 @@
+"""A safe flight corridor from a grid path: overlapping axis-aligned free boxes (NumPy).
+
+The path is cut into its straight runs (the longest stretches of one move). Each run's
+bounding box of cells is its box when every cell of it is free; a diagonal run whose box
+holds a blocked cell is halved until each piece's box is free (a single step's box, its two
+cells' 2×2×2 block, is free under the ``strict`` corner rule). Each box then grows, one
+layer of cells a face at a time in turn, while the new layer is inside the map and free, up
+to ``grow`` layers a face. Consecutive boxes share the cell where one piece ends and the
+next begins, so they overlap.
+
+In continuous coordinates a box of cells ``lo … hi`` is the free region
+``[lo − 0.5, hi + 0.5]`` (a blocked cell is the closed cube ``[c − 0.5, c + 0.5]³``);
+:func:`corridor` returns it shrunk by ``margin`` on every face, so a curve inside it keeps
+``margin`` from every blocked cube.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["Corridor", "corridor", "straight_runs"]
+
+
+class Corridor(NamedTuple):
+    """The boxes of a grid path, in order along it."""
+
+    lo: np.ndarray  # float64[B, 3], each box's low corner (continuous, shrunk by the margin)
+    hi: np.ndarray  # float64[B, 3], each box's high corner
+    cells_lo: np.ndarray  # int64[B, 3], the box's cells: cells_lo … cells_hi (inclusive)
+    cells_hi: np.ndarray  # int64[B, 3]
+    pieces: np.ndarray  # int64[B + 1], box b holds the path's cells pieces[b] … pieces[b + 1]
+
+
+def straight_runs(path: np.ndarray) -> list[int]:
+    """The indices where the path's move changes, with its first and last cell: run ``r``
+    is ``path[ends[r] : ends[r + 1] + 1]``."""
+    moves = np.diff(path, axis=0)
+    change = np.flatnonzero(np.any(moves[1:] != moves[:-1], axis=1)) + 1
+    return [0, *change.tolist(), len(path) - 1]
+
+
+def _free(occ: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> bool:
+    """Whether the cells ``lo … hi`` are inside the map and all free."""
+    if np.any(lo < 0) or np.any(hi >= occ.shape):
+        return False
+    return not occ[lo[0] : hi[0] + 1, lo[1] : hi[1] + 1, lo[2] : hi[2] + 1].any()
+
+
+def _pieces(path: np.ndarray, occ: np.ndarray) -> list[int] | None:
+    """The runs, halved until each piece's box of cells is free; None when a single step's
+    box is not (a corner cut under the ``sides`` or ``none`` rule)."""
+    ends = straight_runs(path)
+    out = [0]
+    for a, b in zip(ends[:-1], ends[1:], strict=True):
+        todo = [(a, b)]
+        while todo:
+            i, j = todo.pop()
+            seg = path[i : j + 1]
+            if _free(occ, seg.min(0), seg.max(0)):
+                out.append(j)
+            elif j - i == 1:
+                return None
+            else:
+                m = (i + j) // 2
+                todo += [(m, j), (i, m)]  # the first half is popped first
+    return out
+
+
+def _grow(occ: np.ndarray, lo: np.ndarray, hi: np.ndarray, grow: int):
+    """Grow a free box one layer a face at a time, round robin, up to ``grow`` a face."""
+    lo, hi = lo.copy(), hi.copy()
+    left = np.full((3, 2), grow)
+    while left.any():
+        moved = False
+        for axis in range(3):
+            for side in (0, 1):
+                if not left[axis, side]:
+                    continue
+                nlo, nhi = lo.copy(), hi.copy()
+                if side == 0:
+                    nlo[axis] -= 1
+                    layer_lo, layer_hi = nlo.copy(), hi.copy()
+                    layer_hi[axis] = nlo[axis]
+                else:
+                    nhi[axis] += 1
+                    layer_lo, layer_hi = lo.copy(), nhi.copy()
+                    layer_lo[axis] = nhi[axis]
+                if _free(occ, layer_lo, layer_hi):
+                    lo, hi = nlo, nhi
+                    left[axis, side] -= 1
+                    moved = True
+                else:
+                    left[axis, side] = 0
+        if not moved:
+            break
+    return lo, hi
+
+
+def corridor(
+    path: np.ndarray, occ: np.ndarray, *, grow: int = 3, margin: float = 0.1
+) -> Corridor | None:
+    """The corridor of a grid path ``int[K, 3]`` on ``occ`` (True = blocked), or None when a
+    step's own box is not free (a path planned under the ``sides`` or ``none`` rule that
+    grazes a blocked cube)."""
+    path = np.asarray(path, np.int64)
+    cuts = _pieces(path, occ)
+    if cuts is None:
+        return None
+    los, his = [], []
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        seg = path[a : b + 1]
+        lo, hi = _grow(occ, seg.min(0), seg.max(0), grow)
+        los.append(lo)
+        his.append(hi)
+    cells_lo, cells_hi = np.array(los), np.array(his)
+    return Corridor(
+        lo=cells_lo - 0.5 + margin,
+        hi=cells_hi + 0.5 - margin,
+        cells_lo=cells_lo,
+        cells_hi=cells_hi,
+        pieces=np.array(cuts, np.int64),
+    )
