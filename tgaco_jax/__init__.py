@@ -14,7 +14,7 @@ The public API, by name::
     Config, ColonyParams, make_colony_params   static config and colony parameters
     Problem, make_problem                      the problem: Eq. (1) weights and Eqs. (2)-(4) limits
     PlanResult, load_result                    what every planner returns; read a --json file back
-    smooth, SmoothResult                       flyable trajectories from grid paths
+    smooth, smooth_many, SmoothResult          flyable trajectories from grid paths
     plot_paths, plot_convergence, plot_speed   pictures (matplotlib, imported lazily)
     write_html                                 an interactive 3D view (plotly, the viz extra)
 """
@@ -29,7 +29,7 @@ from .result import PlanResult, load_result
 
 # imported now (JAX with it): the package `tgaco_jax.smooth` and its function `smooth` share a
 # name, and a lazy import would leave the module where the function belongs
-from .smooth import SmoothResult, smooth  # noqa: E402
+from .smooth import SmoothResult, smooth, smooth_many  # noqa: E402
 from .world import CORNER_RULES, MOVES, World, inflate, legal_move_mask, make_world
 
 #: names imported on first use: they pull in JAX (the planners), the batch machinery or
@@ -92,5 +92,6 @@ __all__ = [
     "plot_paths",
     "save_map",
     "smooth",
+    "smooth_many",
     "sweep",
 ]

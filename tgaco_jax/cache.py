@@ -41,7 +41,7 @@ def program_options(devices=None) -> dict | None:
 class ProgramCache:
     """The compiled programs of this process by what they depend on, at most ``size`` of them
     (the oldest is forgotten first): a few programs, not every one ever made. One for the
-    colony of ``plan``, one for the batched runs, one for the smoothing optimiser."""
+    colony of ``plan``, one for the batched runs, one for the smoothing solver."""
 
     def __init__(self, size: int = 32) -> None:
         self.size = size

@@ -122,3 +122,24 @@ def corridor(
         cells_hi=cells_hi,
         pieces=np.array(cuts, np.int64),
     )
+
+
+def clearance_window(occ: np.ndarray, corridors: list[Corridor], want: float):
+    """The distance from the nearest blocked cube (cells; cells outside the map blocked) on a
+    window holding every box of ``corridors`` and ``ceil(want) + 1`` cells around them, its
+    sides rounded up to multiples of 16 (a few sizes compile): ``(dist float32[A, B, C],
+    origin int64[3])``; the window's point ``i`` is the map's ``origin + i``."""
+    from scipy.ndimage import distance_transform_edt  # scipy: loaded when a path is smoothed
+
+    pad = int(np.ceil(want)) + 1
+    lo = np.min([c.cells_lo.min(0) for c in corridors], axis=0) - pad
+    hi = np.max([c.cells_hi.max(0) for c in corridors], axis=0) + pad
+    size = -(-(hi - lo + 1) // 16) * 16
+    sub = np.ones(tuple(size), bool)  # outside the map: blocked
+    a = np.maximum(lo, 0)
+    b = np.minimum(lo + size, occ.shape)
+    sub[tuple(slice(x - o, y - o) for x, y, o in zip(a, b, lo, strict=True))] = occ[
+        tuple(slice(x, y) for x, y in zip(a, b, strict=True))
+    ]
+    edt = distance_transform_edt(~sub) if sub.any() else np.full(sub.shape, 1e3)
+    return np.maximum(edt - 0.5, 0.0).astype(np.float32), lo

@@ -1,16 +1,19 @@
-"""The entry point :func:`smooth`: validate, optimise (:mod:`.optimise`), verify and pick.
+"""The entry points :func:`smooth` and :func:`smooth_many`: validate, build each path's
+corridor (:mod:`.corridor`), solve every path's curve for a few weightings in one compiled
+call (:mod:`.spline`), verify and pick.
 
-A straight collision-free grid path is returned as it is; otherwise the optimiser runs and
-the latest checkpoint that is verified collision-free and turns no more than the grid path
-is returned, else the grid path itself (``smoothed=False``). Given ``v_max`` and ``a_max``,
-the returned trajectory is then timed (:mod:`.timing`) and the timed samples are checked
-against the limits, its geometry and the map.
+A straight collision-free grid path is returned as it is; otherwise the first curve
+(smoothest first) that is verified collision-free, inside its corridor and turning no more
+than the grid path is returned, else the grid path itself (``smoothed=False``). Given
+``v_max`` and ``a_max``, the returned trajectory is then timed (:mod:`.timing`) and the
+timed samples are checked against the limits, its geometry and the map.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -18,13 +21,15 @@ from numpy.typing import ArrayLike
 
 from ..errors import InputError
 from ..world import as_occupancy, check_rule
+from .corridor import clearance_window, corridor
 from .result import SmoothResult
-from .settings import OptimiserSettings, check_settings
+from .rounding import round_corners
+from .settings import CANDIDATE_SCALES, SplineSettings, check_settings
 from .timing import check_timing_options, time_parametrise
 from .timing_check import check_timed_trajectory
-from .verify import check_trajectory, pick_checkpoint, trajectory_metrics, validate_grid_path
+from .verify import check_trajectory, hull_in_corridor, trajectory_metrics, validate_grid_path
 
-__all__ = ["smooth"]
+__all__ = ["smooth", "smooth_many"]
 
 
 def smooth(
@@ -32,17 +37,14 @@ def smooth(
     occupancy: ArrayLike,
     *,
     rule: str = "strict",
-    method: str = "lbfgs",
-    iterations: int = 200,
-    samples_per_step: int = 2,
-    learning_rate: float = 0.05,
+    iterations: int = 1500,
     w_length: float = 1.0,
     w_curvature: float = 1.0,
-    w_spacing: float = 1.0,
-    w_clearance: float = 20.0,
-    margin: float = 0.45,
-    adam_eps: float = 1e-3,
-    simplify_tol: float = 1e-4,
+    w_clearance: float = 1.0,
+    margin: float = 0.1,
+    clearance: float = 1.0,
+    grow: int = 3,
+    spans_per_cell: float = 1.0,
     check_spacing: float = 0.02,
     v_max: float | None = None,
     a_max: float | None = None,
@@ -50,61 +52,105 @@ def smooth(
     combined_accel: bool = False,
     timing_spacing: float = 0.1,
 ) -> SmoothResult:
-    """Smooth a grid path into a verified collision-free polyline.
+    """Smooth a grid path into a verified collision-free curve inside its safe corridor.
+
+    The path's corridor (:mod:`.corridor`: free boxes around its straight runs) holds a
+    cubic B-spline whose spans each lie in one box (:mod:`.spline`), so the curve is
+    collision-free by construction; it starts and ends at rest, and is chosen among a few
+    weightings (smoothest first) as the first that an independent check passes: no blocked
+    cube met under dense sampling and exact segment tests, every span's control points in
+    its box, and a total turning no larger than the grid path's. A straight path is
+    returned as it is.
 
     Args:
       path: ``int[K, 3]`` the grid path (K ≥ 2, each step one of the 26 moves, every cell
         inside the map and free, no corner cut under ``rule``).
       occupancy: ``bool[X, Y, Z]``, True = blocked.
-      rule: the corner rule the path was planned under (``strict``, ``sides``, ``none``).
-      method: ``"lbfgs"`` (``optax.lbfgs`` with its zoom line search; default, converges in
-        far fewer iterations) or ``"adam"`` (``optax.adam``, cosine-decayed step size).
-      iterations, samples_per_step: optimiser iterations and points per grid step of the
-        initial polyline (static: a new value compiles once more).
-      learning_rate, adam_eps: Adam's peak step size in cells (decayed to 1% of it) and its
-        ε, a noise floor against float32 jitter on straight stretches (L-BFGS: unused).
-      w_length, w_curvature, w_spacing, w_clearance: the weights of the length term
-        ``Σ |p_{i+1} − p_i|``, the bending term ``Σ 2(1 − cos θ_i) / mean(|s_{i−1}|, |s_i|)``
-        (≈ ``∫ κ² ds``), the even-spacing term ``Σ (|s_i| − |s_{i−1}|)² / h`` and the
-        clearance penalty ``Σ max(0, margin − sd)²``.
-      margin: the wanted distance (cells) from every blocked cube, in ``[0, 0.5]``. A
-        ``strict`` grid path keeps at least 0.5 everywhere, so straight stretches feel no
-        push; for more clearance, plan on an inflated map.
-      simplify_tol, check_spacing: the Ramer–Douglas–Peucker tolerance applied to the
-        result and the spacing of the verification's dense sampling (cells, ≤ 0.5).
+      rule: the corner rule the path was planned under (``strict``, ``sides``, ``none``;
+        under the last two a step that grazes a blocked cube has no corridor, and the grid
+        path is returned).
+      iterations: the projected optimiser's iterations (static: a new value compiles).
+      w_length, w_curvature, w_clearance: the weights of the velocity energy ``Σ |ΔP|²``
+        (length), of the jerk and acceleration energies ``Σ |Δ³P|² + Σ |Δ²P|²`` and of the
+        clearance penalty ``Σ max(0, clearance − d(P))²`` (``d`` the distance from the
+        nearest blocked cube).
+      margin: the corridor's distance from every blocked cube, cells, in ``[0, 0.5)``.
+      clearance: the distance the clearance term asks for where the corridor leaves room.
+      grow: layers of cells each corridor box may grow by on each face (0: the runs' own
+        boxes).
+      spans_per_cell: spline spans per cell of path length (at least three a box).
+      check_spacing: the spacing of the verification's dense sampling (cells, ≤ 0.5).
       v_max, a_max: both given, time the returned trajectory under the speed limit (cells/s)
         and the acceleration limit (cells/s², on the tangential ``|dv/dt|`` and the lateral
         ``v² κ`` acceleration separately); finite, > 0. Both ``None`` (the default): no timing.
       corner_deg, combined_accel, timing_spacing: timing: vertices turning more than
         ``corner_deg`` (in ``[0, 90]``) are stop-and-turn corners (every turn of a grid path
-        at the default 30); bound the norm ``√(a_t² + a_n²) ≤ a_max`` instead; the largest
-        arc length between samples (cells, in ``(0, 1]``).
+        at the default 30; a smoothed curve has none); bound the norm ``√(a_t² + a_n²) ≤
+        a_max`` instead; the largest arc length between samples (cells, in ``(0, 1]``).
 
     Returns:
-      A :class:`SmoothResult`. Its trajectory is always the optimised polyline or the grid
-      path; the optimised one is returned only if it is collision-free and its total
-      turning is not larger than the grid path's. With ``v_max`` and ``a_max``, ``timed``
-      holds its :class:`~tgaco_jax.smooth.timing.TimedTrajectory` (from rest to rest, on
-      exactly that polyline), ``timed_check`` the check of it (limits, geometry, map),
+      A :class:`SmoothResult`: its trajectory is the curve sampled densely (8 points a span)
+      or the grid path. With ``v_max`` and ``a_max``, ``timed`` holds its
+      :class:`~tgaco_jax.smooth.timing.TimedTrajectory` (from rest to rest, on exactly that
+      polyline), ``timed_check`` the check of it (limits, geometry, map),
       ``after["duration_s"]`` its duration and ``message`` says both.
 
     Raises:
       ValueError: a bad path (one line naming the problem) or a bad argument.
     """
+    options = {k: v for k, v in locals().items() if k not in ("path", "occupancy")}
+    return smooth_many([path], occupancy, **options)[0]
+
+
+def smooth_many(
+    paths: Sequence[ArrayLike],
+    occupancy: ArrayLike,
+    *,
+    rule: str = "strict",
+    iterations: int = 1500,
+    w_length: float = 1.0,
+    w_curvature: float = 1.0,
+    w_clearance: float = 1.0,
+    margin: float = 0.1,
+    clearance: float = 1.0,
+    grow: int = 3,
+    spans_per_cell: float = 1.0,
+    check_spacing: float = 0.02,
+    v_max: float | None = None,
+    a_max: float | None = None,
+    corner_deg: float = 30.0,
+    combined_accel: bool = False,
+    timing_spacing: float = 0.1,
+) -> list[SmoothResult]:
+    """:func:`smooth` of every path of ``paths`` on one map, their curves optimised in one
+    compiled call (a ``vmap`` over the paths, padded to one size); one result each, in
+    order. ``runtime_s`` and ``compile_s`` of each result are the batch's shares."""
     t_start = time.perf_counter()
     occ = as_occupancy(occupancy)
     check_rule(rule)
-    grid = validate_grid_path(path, occ, rule)
-    weights = (w_length, w_curvature, w_spacing, w_clearance)
-    settings = OptimiserSettings(
-        method, iterations, samples_per_step, learning_rate, weights, margin, adam_eps
+    if isinstance(paths, np.ndarray) and paths.ndim == 2:
+        raise InputError("paths must be a list of paths (int[K, 3] each); for one path use smooth")
+    grids = [validate_grid_path(p, occ, rule) for p in paths]
+    if not grids:
+        return []
+    settings = SplineSettings(
+        iterations, (w_length, w_curvature, w_clearance), margin, clearance, grow, spans_per_cell
     )
     check_settings(settings)
     timing = _timing_options(v_max, a_max, corner_deg, combined_accel, timing_spacing)
-    result = _smooth_grid_path(grid, occ, settings, simplify_tol, check_spacing, t_start)
+    results = _smooth_grid_paths(grids, occ, settings, check_spacing)
+    total = time.perf_counter() - t_start
+    compile_s = sum(r.compile_s for r in results)
+    share = max(0.0, total - compile_s) / len(results)
+    results = [dataclasses.replace(r, runtime_s=share) for r in results]
     if timing is None:
-        return result
-    return _with_timing(result, occ, timing, t_start)
+        return results
+    out = []
+    for r in results:
+        t0 = time.perf_counter()
+        r = _with_timing(r, occ, timing)
+        out.append(dataclasses.replace(r, runtime_s=r.runtime_s + time.perf_counter() - t0))
+    return out
 
 
 def _timing_options(
@@ -136,7 +182,6 @@ def _with_timing(
     result: SmoothResult,
     occ: np.ndarray,  # bool[X, Y, Z]
     timing: dict[str, Any],  # from _timing_options
-    t_start: float,  # time.perf_counter() at the start of smooth()
 ) -> SmoothResult:
     """``result`` with its trajectory timed, the timing checked, and both said."""
     timed = time_parametrise(result.trajectory, **timing)
@@ -153,102 +198,134 @@ def _with_timing(
         note = f"; timed: {timed.duration:.4g} s within {limits}, verified"
     else:
         note = f"; timed: {timed.duration:.4g} s, FAILED its check ({limits}): {check.problems[0]}"
-    total = time.perf_counter() - t_start
     return dataclasses.replace(
         result,
         message=result.message + note,
         after={**result.after, "duration_s": timed.duration},
-        runtime_s=max(0.0, total - result.compile_s),
         timed=timed,
         timed_check=check,
     )
 
 
-def _smooth_grid_path(
-    grid: np.ndarray,  # int64[K, 3] a validated grid path
-    occ: np.ndarray,  # bool[X, Y, Z]
-    settings: OptimiserSettings,  # checked
-    simplify_tol: float,
-    check_spacing: float,
-    t_start: float,  # time.perf_counter() at the start of smooth()
-) -> SmoothResult:
-    """:func:`smooth` after the checks: a straight path as it is, else optimise and pick."""
+def _as_is(grid: np.ndarray, message: str, free: bool) -> SmoothResult:
+    """The grid path returned as it is (a straight path, or no corridor)."""
     grid_f = grid.astype(np.float64)
     before = trajectory_metrics(grid_f)
-    grid_why = check_trajectory(grid_f, occ, spacing=check_spacing)
-    moves = np.diff(grid, axis=0)  # (K-1, 3)
-    if grid_why is None and np.all(moves == moves[0]):
-        # A straight grid path is the segment from start to goal: nothing can be shorter or
-        # straighter. Return it as it is (exact metrics, no compilation).
+    return SmoothResult(
+        trajectory=grid_f,
+        grid_path=grid,
+        smoothed=False,
+        collision_free=free,
+        message=message,
+        before=before,
+        after=dict(before),
+    )
+
+
+def _smooth_grid_paths(
+    grids: list[np.ndarray],  # int64[K, 3] validated grid paths
+    occ: np.ndarray,  # bool[X, Y, Z]
+    settings: SplineSettings,  # checked
+    check_spacing: float,
+) -> list[SmoothResult]:
+    """:func:`smooth_many` after the checks: corridors, one batched solve, the checks."""
+    out: dict[int, SmoothResult] = {}
+    todo = []
+    for i, grid in enumerate(grids):
+        grid_why = check_trajectory(grid.astype(np.float64), occ, spacing=check_spacing)
+        moves = np.diff(grid, axis=0)
+        if grid_why is None and np.all(moves == moves[0]):
+            # a straight grid path is the segment from start to goal: nothing is shorter or
+            # straighter; returned as it is (exact metrics, no compilation)
+            msg = "the grid path is straight and collision-free; returned as it is"
+            out[i] = _as_is(grid, msg, True)
+            continue
+        cor = corridor(grid, occ, grow=settings.grow, margin=settings.margin)
+        if cor is None:
+            msg = f"a step of the grid path meets a blocked cube ({grid_why}): no corridor; returned the grid path"
+            out[i] = _as_is(grid, msg, grid_why is None)
+            continue
+        todo.append((i, grid, cor))
+    if todo:
+        # deferred: the solver loads JAX (only when a path is smoothed)
+        from .spline import solve_many, spline_problem
+
+        probs = [spline_problem(g, c, per_cell=settings.spans_per_cell) for _, g, c in todo]
+        w_length, w_curv, w_clear = settings.weights
+        weights = [(w_curv * f, w_curv * f, w_length) for f in CANDIDATE_SCALES]
+        window = clearance_window(occ, [c for _, _, c in todo], settings.clearance)
+        ctrl, compile_s = solve_many(
+            probs, window, weights, w_clear, settings.clearance, settings.iterations
+        )
+        for k, ((i, grid, cor), prob) in enumerate(zip(todo, probs, strict=True)):
+            res = pick_curve(ctrl[k], prob, cor, grid, occ, check_spacing)
+            out[i] = dataclasses.replace(res, compile_s=compile_s / len(todo))
+    return [out[i] for i in range(len(grids))]
+
+
+def _first_passing(candidates, occ, check_spacing, max_turning):
+    """``(index, points, metrics)`` of the first candidate ``(points or None, why)`` that
+    meets no blocked cube and turns at most ``max_turning``; ``(None, None, reasons)``."""
+    reasons = []
+    for w, (pts, why) in enumerate(candidates):
+        if pts is not None and why is None:
+            why = check_trajectory(pts, occ, spacing=check_spacing)
+        if why is None:
+            after = trajectory_metrics(pts)
+            if after["total_turning_deg"] <= max_turning + 1e-6:
+                return w, pts, after
+            why = f"total turning {after['total_turning_deg']:.3f} deg > grid path's {max_turning:.3f} deg"
+        reasons.append(f"curve {w}: {why}")
+    return None, None, reasons
+
+
+def pick_curve(ctrl, prob, cor, grid: np.ndarray, occ: np.ndarray, check_spacing: float):
+    """The first curve that passes the checks: the weightings' splines (``ctrl float[W, N,
+    3]``, smoothest first; each finite with every span in its box), then the grid path with
+    its corners rounded (:func:`~.rounding.round_corners`, turning exactly as much); each
+    must meet no blocked cube (:func:`check_trajectory`, exact segments and dense samples)
+    and turn at most as much as the grid path. Else the grid path, with why each failed."""
+    # deferred: the spline's sampling lives beside its solver (JAX)
+    from .spline import sample_spline
+
+    grid_f = grid.astype(np.float64)
+    before = trajectory_metrics(grid_f)
+    candidates = []
+    for c in ctrl:
+        if not np.all(np.isfinite(c[: prob.n])):
+            candidates.append((None, "non-finite control points"))
+            continue
+        bad = hull_in_corridor(c, prob.n, prob.spans_box, cor.lo, cor.hi)
+        why = None if bad is None else f"span {bad} leaves its corridor box"
+        candidates.append((sample_spline(c, prob.n), why))
+    candidates.append((round_corners(grid, occ, check_spacing=check_spacing)[0], None))
+    w, pts, after = _first_passing(candidates, occ, check_spacing, before["total_turning_deg"])
+    extras = {"boxes": len(cor.lo), "spans": prob.n - 3}
+    if w is None:
+        free = check_trajectory(grid_f, occ, spacing=check_spacing) is None
         return SmoothResult(
             trajectory=grid_f,
             grid_path=grid,
             smoothed=False,
-            collision_free=True,
-            message="the grid path is straight and collision-free; returned as it is",
+            collision_free=free,
+            message=f"every curve failed its check (first: {after[0]}); returned the grid path",
             before=before,
             after=dict(before),
-            runtime_s=time.perf_counter() - t_start,
+            extras={**extras, "rejected": after},
         )
-
-    from .optimise import run_optimiser  # JAX: only when a path is optimised
-
-    run = run_optimiser(grid, occ, before["length"], settings)
-    chosen, reasons = pick_checkpoint(
-        run.snaps,
-        run.checkpoint_iterations,
-        grid_f,
-        occ,
-        before["total_turning_deg"],
-        simplify_tol=simplify_tol,
-        check_spacing=check_spacing,
+    kind = (
+        f"a B-spline in a corridor of {len(cor.lo)} boxes (weighting {w + 1} of {len(ctrl)})"
+        if w < len(ctrl)
+        else "its corners rounded (the corridor's splines turned more than the grid path)"
     )
-    traj, it, smoothed, free, message = _outcome(
-        chosen, reasons, run.checkpoint_iterations[-1], grid_f, grid_why
-    )
-    total = time.perf_counter() - t_start
     return SmoothResult(
-        trajectory=traj,
+        trajectory=pts,
         grid_path=grid,
-        smoothed=smoothed,
-        collision_free=free,
-        message=message,
+        smoothed=True,
+        collision_free=True,
+        message=f"smoothed: {kind}; verified collision-free, turning no more than the grid path",
         before=before,
-        after=trajectory_metrics(traj),
-        runtime_s=max(0.0, total - run.compile_s),
-        compile_s=run.compile_s,
-        iterations=it,
-        extras={
-            "n_points": run.n_points,
-            "bucket": run.bucket,
-            "final_loss": float(run.losses[-1]),
-            "rejected_checkpoints": reasons,
-        },
+        after=after,
+        iterations=1,
+        extras={**extras, "curve": "spline" if w < len(ctrl) else "rounded", "weighting": w},
     )
-
-
-def _outcome(
-    chosen: tuple[np.ndarray, int] | None,  # (float64[M, 3], iteration) from pick_checkpoint
-    reasons: list[str],  # why later checkpoints were rejected, latest first
-    last_iteration: int,  # the iteration of the last checkpoint
-    grid_f: np.ndarray,  # float64[K, 3] the grid path
-    grid_why: str | None,  # check_trajectory of the grid path
-) -> tuple[np.ndarray, int, bool, bool, str]:
-    """``(trajectory, iterations, smoothed, collision_free, message)`` of a smoothing run."""
-    grid_note = "" if grid_why is None else f"; the grid path itself collides: {grid_why}"
-    if chosen is not None:
-        traj, it = chosen
-        if it == last_iteration:
-            message = f"smoothed in {it} iterations, verified collision-free{grid_note}"
-        else:
-            message = (
-                f"smoothed, verified collision-free; used the checkpoint at iteration {it} "
-                f"(later: {reasons[0]}){grid_note}"
-            )
-        return traj, it, True, True, message
-    free = grid_why is None
-    message = (
-        f"smoothing rejected at all {len(reasons)} checkpoints (latest, {reasons[0]}); "
-        "returned the grid path"
-    ) + (", which is collision-free" if free else grid_note)
-    return grid_f, 0, False, free, message

@@ -1,5 +1,5 @@
-"""The optimiser's options and their check, without JAX (``import tgaco_jax`` stays light;
-the optimiser itself, :mod:`.optimise`, is imported when a path is smoothed)."""
+"""The smoother's options and their check, without JAX (``import tgaco_jax`` stays light;
+the solver itself, :mod:`.spline`, is imported when a path is smoothed)."""
 
 from __future__ import annotations
 
@@ -10,42 +10,47 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["METHODS", "OptimiserSettings", "check_settings"]
+__all__ = ["SplineSettings", "check_settings", "CANDIDATE_SCALES"]
 
-METHODS: tuple[str, ...] = ("lbfgs", "adam")
-
-
-class OptimiserSettings(NamedTuple):
-    """The optimiser's options, as :func:`~tgaco_jax.smooth.smooth` takes them (see there)."""
-
-    method: str  # "lbfgs" or "adam"
-    iterations: int  # static: a new value compiles once more
-    samples_per_step: int  # static: points per grid step of the initial polyline
-    learning_rate: float  # Adam's peak step size (cells)
-    weights: tuple[float, float, float, float]  # w_length, w_curvature, w_spacing, w_clearance
-    margin: float  # cells, in [0, 0.5]
-    adam_eps: float  # Adam's ε
+#: The weight sets tried for a path, smoothest first: the jerk and acceleration weights
+#: times each factor (a curve that turns more than its grid path is replaced by the next,
+#: tauter one).
+CANDIDATE_SCALES: tuple[float, ...] = (1.0, 0.25, 1.0 / 16, 1.0 / 64)
 
 
-def check_settings(s: OptimiserSettings) -> None:
+class SplineSettings(NamedTuple):
+    """The smoother's options, as :func:`~tgaco_jax.smooth.smooth` takes them (see there)."""
+
+    iterations: int  # the projected optimiser's iterations (static: a new value compiles)
+    weights: tuple[float, float, float]  # w_length, w_curvature, w_clearance
+    margin: float  # the corridor's distance from blocked cubes, cells, in [0, 0.5)
+    clearance: float  # the distance the clearance term asks for, cells, >= 0
+    grow: int  # layers of cells a corridor box may grow by on each face
+    spans_per_cell: float  # spline spans per cell of path length
+
+
+def _number(name: str, v, lo: float, hi: float, *, open_hi: bool = False) -> None:
+    ok = isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
+    ok = ok and math.isfinite(float(v)) and lo <= float(v) and (
+        float(v) < hi if open_hi else float(v) <= hi
+    )
+    if not ok:
+        bound = f"[{lo:g}, {hi:g})" if open_hi else f"[{lo:g}, {hi:g}]"
+        raise InputError(f"{name} must be a number in {bound}, got {v!r}")
+
+
+def check_settings(s: SplineSettings) -> None:
     """Raise a one-line ``ValueError`` for the first bad option of ``s``."""
-    if s.method not in METHODS:
-        raise InputError(f"unknown method {s.method!r}; allowed: {', '.join(METHODS)}")
     it = s.iterations
     if isinstance(it, bool) or not isinstance(it, int | np.integer) or not 1 <= it <= 100_000:
         raise InputError(f"iterations must be an integer from 1 to 100000, got {it!r}")
-    if int(s.samples_per_step) < 1:
-        raise InputError(f"samples_per_step must be >= 1, got {s.samples_per_step}")
-    if not 0.0 <= s.margin <= 0.5:
-        raise InputError(f"margin must be in [0, 0.5], got {s.margin}")
-    w_length, w_curvature, w_spacing, w_clearance = s.weights
-    for name, v in (
-        ("w_length", w_length),
-        ("w_spacing", w_spacing),
-        ("w_curvature", w_curvature),
-        ("w_clearance", w_clearance),
-    ):
-        if not (math.isfinite(v) and v >= 0):
-            raise InputError(f"{name} must be a finite number >= 0, got {v}")
-    if not (math.isfinite(s.learning_rate) and s.learning_rate > 0):
-        raise InputError(f"learning_rate must be > 0, got {s.learning_rate}")
+    for name, v in zip(("w_length", "w_curvature", "w_clearance"), s.weights, strict=True):
+        _number(name, v, 0.0, 1e6)
+    if float(s.weights[0]) + float(s.weights[1]) == 0.0:
+        raise InputError("w_length and w_curvature cannot both be 0 (nothing to minimise)")
+    _number("margin", s.margin, 0.0, 0.5, open_hi=True)
+    _number("clearance", s.clearance, 0.0, 10.0)
+    g = s.grow
+    if isinstance(g, bool) or not isinstance(g, int | np.integer) or not 0 <= g <= 64:
+        raise InputError(f"grow must be an integer from 0 to 64, got {g!r}")
+    _number("spans_per_cell", s.spans_per_cell, 0.25, 8.0)

@@ -29,13 +29,17 @@ it adds nothing to ``J``.
 
 from __future__ import annotations
 
+import time
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..cache import ProgramCache
 from .corridor import Corridor
+
+_COMPILED = ProgramCache()
 
 __all__ = [
     "SplineProblem",
@@ -120,9 +124,11 @@ def _energy(P, w):
     return w[0] * jnp.sum(d3**2) + w[1] * jnp.sum(d2**2) + w[2] * jnp.sum(d1**2)
 
 
-def _clearance(P, dist, w_clear, want):
-    """``w_clear · Σ max(0, want − d(P_k))²``, ``d`` read trilinearly from ``dist``."""
-    d = jax.scipy.ndimage.map_coordinates(dist, [P[:, 0], P[:, 1], P[:, 2]], order=1, mode="nearest")
+def _clearance(P, dist, origin, w_clear, want):
+    """``w_clear · Σ max(0, want − d(P_k))²``, ``d`` read trilinearly from ``dist`` (whose
+    point ``i`` is the map's ``origin + i``)."""
+    q = P - origin
+    d = jax.scipy.ndimage.map_coordinates(dist, [q[:, 0], q[:, 1], q[:, 2]], order=1, mode="nearest")
     return w_clear * jnp.sum(jnp.maximum(0.0, want - d) ** 2)
 
 
@@ -132,11 +138,11 @@ def _lipschitz(w, w_clear):
     return 2.0 * (64.0 * w[0] + 16.0 * w[1] + 4.0 * w[2] + 2.0 * w_clear)
 
 
-def _solve(lo, hi, init, dist, w, w_clear, want, iters: int):
+def _solve(lo, hi, init, dist, origin, w, w_clear, want, iters: int):
     """FISTA with gradient restarts on one padded problem; returns the control points."""
 
     def f(P):
-        return _energy(P, w) + _clearance(P, dist, w_clear, want)
+        return _energy(P, w) + _clearance(P, dist, origin, w_clear, want)
 
     grad = jax.grad(f)
     step = 1.0 / _lipschitz(w, w_clear)
@@ -154,30 +160,39 @@ def _solve(lo, hi, init, dist, w, w_clear, want, iters: int):
     return jax.lax.fori_loop(0, iters, body, (x0, x0, jnp.float32(1.0)))[0]
 
 
+_per_weights = jax.vmap(_solve, (None, None, None, None, None, 0, None, None, None))
 _solve_batch = jax.jit(
-    jax.vmap(jax.vmap(_solve, (None, None, None, None, 0, None, None, None)),
-             (0, 0, 0, None, None, None, None, None)),
-    static_argnums=7,
+    jax.vmap(_per_weights, (0, 0, 0, None, None, None, None, None, None)), static_argnums=8
 )
 
 
-def solve_many(probs, dist, weights, w_clear: float, want: float, iters: int):
+def solve_many(probs, window, weights, w_clear: float, want: float, iters: int):
     """The control points of every problem for every weight set, in one compiled call:
-    ``float32[P, W, N, 3]`` (``P`` problems padded to one bucket ``N``, ``W`` weight sets
-    ``(w_jerk, w_acc, w_vel)``)."""
+    ``(float64[P, W, N, 3], compile_s)`` (``P`` problems padded to one bucket ``N``, ``W``
+    weight sets ``(w_jerk, w_acc, w_vel)``; ``window = (dist, origin)`` from
+    :func:`~.corridor.clearance_window`). One compilation per (P, N, W, window shape,
+    iterations)."""
     size = bucket_size(max(p.n for p in probs))
     lo, hi, init = (np.stack(a) for a in zip(*(_padded(p, size) for p in probs), strict=True))
-    out = _solve_batch(
+    dist, origin = window
+    args = (
         jnp.asarray(lo),
         jnp.asarray(hi),
         jnp.asarray(init),
         jnp.asarray(dist, jnp.float32),
+        jnp.asarray(origin, jnp.float32),
         jnp.asarray(weights, jnp.float32),
         jnp.float32(w_clear),
         jnp.float32(want),
-        int(iters),
     )
-    return np.asarray(out, np.float64)
+    key = (tuple(a.shape for a in args), int(iters))
+    exe, compile_s = _COMPILED.get(key), 0.0
+    if exe is None:
+        t0 = time.perf_counter()
+        exe = _solve_batch.lower(*args, int(iters)).compile()
+        compile_s = time.perf_counter() - t0
+        _COMPILED.put(key, exe)
+    return np.asarray(exe(*args), np.float64), compile_s
 
 
 def sample_spline(ctrl: np.ndarray, n: int, per_span: int = 8) -> np.ndarray:

@@ -6,11 +6,9 @@ blocked cell is the *closed* unit cube ``[c − 0.5, c + 0.5]³`` around its int
 
 Verification (:func:`check_trajectory`): every segment of the returned polyline is tested
 *exactly* against the closed cubes of the cells it can reach (slab method), and the polyline
-is also sampled densely (spacing ≤ 0.02 cell) with an exact point-in-closed-cube test. The
-optimiser keeps 4 checkpoints; :func:`pick_checkpoint` returns the latest one that is
-collision-free and does not increase the total turning (after a Ramer–Douglas–Peucker pass
-with a tiny tolerance that removes float32 noise from straight stretches), else nothing, and
-:func:`~tgaco_jax.smooth.smooth` returns the grid path (``smoothed=False``).
+is also sampled densely (spacing ≤ 0.02 cell) with an exact point-in-closed-cube test; it
+knows nothing of how the curve was made. :func:`hull_in_corridor` checks the construction
+itself: every span's control points in its corridor box.
 
 Metrics of a polyline (:func:`trajectory_metrics`):
 
@@ -41,7 +39,7 @@ __all__ = [
     "trajectory_metrics",
     "check_trajectory",
     "validate_grid_path",
-    "pick_checkpoint",
+    "hull_in_corridor",
 ]
 
 # The 8 offsets {0, 1}³: a point is within 0.5 (per axis) of at most 2 cells per axis.
@@ -216,44 +214,7 @@ def check_trajectory(
 
 
 # ----------------------------------------------------------------------------------------
-# Post-processing
-# ----------------------------------------------------------------------------------------
-
-
-def _simplify(points: np.ndarray, tol: float) -> np.ndarray:
-    """Ramer–Douglas–Peucker: drop vertices within ``tol`` of the chord (removes float noise).
-
-    Dropping vertices of a polyline never increases its total turning (the new segment's
-    direction lies on the arc between the old ones), and the result is verified afterwards.
-    """
-    p = _dedupe(points)
-    n = len(p)
-    if n <= 2 or tol <= 0:
-        return p
-    keep = np.zeros(n, bool)
-    keep[0] = keep[-1] = True
-    stack = [(0, n - 1)]
-    while stack:
-        i, j = stack.pop()
-        if j <= i + 1:
-            continue
-        a, b = p[i], p[j]
-        ab = b - a
-        q = p[i + 1 : j] - a
-        denom = float(ab @ ab)
-        t = np.clip(q @ ab / denom, 0.0, 1.0) if denom > 0 else np.zeros(len(q))
-        dist = np.linalg.norm(q - t[:, None] * ab, axis=1)
-        k = int(np.argmax(dist))
-        if dist[k] > tol:
-            m = i + 1 + k
-            keep[m] = True
-            stack.append((i, m))
-            stack.append((m, j))
-    return p[keep]
-
-
-# ----------------------------------------------------------------------------------------
-# The grid path and the checkpoints
+# The grid path's check and the corridor's
 # ----------------------------------------------------------------------------------------
 
 
@@ -284,47 +245,12 @@ def validate_grid_path(path: ArrayLike, occ: np.ndarray, rule: str) -> np.ndarra
     return p.astype(np.int64)
 
 
-def pick_checkpoint(
-    snaps: np.ndarray,  # float64[C, N, 3] the optimiser's checkpoints, earliest first
-    checkpoint_iterations: list[int],  # [C] the iteration behind each checkpoint
-    grid_f: np.ndarray,  # float64[K, 3] the grid path
-    occ: np.ndarray,  # bool[X, Y, Z]
-    max_turning_deg: float,
-    *,
-    simplify_tol: float,
-    check_spacing: float,
-) -> tuple[tuple[np.ndarray, int] | None, list[str]]:
-    """The latest checkpoint that is verified and does not turn more, and why later ones failed.
-
-    Each checkpoint, latest first (one per distinct iteration), gets the exact endpoints of
-    ``grid_f``, is simplified (:func:`_simplify` with ``simplify_tol``), then must pass
-    :func:`check_trajectory` (at ``check_spacing``) and turn at most ``max_turning_deg`` in
-    total. Returns ``((trajectory float64[M, 3], iteration), reasons)`` for the first one that
-    passes, or ``(None, reasons)``; ``reasons`` holds one line per rejected checkpoint.
-    """
-    reasons: list[str] = []
-    seen: set[int] = set()
-    for c in reversed(range(len(checkpoint_iterations))):
-        it = checkpoint_iterations[c]
-        if it in seen:
-            continue
-        seen.add(it)
-        traj = snaps[c].copy()
-        traj[0], traj[-1] = grid_f[0], grid_f[-1]  # exact endpoints
-        if not np.all(np.isfinite(traj)):
-            reasons.append(f"iteration {it}: non-finite points")
-            continue
-        traj = _simplify(traj, simplify_tol)
-        why = check_trajectory(traj, occ, spacing=check_spacing)
-        if why is not None:
-            reasons.append(f"iteration {it}: {why}")
-            continue
-        turning = trajectory_metrics(traj)["total_turning_deg"]
-        if turning > max_turning_deg:
-            reasons.append(
-                f"iteration {it}: total turning {turning:.3f} deg > grid path's "
-                f"{max_turning_deg:.3f} deg"
-            )
-            continue
-        return (traj, it), reasons
-    return None, reasons
+def hull_in_corridor(ctrl: np.ndarray, n: int, spans_box: np.ndarray, lo, hi, tol=1e-5):
+    """The first span whose four control points leave its box (``None``: every span's are
+    in it, so by the convex-hull property the whole curve is inside the corridor)."""
+    P = np.asarray(ctrl[:n])
+    for s, b in enumerate(spans_box):
+        q = P[s : s + 4]
+        if np.any(q < lo[b] - tol) or np.any(q > hi[b] + tol):
+            return s
+    return None
