@@ -1,7 +1,7 @@
 """Tests of tgaco_jax.smooth: smoothed trajectories are verified, never turn more, and fail loudly.
 
-Every map here is 10×10×10 and every path fits one length bucket, so the optimiser compiles
-once for the whole file. Grid paths come from a small BFS over ``world.legal_move_mask``
+Every map here is 10×10×10 and most paths fit one spline bucket and clearance window, so the
+solver compiles a few times for the whole file. Grid paths come from a small BFS over ``world.legal_move_mask``
 (independent of the project's planners).
 """
 
@@ -19,7 +19,9 @@ from hypothesis import strategies as st
 from tgaco_jax.metrics import check_path
 from tgaco_jax.smooth import (
     check_trajectory,
+    corridor,
     smooth,
+    smooth_many,
     trajectory_metrics,
     write_trajectory_csv,
 )
@@ -104,7 +106,8 @@ def assert_safe(result, occ: np.ndarray) -> None:
     np.testing.assert_array_equal(t[-1], result.grid_path[-1])
     if result.collision_free:
         assert not dense_collides(occ, t)
-    assert result.after["total_turning_deg"] <= result.before["total_turning_deg"]
+    # never more turning than the grid path (1e-9 degrees: float rounding of the sum)
+    assert result.after["total_turning_deg"] <= result.before["total_turning_deg"] + 1e-9
     assert total_turning_deg(t) <= total_turning_deg(result.grid_path.astype(float)) + 1e-6
     if not result.smoothed:
         np.testing.assert_array_equal(t, result.grid_path.astype(float))
@@ -139,7 +142,7 @@ def test_random_maps_are_usually_smoothed():
         assert_safe(r, occ)
         tried += 1
         used += r.smoothed
-        if r.smoothed:
+        if r.smoothed and r.extras["curve"] == "spline":  # a rounded one turns as much
             assert r.after["total_turning_deg"] < r.before["total_turning_deg"]
     assert tried >= 6 and used >= tried - 1
 
@@ -205,57 +208,53 @@ def test_metrics_of_a_grid_path_are_hand_checked():
     assert trajectory_metrics(straight)["total_turning_deg"] == 0.0  # exact, no acos noise
 
 
-def test_fallback_returns_the_grid_path_and_says_why():
-    """Without a clearance term the taut string cuts an obstacle; the grid path comes back."""
-    occ = np.zeros(SHAPE, bool)
-    occ[4, 0:7, :] = True  # a wall with a gap at y >= 7
-    path = bfs_path(occ, (1, 1, 4), (8, 1, 4))
-    r = smooth(path, occ, w_clearance=0.0, w_curvature=0.0)
-    assert not r.smoothed
-    assert r.collision_free
-    assert "returned the grid path" in r.message
-    np.testing.assert_array_equal(r.trajectory, path.astype(float))
-    assert r.after == r.before
-    # the same map with the clearance term is smoothed safely, without recompiling
-    r2 = smooth(path, occ)
-    assert r2.smoothed and r2.compile_s == 0.0
-    assert_safe(r2, occ)
-
-
-def test_loose_rule_grid_path_that_grazes_a_cube_is_reported():
-    """Under 'sides' a 3D diagonal step may touch a blocked cube's corner; that is said."""
+def test_a_path_that_grazes_a_cube_has_no_corridor_and_is_returned_as_it_is():
+    """Under 'sides' a 3D diagonal step may touch a blocked cube's edge: no free box holds the
+    step, so there is no corridor; the grid path comes back, and the message says why."""
     occ = np.zeros(SHAPE, bool)
     occ[3, 3, 2] = True  # edge neighbour of the step (2,2,2) -> (3,3,3)
-    path = np.array([[0, 0, 0], [1, 1, 1], [2, 2, 2], [3, 3, 3], [4, 4, 4], [5, 5, 5]])
+    path = np.array([[0, 0, 0], [1, 1, 1], [2, 2, 2], [3, 3, 3], [4, 3, 3], [5, 3, 3]])
     assert check_trajectory(path.astype(float), occ) is not None
     with pytest.raises(ValueError, match="cuts the corner"):
         smooth(path, occ)  # illegal under the default strict rule
     r = smooth(path, occ, rule="sides")
-    assert_safe(r, occ)
-    if r.smoothed:
-        assert r.collision_free and "grid path itself collides" in r.message
-    else:
-        assert not r.collision_free and "collides" in r.message
+    assert not r.smoothed and not r.collision_free
+    assert "no corridor" in r.message and "returned the grid path" in r.message
+    np.testing.assert_array_equal(r.trajectory, path.astype(float))
+    assert corridor(path, occ) is None
 
 
-def test_similar_lengths_share_one_compilation():
-    """Two different paths in the same length bucket and map shape compile once."""
+def test_paths_of_one_size_share_one_compilation():
+    """Two paths of the same spline bucket and clearance window compile once; the weights
+    are data."""
     occ = random_map(3, 0.2)
     p1 = bfs_path(occ, (0, 0, 0), (N - 1, N - 1, N - 1))
     p2 = bfs_path(occ, (0, 0, 1), (N - 1, N - 2, N - 1))
     smooth(p1, occ)
-    r2 = smooth(p2, occ, w_curvature=0.3, margin=0.4)  # weights are data, not constants
-    assert r2.compile_s == 0.0
-    assert r2.extras["bucket"] == 64
+    r2 = smooth(p2, occ, w_curvature=0.3, w_clearance=2.0)
+    assert r2.compile_s == 0.0 and r2.smoothed
+    assert_safe(r2, occ)
 
 
-def test_adam_method_is_verified_too():
-    """The Adam optimiser is an alternative; its results obey the same guarantee."""
-    occ = random_map(5, 0.25)
-    path = bfs_path(occ, (0, 0, 0), (N - 1, N - 1, N - 1))
-    r = smooth(path, occ, method="adam", iterations=100)
-    assert r.collision_free
-    assert_safe(r, occ)
+def test_smooth_many_is_one_call_and_gives_what_smooth_gives():
+    """A batch of paths on one map: one compiled solve, each result verified, and each
+    curve the one smooth() returns for its path alone (up to float32 rounding)."""
+    occ = random_map(11, 0.2)
+    paths = [
+        p
+        for s, g in [((0, 0, 0), (9, 9, 9)), ((0, 1, 0), (9, 9, 8)), ((1, 0, 0), (8, 9, 9))]
+        if (p := bfs_path(occ, s, g)) is not None
+    ]
+    assert len(paths) >= 2
+    many = smooth_many(paths, occ)
+    assert len(many) == len(paths)
+    for p, r in zip(paths, many, strict=True):
+        assert_safe(r, occ)
+        one = smooth(p, occ)
+        assert one.smoothed == r.smoothed
+        if one.trajectory.shape == r.trajectory.shape:
+            np.testing.assert_allclose(one.trajectory, r.trajectory, atol=1e-3)
+    assert smooth_many([], occ) == []
 
 
 # ---------------------------------------------------------------------------------------
@@ -320,9 +319,15 @@ def test_bad_options_are_refused():
     occ = np.zeros(SHAPE, bool)
     path = np.array([[0, 0, 0], [1, 0, 0], [2, 1, 0]])
     with pytest.raises(ValueError, match="margin"):
-        smooth(path, occ, margin=0.7)
-    with pytest.raises(ValueError, match="unknown method"):
-        smooth(path, occ, method="sgd")
+        smooth(path, occ, margin=0.5)
+    with pytest.raises(ValueError, match="grow"):
+        smooth(path, occ, grow=-1)
+    with pytest.raises(ValueError, match="spans_per_cell"):
+        smooth(path, occ, spans_per_cell=0)
+    with pytest.raises(ValueError, match="cannot both be 0"):
+        smooth(path, occ, w_length=0.0, w_curvature=0.0)
+    with pytest.raises(ValueError, match="list of paths"):
+        smooth_many(path, occ)
     with pytest.raises(ValueError, match="unknown corner rule"):
         smooth(path, occ, rule="loose")
 

@@ -507,12 +507,13 @@ def test_smooth_returns_a_verified_timed_trajectory_on_its_geometry(seed, tmp_pa
 
 
 def test_smooth_fallback_grid_path_stops_at_every_turn():
-    """When smoothing falls back to the grid path, the timed trajectory stops at its turns."""
+    """When smoothing falls back to the grid path (a 'sides' path that grazes a blocked
+    cube has no corridor), the timed trajectory stops at its turns."""
     occ = np.zeros((N, N, N), bool)
-    occ[4, 0:7, :] = True  # a wall with a gap at y >= 7 (as in test_smooth.py)
-    path = bfs_path(occ, (1, 1, 4), (8, 1, 4))
-    r = smooth(path, occ, w_clearance=0.0, w_curvature=0.0, v_max=1.0, a_max=1.0)
-    assert not r.smoothed and r.timed is not None and r.timed_check.ok
+    occ[3, 3, 2] = True  # edge neighbour of the step (2,2,2) -> (3,3,3) (as in test_smooth.py)
+    path = np.array([[0, 0, 0], [1, 1, 1], [2, 2, 2], [3, 3, 3], [4, 3, 3], [5, 3, 3]])
+    r = smooth(path, occ, rule="sides", v_max=1.0, a_max=1.0)
+    assert not r.smoothed and r.timed is not None
     turns = turn_deg(path.astype(float))
     assert np.any(turns > 0)
     for cell, angle in zip(path[1:-1], turns, strict=True):

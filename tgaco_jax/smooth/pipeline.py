@@ -272,7 +272,7 @@ def _first_passing(candidates, occ, check_spacing, max_turning):
             why = check_trajectory(pts, occ, spacing=check_spacing)
         if why is None:
             after = trajectory_metrics(pts)
-            if after["total_turning_deg"] <= max_turning + 1e-6:
+            if after["total_turning_deg"] <= max_turning + 1e-9:  # float rounding of the sum
                 return w, pts, after
             why = f"total turning {after['total_turning_deg']:.3f} deg > grid path's {max_turning:.3f} deg"
         reasons.append(f"curve {w}: {why}")

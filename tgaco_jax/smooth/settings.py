@@ -31,8 +31,11 @@ class SplineSettings(NamedTuple):
 
 def _number(name: str, v, lo: float, hi: float, *, open_hi: bool = False) -> None:
     ok = isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
-    ok = ok and math.isfinite(float(v)) and lo <= float(v) and (
-        float(v) < hi if open_hi else float(v) <= hi
+    ok = (
+        ok
+        and math.isfinite(float(v))
+        and lo <= float(v)
+        and (float(v) < hi if open_hi else float(v) <= hi)
     )
     if not ok:
         bound = f"[{lo:g}, {hi:g})" if open_hi else f"[{lo:g}, {hi:g}]"

@@ -128,7 +128,9 @@ def _clearance(P, dist, origin, w_clear, want):
     """``w_clear · Σ max(0, want − d(P_k))²``, ``d`` read trilinearly from ``dist`` (whose
     point ``i`` is the map's ``origin + i``)."""
     q = P - origin
-    d = jax.scipy.ndimage.map_coordinates(dist, [q[:, 0], q[:, 1], q[:, 2]], order=1, mode="nearest")
+    d = jax.scipy.ndimage.map_coordinates(
+        dist, [q[:, 0], q[:, 1], q[:, 2]], order=1, mode="nearest"
+    )
     return w_clear * jnp.sum(jnp.maximum(0.0, want - d) ** 2)
 
 
@@ -197,12 +199,14 @@ def solve_many(probs, window, weights, w_clear: float, want: float, iters: int):
 
 def sample_spline(ctrl: np.ndarray, n: int, per_span: int = 8) -> np.ndarray:
     """Points along the curve of control points ``ctrl[:n]``: ``per_span`` a span plus the
-    end, ``float64[S·per_span + 1, 3]``."""
+    end, ``float64[S·per_span + 1, 3]``; the ends are the start and the goal exactly (the
+    tripled end control points)."""
     P = np.asarray(ctrl[:n], np.float64)
     t = np.arange(per_span) / per_span
     T = np.stack([t**3, t**2, t, np.ones_like(t)], axis=1) @ BASIS  # (per_span, 4)
     spans = n - 3
     idx = np.arange(spans)[:, None] + np.arange(4)[None, :]  # (S, 4)
     pts = np.einsum("tk,skd->std", T, P[idx]).reshape(-1, 3)
-    end = (P[-3] + 4 * P[-2] + P[-1]) / 6.0
-    return np.concatenate([pts, end[None]], axis=0)
+    # C(0) = (P0 + 4 P1 + P2) / 6 is P0 when the three are the start; taken exactly
+    pts[0] = P[0]
+    return np.concatenate([pts, P[-1:]], axis=0)
