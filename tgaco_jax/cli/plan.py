@@ -136,6 +136,11 @@ def _add_output_options(p) -> None:
         metavar="FILE.csv",
         help="with --smooth: write the trajectory as CSV (x,y,z; timed: t,x,y,z,vx,vy,vz,speed)",
     )
+    p.add_argument(
+        "--corridor",
+        action="store_true",
+        help="with --smooth and --plot: draw the trajectory's safe corridor (its free boxes)",
+    )
 
 
 def _plan_rows(res, md, world, cfg, prob, args, smooth_res) -> list[tuple[str, object]]:
@@ -322,6 +327,10 @@ def _check_outputs(args) -> None:
 
     if args.csv and not args.smooth:
         raise InputError("--csv needs --smooth")
+    if args.corridor and not (args.smooth and args.plot):
+        raise InputError(
+            "--corridor needs --smooth and --plot (it draws the trajectory's corridor)"
+        )
     for flag, v in (("--v-max", args.v_max), ("--a-max", args.a_max)):
         if v is not None and not args.smooth:
             raise InputError(f"{flag} needs --smooth (it times the smoothed trajectory)")
@@ -400,7 +409,12 @@ def _plan_plot(res, md, world, smooth_res, args) -> None:
         from ..viz import plot_paths
 
         view = {} if args.view is None else {"view": args.view}
-        plot_paths(world.occupancy, paths, args.plot, layout="panels", **view, **common)
+        boxes = None
+        if args.corridor and smooth_res is not None:
+            boxes = smooth_res.extras.get("corridor")
+        plot_paths(
+            world.occupancy, paths, args.plot, layout="panels", boxes=boxes, **view, **common
+        )
     if args.html:
         # deferred: loads plotly (only for --html)
         from ..viz.html import write_html

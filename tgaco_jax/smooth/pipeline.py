@@ -300,7 +300,11 @@ def pick_curve(ctrl, prob, cor, grid: np.ndarray, occ: np.ndarray, check_spacing
         candidates.append((sample_spline(c, prob.n), why))
     candidates.append((round_corners(grid, occ, check_spacing=check_spacing)[0], None))
     w, pts, after = _first_passing(candidates, occ, check_spacing, before["total_turning_deg"])
-    extras = {"boxes": len(cor.lo), "spans": prob.n - 3}
+    extras = {
+        "boxes": len(cor.lo),
+        "spans": prob.n - 3,
+        "corridor": [cor.lo.tolist(), cor.hi.tolist()],
+    }
     if w is None:
         free = check_trajectory(grid_f, occ, spacing=check_spacing) is None
         return SmoothResult(

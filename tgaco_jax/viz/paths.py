@@ -58,6 +58,7 @@ def plot_paths(
     max_obstacle_points: int = 60000,
     ax=None,
     dpi: int = 120,
+    boxes=None,
 ) -> Figure:
     """A picture of a map and its paths: 3D, or 3D + top view + side view.
 
@@ -87,6 +88,8 @@ def plot_paths(
         or into these three Axes (3D, 2D, 2D) for ``"panels"``; nothing else is drawn, and
         the legend (and a speed colour bar) go inside the (3D) Axes. Default: a new figure.
       dpi: resolution of a new figure.
+      boxes: ``(lo, hi)``, ``float[B, 3]`` each: boxes drawn as thin grey outlines in every
+        view (a smoothed trajectory's safe corridor, ``SmoothResult.extras["corridor"]``).
 
     Returns:
       The Figure (``ax``'s figure when ``ax`` is given).
@@ -110,6 +113,8 @@ def plot_paths(
     speed_norm = make_speed_norm(S)
 
     _draw_obstacles(ax3, occ, max_obstacle_points, elev, azim)
+    if boxes is not None:
+        _draw_boxes(axes, boxes)
     proxies = _draw_paths_3d(ax3, P, T, S, colors, speed_norm)
     ends = endpoints(P, T, start, goal)
     _draw_endpoints_3d(ax3, ends)
@@ -350,3 +355,24 @@ def _frame_3d(ax, occ: np.ndarray, elev: float, azim: float, zoom: float = 1.0) 
     ax.view_init(elev=elev, azim=azim)
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.set_pane_color((0.97, 0.97, 0.97, 1.0))
+
+
+#: The 12 edges of a box as pairs of corners, corners numbered by their (x, y, z) bits.
+_EDGES = [(a, a | 1 << k) for a in range(8) for k in range(3) if not a >> k & 1]
+
+
+def _draw_boxes(axes, boxes) -> None:
+    """Outline each box of ``boxes = (lo, hi)`` in the 3D view and, with panels, as
+    rectangles in the top (x–y) and side (x–z) views."""
+    lo, hi = (np.asarray(b, np.float64).reshape(-1, 3) for b in boxes)
+    if lo.shape != hi.shape:
+        raise InputError(f"boxes: lo and hi must have one shape, got {lo.shape} and {hi.shape}")
+    style = {"color": "0.35", "linewidth": 0.6, "alpha": 0.7}
+    for a, b in zip(lo, hi, strict=True):
+        corners = np.array([[(b if i >> k & 1 else a)[k] for k in range(3)] for i in range(8)])
+        for i, j in _EDGES:
+            axes[0].plot(*corners[[i, j]].T, **style, zorder=2)
+        for ax, (u, v) in zip(axes[1:], [(0, 1), (0, 2)], strict=False):
+            ax.plot(
+                [a[u], b[u], b[u], a[u], a[u]], [a[v], a[v], b[v], b[v], a[v]], **style, zorder=3
+            )
