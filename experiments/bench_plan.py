@@ -5,8 +5,8 @@
 For paper-20, paper-30 and paper-100 with the paper's 50 ants x 50 iterations it reports
 compile seconds, steady run seconds (median over seeds, after compilation), useful
 ant-steps per second (steps of ants still walking), TGACO-plus beside faithful TGACO, A*
-on the same maps, smoothing a paper-100 path as a share of planning time, and the peak
-memory of ``tgaco plan --map paper-100`` (a separate process). The compiled peer of the
+on the same maps, the first run of a new process against its steady, and the peak memory
+of ``tgaco plan --map paper-100`` (a separate process). The compiled peer of the
 same algorithm is ``bench_peer.py``'s.
 """
 
@@ -104,22 +104,6 @@ def main(argv: list[str] | None = None) -> int:
         figs[f"{name}:astar"] = {"steady_s": a_s}
         lines += rows
         print("\n".join(rows), flush=True)
-
-    # smoothing a paper-100 path as a share of planning it
-    from tgaco_jax.smooth import smooth
-
-    md, world = prepare_world("paper-100")
-    res = plan_colony(world, algorithm="tgaco", seed=0)
-    smooth(res.path, world.occupancy)  # compile
-    sm = [smooth(res.path, world.occupancy) for _ in range(3)]
-    sm_s = statistics.median(s.runtime_s for s in sm)
-    figs["smooth"] = {"s": sm_s, "share": sm_s / steady[("paper-100", "tgaco")]}
-    lines += [
-        "",
-        f"Smoothing the paper-100 TGACO path ({len(res.path)} cells, `tgaco_jax.smooth`, steady median of 3): "
-        f"{sm_s:.3f} s = **{100 * sm_s / steady[('paper-100', 'tgaco')]:.1f} %** of its planning time "
-        f"({'collision-free' if all(s.collision_free for s in sm) else 'NOT collision-free'}).",
-    ]
 
     ratios, tmp = [], Path(tempfile.mkdtemp()) / "first.json"
     for name in ("paper-20", "paper-100"):  # new processes, the program from the cache

@@ -16,11 +16,12 @@ In continuous coordinates a box of cells ``lo … hi`` is the free region
 
 from __future__ import annotations
 
+import hashlib
 from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["Corridor", "corridor", "straight_runs"]
+__all__ = ["Corridor", "corridor", "straight_runs", "distance_field", "clearance_window"]
 
 
 class Corridor(NamedTuple):
@@ -124,22 +125,51 @@ def corridor(
     )
 
 
-def clearance_window(occ: np.ndarray, corridors: list[Corridor], want: float):
-    """The distance from the nearest blocked cube (cells; cells outside the map blocked) on a
-    window holding every box of ``corridors`` and ``ceil(want) + 1`` cells around them, its
-    sides rounded up to multiples of 16 (a few sizes compile): ``(dist float32[A, B, C],
-    origin int64[3])``; the window's point ``i`` is the map's ``origin + i``."""
+_FIELDS: dict[str, np.ndarray] = {}  # occupancy digest -> its distance field (a few kept)
+
+
+def _field(occ: np.ndarray) -> np.ndarray:
+    """The distance from each cell centre to the nearest blocked cube, cells (the free
+    space's Euclidean distance transform less 0.5; 0 in blocked cells)."""
     from scipy.ndimage import distance_transform_edt  # scipy: loaded when a path is smoothed
 
+    return np.maximum(distance_transform_edt(~occ) - 0.5, 0.0).astype(np.float32)
+
+
+def distance_field(occ: np.ndarray) -> np.ndarray:
+    """:func:`_field` of the map with one blocked cell around it (outside the map is
+    blocked), ``float32[X + 2, Y + 2, Z + 2]``: computed once per map (a few kept)."""
+    key = hashlib.sha1(np.packbits(occ).tobytes() + repr(occ.shape).encode()).hexdigest()
+    if key not in _FIELDS:
+        if len(_FIELDS) >= 4:
+            _FIELDS.pop(next(iter(_FIELDS)))
+        _FIELDS[key] = _field(np.pad(occ, 1, constant_values=True))
+    return _FIELDS[key]
+
+
+def clearance_window(occ: np.ndarray, corridors: list[Corridor], want: float):
+    """The distance from the nearest blocked cube on a window holding every box of
+    ``corridors`` and ``ceil(want) + 1`` cells around them (exact where the clearance term
+    reads it, below ``want``), its sides rounded up to multiples of 16 (a few sizes compile):
+    ``(dist float32[A, B, C], origin int64[3])``; the window's point ``i`` is the map's
+    ``origin + i``. A window of at least half the map reads :func:`distance_field` (once
+    per map); a smaller one has its own transform (a big map is never transformed whole)."""
     pad = int(np.ceil(want)) + 1
     lo = np.min([c.cells_lo.min(0) for c in corridors], axis=0) - pad
     hi = np.max([c.cells_hi.max(0) for c in corridors], axis=0) + pad
     size = -(-(hi - lo + 1) // 16) * 16
+    a = np.maximum(lo, -1)
+    b = np.minimum(lo + size, np.array(occ.shape) + 1)
+    inner = tuple(slice(x - o, y - o) for x, y, o in zip(a, b, lo, strict=True))
+    if 2 * int(np.prod(size)) >= occ.size:
+        out = np.zeros(tuple(size), np.float32)  # beyond the map's blocked border: 0
+        out[inner] = distance_field(occ)[
+            tuple(slice(x + 1, y + 1) for x, y in zip(a, b, strict=True))
+        ]
+        return out, lo
     sub = np.ones(tuple(size), bool)  # outside the map: blocked
-    a = np.maximum(lo, 0)
-    b = np.minimum(lo + size, occ.shape)
-    sub[tuple(slice(x - o, y - o) for x, y, o in zip(a, b, lo, strict=True))] = occ[
-        tuple(slice(x, y) for x, y in zip(a, b, strict=True))
+    m0, m1 = np.maximum(lo, 0), np.minimum(lo + size, occ.shape)
+    sub[tuple(slice(x - o, y - o) for x, y, o in zip(m0, m1, lo, strict=True))] = occ[
+        tuple(slice(x, y) for x, y in zip(m0, m1, strict=True))
     ]
-    edt = distance_transform_edt(~sub) if sub.any() else np.full(sub.shape, 1e3)
-    return np.maximum(edt - 0.5, 0.0).astype(np.float32), lo
+    return _field(sub), lo

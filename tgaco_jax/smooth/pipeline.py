@@ -264,8 +264,9 @@ def _smooth_grid_paths(
 
 
 def _first_passing(candidates, occ, check_spacing, max_turning):
-    """``(index, points, metrics)`` of the first candidate ``(points or None, why)`` that
-    meets no blocked cube and turns at most ``max_turning``; ``(None, None, reasons)``."""
+    """``(index, points, metrics)`` of the first candidate ``(points or None, why)`` (an
+    iterable, made as it is read) that meets no blocked cube and turns at most
+    ``max_turning``; ``(None, None, reasons)``."""
     reasons = []
     for w, (pts, why) in enumerate(candidates):
         if pts is not None and why is None:
@@ -290,16 +291,17 @@ def pick_curve(ctrl, prob, cor, grid: np.ndarray, occ: np.ndarray, check_spacing
 
     grid_f = grid.astype(np.float64)
     before = trajectory_metrics(grid_f)
-    candidates = []
-    for c in ctrl:
-        if not np.all(np.isfinite(c[: prob.n])):
-            candidates.append((None, "non-finite control points"))
-            continue
-        bad = hull_in_corridor(c, prob.n, prob.spans_box, cor.lo, cor.hi)
-        why = None if bad is None else f"span {bad} leaves its corridor box"
-        candidates.append((sample_spline(c, prob.n), why))
-    candidates.append((round_corners(grid, occ, check_spacing=check_spacing)[0], None))
-    w, pts, after = _first_passing(candidates, occ, check_spacing, before["total_turning_deg"])
+
+    def candidates():
+        for c in ctrl:
+            if not np.all(np.isfinite(c[: prob.n])):
+                yield None, "non-finite control points"
+                continue
+            bad = hull_in_corridor(c, prob.n, prob.spans_box, cor.lo, cor.hi)
+            yield sample_spline(c, prob.n), None if bad is None else f"span {bad} leaves its box"
+        yield round_corners(grid, occ, check_spacing=check_spacing)[0], None
+
+    w, pts, after = _first_passing(candidates(), occ, check_spacing, before["total_turning_deg"])
     extras = {
         "boxes": len(cor.lo),
         "spans": prob.n - 3,
