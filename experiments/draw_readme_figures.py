@@ -42,7 +42,8 @@ def generators() -> Path:
 
 
 def timed_plan() -> Path:
-    """TGACO-plus on walls-30, smoothed and timed (v_max 2, a_max 1): the three panels."""
+    """TGACO-plus on walls-30, smoothed and timed (v_max 2, a_max 1), with its corridor:
+    the three panels."""
     md = tj.load_map("walls-30")
     res = tj.plan(md, algorithm="tgaco-plus", seed=0)
     sm = tj.smooth(res.path, md.occupancy, v_max=2.0, a_max=1.0)
@@ -57,6 +58,7 @@ def timed_plan() -> Path:
         title=f"tgaco-plus on walls-30, smoothed and timed: {sm.timed.duration:.1f} s",
         layout="panels",
         view=(35.0, -110.0),
+        boxes=sm.extras.get("corridor"),
     )
     return save_figure(fig, OUT / "plan_walls30.png")
 
