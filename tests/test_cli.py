@@ -107,7 +107,10 @@ def test_smooth_prints_before_after_and_writes_a_checked_csv(tmp_path, capsys):
     traj = np.loadtxt(f, delimiter=",", skiprows=1)
     assert f.read_text().splitlines()[0] == "x,y,z" and traj.shape[1] == 3
     assert check_trajectory(traj, load_map("paper-20").occupancy) is None
-    assert json.loads(j.read_text())["smoothing"]["collision_free"] is True
+    smoothing = json.loads(j.read_text())["smoothing"]
+    assert smoothing["collision_free"] is True and smoothing["smoothed"] is True
+    lo, hi = (np.array(v) for v in smoothing["extras"]["corridor"])
+    assert lo.shape == hi.shape and lo.shape[1] == 3 and np.all(lo < hi)
 
 
 def test_maps_lists_and_exports(tmp_path, capsys):
@@ -168,6 +171,7 @@ def _bad_files(tmp_path):
         ("toml_key", "gamma"),
         ("toml_value", "n_ants"),
         ("csv_without_smooth", "--csv needs --smooth"),
+        ("corridor_without_plot", "--corridor needs --smooth and --plot"),
         ("huge_seed", "2**32"),
         ("json_folder", "is a folder"),
     ],
@@ -192,6 +196,7 @@ def test_bad_input_gives_one_line_on_stderr_and_exit_code_2(tmp_path, capsys, ca
         "toml_key": ["plan", "--config", str(t)],
         "toml_value": ["plan", "--config", str(t2)],
         "csv_without_smooth": ["plan", "--csv", str(tmp_path / "x.csv")],
+        "corridor_without_plot": ["plan", "--smooth", "--corridor"],
         "huge_seed": ["plan", "--seed", str(10**20)],
         "json_folder": ["plan", "--algorithm", "astar", "--json", str(tmp_path)],
     }[case]

@@ -156,6 +156,26 @@ def test_plot_paths_panels_have_three_axes(tmp_path):
     png_size(f)
 
 
+def test_plot_paths_draws_boxes_in_every_view():
+    """boxes=(lo, hi): 12 edges a box in 3D, its rectangle in the top (x–y) and side (x–z)
+    views; mismatched corners are refused."""
+    lo, hi = (
+        np.array([[0.0, 1.0, 2.0], [3.0, 3.0, 0.0]]),
+        np.array([[2.0, 4.0, 3.0], [5.0, 6.0, 1.0]]),
+    )
+    bare = plot_paths(small_map(), {"a": PATH}, layout="panels")
+    fig = plot_paths(small_map(), {"a": PATH}, layout="panels", boxes=(lo, hi))
+    counts = [
+        len(a.get_lines()) - len(b.get_lines()) for a, b in zip(fig.axes, bare.axes, strict=True)
+    ]
+    assert counts == [24, 2, 2]
+    top = fig.axes[1].get_lines()
+    rect = np.array([[0, 1], [2, 1], [2, 4], [0, 4], [0, 1]], float)
+    assert any(np.array_equal(ln.get_xydata(), rect) for ln in top)
+    with pytest.raises(InputError, match="one shape"):
+        plot_paths(small_map(), {"a": PATH}, boxes=(lo, hi[:1]))
+
+
 def test_plot_paths_panels_into_given_axes():
     fig = new_figure()
     axes = (fig.add_subplot(131, projection="3d"), fig.add_subplot(132), fig.add_subplot(133))

@@ -259,7 +259,8 @@ def _smooth_grid_paths(
         )
         for k, ((i, grid, cor), prob) in enumerate(zip(todo, probs, strict=True)):
             res = pick_curve(ctrl[k], prob, cor, grid, occ, check_spacing)
-            out[i] = dataclasses.replace(res, compile_s=compile_s / len(todo))
+            iters = settings.iterations if res.extras.get("curve") == "spline" else 0
+            out[i] = dataclasses.replace(res, compile_s=compile_s / len(todo), iterations=iters)
     return [out[i] for i in range(len(grids))]
 
 
@@ -332,6 +333,5 @@ def pick_curve(ctrl, prob, cor, grid: np.ndarray, occ: np.ndarray, check_spacing
         message=f"smoothed: {kind}; verified collision-free, turning no more than the grid path",
         before=before,
         after=after,
-        iterations=1,
         extras={**extras, "curve": "spline" if w < len(ctrl) else "rounded", "weighting": w},
     )

@@ -25,7 +25,7 @@ class SmoothResult:
       trajectory: ``float[M, 3]`` the polyline to fly, from start to goal (the grid path as
         floats when smoothing was not used).
       grid_path: ``int[K, 3]`` the input grid path.
-      smoothed: whether ``trajectory`` is the optimised polyline (``False``: the grid path).
+      smoothed: whether ``trajectory`` is a smoothed curve (``False``: the grid path).
       collision_free: whether ``trajectory`` passed :func:`~tgaco_jax.smooth.check_trajectory`.
       message: what happened, in one line (why smoothing fell back, whether the grid path
         itself collides under the continuous model).
@@ -34,9 +34,10 @@ class SmoothResult:
         ``duration_s``, its duration in seconds.
       runtime_s: wall time of the call without compilation, seconds.
       compile_s: tracing + XLA compilation time, seconds (0 when the program was cached).
-      iterations: the optimiser iterations behind ``trajectory`` (0 for the grid path).
-      extras: ``n_points`` (optimised points), ``bucket`` (padded size), ``final_loss``,
-        ``rejected_checkpoints`` (why later checkpoints were not used).
+      iterations: the solver's iterations behind a spline ``trajectory`` (0 otherwise).
+      extras: ``boxes`` (the corridor's), ``spans`` (the spline's), ``corridor`` (``[lo,
+        hi]``, each box's corners), ``curve`` (``"spline"`` or ``"rounded"``), ``weighting``
+        (which of the weightings passed), ``rejected`` (why every curve failed, when all did).
       timed: the :class:`~tgaco_jax.smooth.timing.TimedTrajectory` of ``trajectory`` when
         :func:`~tgaco_jax.smooth.smooth` was given ``v_max`` and ``a_max``, else ``None``.
       timed_check: what :func:`~tgaco_jax.smooth.timing_check.check_timed_trajectory` measured on
