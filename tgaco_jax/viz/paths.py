@@ -95,14 +95,7 @@ def plot_paths(
       The Figure (``ax``'s figure when ``ax`` is given).
     """
     occ = as_occupancy(occupancy)
-    if layout not in LAYOUTS:
-        raise InputError(f"plot_paths: layout must be one of {', '.join(LAYOUTS)}, got {layout!r}")
-    elev, azim = check_view(view)
-    dpi = check_dpi(dpi)
-    if isinstance(max_obstacle_points, bool) or not isinstance(max_obstacle_points, int):
-        raise InputError(f"max_obstacle_points must be an integer, got {max_obstacle_points!r}")
-    if max_obstacle_points < 0:
-        raise InputError(f"max_obstacle_points must be >= 0, got {max_obstacle_points}")
+    elev, azim, dpi = _checked_options(layout, view, dpi, max_obstacle_points)
     P, T, S = check_paths(occ, paths, trajectories, speeds)
     check_file(file)
 
@@ -128,6 +121,18 @@ def plot_paths(
     if own and layout == "3d":
         fig.subplots_adjust(left=0.0, right=0.97, bottom=0.03, top=0.93)
     return finish(fig, file)
+
+
+def _checked_options(layout: str, view, dpi, max_obstacle_points) -> tuple[float, float, int]:
+    """``(elevation, azimuth, dpi)`` of :func:`plot_paths`'s options, or an InputError."""
+    if layout not in LAYOUTS:
+        raise InputError(f"plot_paths: layout must be one of {', '.join(LAYOUTS)}, got {layout!r}")
+    elev, azim = check_view(view)
+    if isinstance(max_obstacle_points, bool) or not isinstance(max_obstacle_points, int):
+        raise InputError(f"max_obstacle_points must be an integer, got {max_obstacle_points!r}")
+    if max_obstacle_points < 0:
+        raise InputError(f"max_obstacle_points must be >= 0, got {max_obstacle_points}")
+    return elev, azim, check_dpi(dpi)
 
 
 def _paths_axes(ax, layout: str, shape, dpi: int):
