@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 import tgaco_jax as tj
 from tgaco_jax.engine import colony as C
 from tgaco_jax.params import resolve
-from tgaco_jax.sizes import RATIO, cell_class, size_of, step_class
+from tgaco_jax.sizes import BIG_ANCHOR, RATIO, cell_class, size_of, step_class
 from tgaco_jax.world import make_world
 
 #: the three shapes of the issue: 8,000, 8,778 and 9,072 cells, within 15 % of each other
@@ -27,6 +27,12 @@ def test_hand_checked_classes():
     assert [size_of(s) for s in SHAPES] == [(9408, 254)] * 3
     assert size_of((100, 100, 100)) == (1_019_584, 1208)  # 1.25**62 = 1,019,545
     assert size_of((1, 1, 1)) == (32, 39)
+    # beyond 4 M cells the classes are 3.125 % apart, from the first 1.25 class above 2**22
+    # (1.25**69 = 4,861,754): the 62 M-cell level pads by 0.5 %, its stack by 1.2 %
+    assert BIG_ANCHOR == 4_861_760
+    big = size_of((389, 313, 511))
+    assert big.cells == 32 * math.ceil(math.ceil(4_861_760 * 1.03125**83) / 32)
+    assert 1.0 < big.cells / (389 * 313 * 511) < 1.03125 and 4852 <= big.steps < 4852 * 1.03125
     # an elongated map of the class needs a longer stack: a later step class
     assert size_of((80, 10, 10)).steps == math.ceil(12 * 9408 ** (1 / 3) * RATIO**3)
 

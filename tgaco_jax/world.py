@@ -40,6 +40,7 @@ from .grid import (
 )
 from .memory import available_bytes, check_memory
 from .schema import INT_PATTERN
+from .sizes import zeros_in_class
 
 __all__ = [
     # the grid geometry, re-exported from tgaco_jax.grid where it lives
@@ -311,7 +312,9 @@ def legal_move_mask(occupancy: np.ndarray, rule: str = "strict") -> np.ndarray:
     check_rule(rule)
     X, Y, Z = occ.shape
     free = np.pad(~occ, 1, constant_values=False)  # outside the box is blocked
-    out = np.empty((X, Y, Z, 4), np.uint8)  # the mask's four bytes, little-endian
+    # the mask's four bytes, little-endian, in a zero buffer of the map's size class (the
+    # device world moves it as it is: no padded copy of the mask)
+    out = zeros_in_class((X, Y, Z), np.uint8, (4,))
     slab = max(1, min(X, (1 << 22) // max(1, Y * Z)))  # ~4 M cells a slab
     for x0 in range(0, X, slab):
         x1 = min(X, x0 + slab)

@@ -36,7 +36,7 @@ import numpy as np
 
 from ..params import ColonyParams, Config
 from ..problem import ProblemArrays
-from ..sizes import SizeClass, size_of
+from ..sizes import SizeClass, class_buffer, size_of
 from .ant import EXHAUSTED, FAILED, REACHED, AntState, init_ant, make_tables, reset_ants
 from .choice import make_choice
 from .paths import path_distance, turns_angle
@@ -129,8 +129,13 @@ class ColonyOutput(NamedTuple):
 
 
 def pad_cells(x, cells: int, dtype) -> jax.Array:
-    """A map's per-cell array, flattened and padded with zeros to ``cells``."""
-    flat = np.ravel(np.asarray(x, dtype))
+    """A map's per-cell array, flattened and padded with zeros to ``cells`` (the buffer
+    behind it as it is when it was made in its size class: ``sizes.zeros_in_class``)."""
+    x = np.asarray(x, dtype)
+    whole = class_buffer(x, cells)
+    if whole is not None:
+        return jnp.asarray(whole)
+    flat = np.ravel(x)
     out = np.zeros((cells,), dtype)
     out[: flat.size] = flat
     return jnp.asarray(out)
