@@ -114,3 +114,17 @@ def test_rounded_corners_turn_exactly_as_much_and_join_smoothly(seed):
         np.linalg.norm(s[:-1], axis=1) * np.linalg.norm(s[1:], axis=1)
     )
     assert np.degrees(np.arccos(np.clip(cos, -1, 1))).max() < 12.0
+
+
+def test_far_from_the_origin_the_spline_still_fits_its_boxes():
+    """The solver works in float32 in its window's own coordinates and the bounds are applied
+    again in float64: at x = 1000 a curve on a box face is still in its box (in the map's
+    float32 coordinates it would round out of it by 2e-5)."""
+    x0 = 1000
+    occ = np.zeros((x0 + 20, 8, 3), bool)
+    path = np.array(
+        [(x, 1, 1) for x in range(x0, x0 + 11)] + [(x0 + 10, y, 1) for y in range(2, 7)]
+    )
+    r = smooth(path, occ)
+    assert r.smoothed and r.extras["curve"] == "spline"
+    assert_safe(r, occ)

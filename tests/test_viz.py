@@ -174,6 +174,10 @@ def test_plot_paths_draws_boxes_in_every_view():
     assert any(np.array_equal(ln.get_xydata(), rect) for ln in top)
     with pytest.raises(InputError, match="one shape"):
         plot_paths(small_map(), {"a": PATH}, boxes=(lo, hi[:1]))
+    with pytest.raises(InputError, match="two arrays"):
+        plot_paths(small_map(), {"a": PATH}, boxes=(lo,))
+    with pytest.raises(InputError, match="lo <= hi"):
+        plot_paths(small_map(), {"a": PATH}, boxes=(hi, lo))
 
 
 def test_plot_paths_panels_into_given_axes():

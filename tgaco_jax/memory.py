@@ -180,10 +180,10 @@ def check_map_size(where: str, shape, dtype=bool) -> None:
 def map_bytes(shape, *, geodesic: bool = False) -> int:
     """The host and device memory a map costs once: occupancy and legal-move mask and their
     temporaries (12 B a cell), with the geodesic field and its wavefront 40 B a cell more,
-    and the device world's copy padded to its size class (4 B a cell of the class, twice
-    with the field)."""
+    and the device world's copy padded to its size class (4 B a cell of the class; the
+    field's 4 B and its padded host copy's 4 B more)."""
     n = int(np.prod(shape))
-    return n * (12 + (40 if geodesic else 0)) + 4 * cell_class(n) * (2 if geodesic else 1)
+    return n * (12 + (40 if geodesic else 0)) + 4 * cell_class(n) * (3 if geodesic else 1)
 
 
 def exact_bytes(shape, algorithm: str) -> int:

@@ -4,7 +4,8 @@ A program's array shapes come from two numbers, not from the map's dimensions:
 
 * the **cells** of its device world, the map's cell count rounded up to the next value of
   the geometric series ``ceil32(RATIO**k)`` (cells past the map are blocked and never
-  entered, so a map of ``n`` cells is padded by less than ``RATIO``), and beyond
+  entered, so a map of ``n`` cells is padded by less than ``RATIO``, and to at least 32
+  cells, the bitset's word), and beyond
   :data:`BIG_CELLS` (4 M cells) of the finer ``BIG_ANCHOR·BIG_RATIO**k`` (3 % apart);
 * the **steps** of its stacks, the default walk budget ``4·(X + Y + Z)`` rounded up to the
   next value of a series anchored at the class's cube, ``12·∛cells · RATIO**j`` (a near-cube

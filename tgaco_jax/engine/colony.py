@@ -1,6 +1,6 @@
 """The colony as ``init`` / ``step`` / ``run``: iterations of walks and pheromone updates.
 
-:func:`make_colony` ``(config, shape) -> Colony`` assembles a colony once (the optax way:
+:func:`make_colony` ``(config, size) -> Colony`` assembles a colony once (the optax way:
 resolve the plug-ins and the sizes once, return functions):
 
 * ``colony.init(key, world, problem, params) -> ColonyState``;
@@ -82,7 +82,7 @@ class ColonyWorld:
     start: jax.Array  # int32[3]
     goal: jax.Array  # int32[3]
     geo: Any = None  # float32[C] geodesic distance to the goal (TGACO-plus), or None
-    steps: int = 0  # static: the stack capacity of the class
+    steps: int = dataclasses.field(kw_only=True)  # static: the stack capacity of the class
 
     @property
     def size(self) -> SizeClass:
@@ -168,7 +168,7 @@ class ColonyMemory(NamedTuple):
 
 @dataclasses.dataclass(frozen=True)
 class Colony:
-    """A colony assembled once for a config and a map shape (:func:`make_colony`): its
+    """A colony assembled once for a config and a size class (:func:`make_colony`): its
     plug-ins and sizes, and the functions that run it."""
 
     config: Config
@@ -209,11 +209,18 @@ def make_colony(config: Config, size: SizeClass) -> Colony:
     resolved and its sizes computed once, and the functions that run it (pure and
     jittable; ``config`` static)."""
     size = SizeClass(int(size[0]), int(size[1]))
+    if size.steps < 1 and config.max_steps <= 0:
+        raise ValueError(
+            f"a colony needs a stack: size class {tuple(size)} has no steps and config.max_steps "
+            "is 0 (build the world with device_world, or give steps=)"
+        )
     plugins = plugins_for(config)
     n = size.cells
     n_steps = int(config.max_steps) if config.max_steps > 0 else size.steps
     cap = store_capacity(plugins.pheromone, n, config.n_iters, config.n_ants, n_steps)
-    side = round(n ** (1.0 / 3.0))
+    # the walk's length, as max(shape) would say it: the class's cube side, or a twelfth of
+    # its stack for an elongated map (a cube's stack is 12 sides)
+    side = max(round(n ** (1.0 / 3.0)), n_steps // 12)
     log_table = use_log_table(plugins.pheromone, cap + 1 if cap else n, config.n_ants, (side,))
     return Colony(config, size, plugins, n_steps, cap, log_table, _memory(plugins, n, n_steps, cap))
 

@@ -269,7 +269,8 @@ def use_log_table(layout: Pheromone, rows: int, n_ants: int, shape) -> bool:
     iteration) rather than from the store (a clock gather and a log every read). An
     iteration reads at least ``n_ants·26·d`` values, ``d`` the ants' walk length, so the
     table pays where it has at most :data:`LOG_TABLE_READS` × ``n_ants·26·max(shape)``
-    entries (a vectorised log costs a fraction of a gathered one): the small maps."""
+    entries (a vectorised log costs a fraction of a gathered one): the small maps. The colony
+    passes its size class's walk length as ``shape`` (``make_colony``)."""
     entries = rows * layout.values_per_cell
     return entries <= LOG_TABLE_READS * n_ants * 26 * max(shape)
 

@@ -129,8 +129,10 @@ _FIELDS: dict[str, np.ndarray] = {}  # occupancy digest -> its distance field (a
 
 
 def _field(occ: np.ndarray) -> np.ndarray:
-    """The distance from each cell centre to the nearest blocked cube, cells (the free
-    space's Euclidean distance transform less 0.5; 0 in blocked cells)."""
+    """The distance from each cell centre to the nearest blocked cell's centre less 0.5
+    (cells; 0 in blocked cells): the distance to that cell's cube along an axis, and an
+    upper bound of it on a diagonal (0.914 against 0.866 at offset (1, 1, 1)). The soft
+    clearance term reads it; safety is the corridor's."""
     from scipy.ndimage import distance_transform_edt  # scipy: loaded when a path is smoothed
 
     return np.maximum(distance_transform_edt(~occ) - 0.5, 0.0).astype(np.float32)

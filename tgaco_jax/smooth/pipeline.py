@@ -131,13 +131,13 @@ def smooth_many(
     if isinstance(paths, np.ndarray) and paths.ndim == 2:
         raise InputError("paths must be a list of paths (int[K, 3] each); for one path use smooth")
     grids = [validate_grid_path(p, occ, rule) for p in paths]
-    if not grids:
-        return []
     settings = SplineSettings(
         iterations, (w_length, w_curvature, w_clearance), margin, clearance, grow, spans_per_cell
     )
     check_settings(settings)
     timing = _timing_options(v_max, a_max, corner_deg, combined_accel, timing_spacing)
+    if not grids:
+        return []
     results = _smooth_grid_paths(grids, occ, settings, check_spacing)
     total = time.perf_counter() - t_start
     compile_s = sum(r.compile_s for r in results)
@@ -265,9 +265,9 @@ def _smooth_grid_paths(
 
 
 def _first_passing(candidates, occ, check_spacing, max_turning):
-    """``(index, points, metrics)`` of the first candidate ``(points or None, why)`` (an
-    iterable, made as it is read) that meets no blocked cube and turns at most
-    ``max_turning``; ``(None, None, reasons)``."""
+    """``(index, points, metrics, reasons)`` of the first candidate ``(points or None, why)``
+    (an iterable, made as it is read) that meets no blocked cube and turns at most
+    ``max_turning``, with why the ones before it failed; ``(None, None, None, reasons)``."""
     reasons = []
     for w, (pts, why) in enumerate(candidates):
         if pts is not None and why is None:
@@ -275,10 +275,10 @@ def _first_passing(candidates, occ, check_spacing, max_turning):
         if why is None:
             after = trajectory_metrics(pts)
             if after["total_turning_deg"] <= max_turning + 1e-9:  # float rounding of the sum
-                return w, pts, after
+                return w, pts, after, reasons
             why = f"total turning {after['total_turning_deg']:.3f} deg > grid path's {max_turning:.3f} deg"
         reasons.append(f"curve {w}: {why}")
-    return None, None, reasons
+    return None, None, None, reasons
 
 
 def pick_curve(ctrl, prob, cor, grid: np.ndarray, occ: np.ndarray, check_spacing: float):
@@ -302,7 +302,9 @@ def pick_curve(ctrl, prob, cor, grid: np.ndarray, occ: np.ndarray, check_spacing
             yield sample_spline(c, prob.n), None if bad is None else f"span {bad} leaves its box"
         yield round_corners(grid, occ, check_spacing=check_spacing)[0], None
 
-    w, pts, after = _first_passing(candidates(), occ, check_spacing, before["total_turning_deg"])
+    w, pts, after, reasons = _first_passing(
+        candidates(), occ, check_spacing, before["total_turning_deg"]
+    )
     extras = {
         "boxes": len(cor.lo),
         "spans": prob.n - 3,
@@ -315,15 +317,15 @@ def pick_curve(ctrl, prob, cor, grid: np.ndarray, occ: np.ndarray, check_spacing
             grid_path=grid,
             smoothed=False,
             collision_free=free,
-            message=f"every curve failed its check (first: {after[0]}); returned the grid path",
+            message=f"every curve failed its check (first: {reasons[0]}); returned the grid path",
             before=before,
             after=dict(before),
-            extras={**extras, "rejected": after},
+            extras={**extras, "rejected": reasons},
         )
     kind = (
         f"a B-spline in a corridor of {len(cor.lo)} boxes (weighting {w + 1} of {len(ctrl)})"
         if w < len(ctrl)
-        else "its corners rounded (the corridor's splines turned more than the grid path)"
+        else f"its corners rounded (every spline failed; {reasons[0]})"
     )
     return SmoothResult(
         trajectory=pts,

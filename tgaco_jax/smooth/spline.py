@@ -105,14 +105,15 @@ def spline_problem(path: np.ndarray, cor: Corridor, *, per_cell: float = 1.0) ->
     return SplineProblem(lo, hi, init, n, spans_box)
 
 
-def _padded(prob: SplineProblem, size: int):
-    """``(lo, hi, init)`` float32[size, 3]: the padded points fixed at the goal."""
+def _padded(prob: SplineProblem, size: int, origin: np.ndarray):
+    """``(lo, hi, init)`` float32[size, 3] less ``origin`` (the window's coordinates): the
+    padded points fixed at the goal."""
     goal = prob.hi[-1]
     out = []
     for a in (prob.lo, prob.hi, prob.init):
         x = np.repeat(goal[None], size, axis=0)
         x[: prob.n] = a
-        out.append(x.astype(np.float32))
+        out.append((x - origin).astype(np.float32))
     return out
 
 
@@ -135,8 +136,9 @@ def _clearance(P, dist, origin, w_clear, want):
 
 
 def _lipschitz(w, w_clear):
-    """A bound of the gradient's Lipschitz constant (‖Δᵏ‖² ≤ 4ᵏ; the clearance term's
-    distance field is 1-Lipschitz, its curvature taken as 2)."""
+    """The step's Lipschitz constant: exact for the quadratic part (‖Δᵏ‖² ≤ 4ᵏ); for the
+    clearance term a heuristic (its trilinear field has gradient jumps at cell faces), which
+    the curve's independent check makes harmless."""
     return 2.0 * (64.0 * w[0] + 16.0 * w[1] + 4.0 * w[2] + 2.0 * w_clear)
 
 
@@ -175,14 +177,16 @@ def solve_many(probs, window, weights, w_clear: float, want: float, iters: int):
     :func:`~.corridor.clearance_window`). One compilation per (P, N, W, window shape,
     iterations)."""
     size = bucket_size(max(p.n for p in probs))
-    lo, hi, init = (np.stack(a) for a in zip(*(_padded(p, size) for p in probs), strict=True))
     dist, origin = window
+    # float32 in the window's own coordinates (small numbers, fine steps), float64 outside
+    o64 = np.asarray(origin, np.float64)
+    lo, hi, init = (np.stack(a) for a in zip(*(_padded(p, size, o64) for p in probs), strict=True))
     args = (
         jnp.asarray(lo),
         jnp.asarray(hi),
         jnp.asarray(init),
         jnp.asarray(dist, jnp.float32),
-        jnp.asarray(origin, jnp.float32),
+        jnp.zeros((3,), jnp.float32),
         jnp.asarray(weights, jnp.float32),
         jnp.float32(w_clear),
         jnp.float32(want),
@@ -194,7 +198,11 @@ def solve_many(probs, window, weights, w_clear: float, want: float, iters: int):
         exe = _solve_batch.lower(*args, int(iters)).compile()
         compile_s = time.perf_counter() - t0
         _COMPILED.put(key, exe)
-    return np.asarray(exe(*args), np.float64), compile_s
+    out = np.asarray(exe(*args), np.float64) + o64
+    # the bounds in float64 (the solver's float32 rounding must not leave a box)
+    for k, p in enumerate(probs):
+        out[k, :, : p.n] = np.clip(out[k, :, : p.n], p.lo, p.hi)
+    return out, compile_s
 
 
 def sample_spline(ctrl: np.ndarray, n: int, per_span: int = 8) -> np.ndarray:

@@ -24,7 +24,7 @@ class Family:
 
     names: list[str]  # one per map: training maps first, then the test maps
     worlds: list  # tgaco_jax.world.World, one per map
-    dev: ColonyWorld  # stacked: legal uint32[W, X, Y, Z], start/goal int32[W, 3], geo float32[W, N or 1]
+    dev: ColonyWorld  # stacked: legal uint32[W, C], dims/start/goal int32[W, 3], geo float32[W, C]
     ref: np.ndarray  # float[W], f_ref of every map (Eq. 1 with λ1 = 0.8, λ2 = 0.2)
     n_train: int
 

@@ -96,6 +96,7 @@ def plot_paths(
     """
     occ = as_occupancy(occupancy)
     elev, azim, dpi = _checked_options(layout, view, dpi, max_obstacle_points)
+    boxes = None if boxes is None else _checked_boxes(boxes)
     P, T, S = check_paths(occ, paths, trajectories, speeds)
     check_file(file)
 
@@ -366,12 +367,27 @@ def _frame_3d(ax, occ: np.ndarray, elev: float, azim: float, zoom: float = 1.0) 
 _EDGES = [(a, a | 1 << k) for a in range(8) for k in range(3) if not a >> k & 1]
 
 
+def _checked_boxes(boxes) -> tuple[np.ndarray, np.ndarray]:
+    """``(lo, hi)`` float64[B, 3] of :func:`plot_paths`' ``boxes``, or one InputError line."""
+    try:
+        lo, hi = (np.asarray(b, np.float64) for b in boxes)
+    except (TypeError, ValueError):
+        raise InputError(
+            "boxes must be (lo, hi): two arrays of box corners, float[B, 3] each"
+        ) from None
+    if lo.ndim != 2 or lo.shape[1:] != (3,) or lo.shape != hi.shape:
+        raise InputError(
+            f"boxes: lo and hi must have one shape (B, 3), got {lo.shape} and {hi.shape}"
+        )
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo <= hi)):
+        raise InputError("boxes: every corner must be finite, with lo <= hi")
+    return lo, hi
+
+
 def _draw_boxes(axes, boxes) -> None:
-    """Outline each box of ``boxes = (lo, hi)`` in the 3D view and, with panels, as
-    rectangles in the top (x–y) and side (x–z) views."""
-    lo, hi = (np.asarray(b, np.float64).reshape(-1, 3) for b in boxes)
-    if lo.shape != hi.shape:
-        raise InputError(f"boxes: lo and hi must have one shape, got {lo.shape} and {hi.shape}")
+    """Outline each box of ``boxes = (lo, hi)`` (checked) in the 3D view and, with panels,
+    as rectangles in the top (x–y) and side (x–z) views."""
+    lo, hi = boxes
     style = {"color": "0.35", "linewidth": 0.6, "alpha": 0.7}
     for a, b in zip(lo, hi, strict=True):
         corners = np.array([[(b if i >> k & 1 else a)[k] for k in range(3)] for i in range(8)])
