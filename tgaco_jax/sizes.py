@@ -116,7 +116,9 @@ def class_buffer(x: np.ndarray, cells: int) -> np.ndarray | None:
     made by :func:`zeros_in_class` (so the values past the map are that buffer's zeros,
     never another map's cells), viewed as ``x``'s dtype; else None."""
     base = x.base
-    hit = _BUFFERS.get(id(base)) if base is not None else None
+    if not isinstance(base, np.ndarray):
+        return None
+    hit = _BUFFERS.get(id(base))
     if hit is None or hit[0]() is not base or hit[1] != x.size or not x.flags.c_contiguous:
         return None
     start = base.__array_interface__["data"][0]
