@@ -115,9 +115,9 @@ def class_buffer(x: np.ndarray, cells: int) -> np.ndarray | None:
     """The ``cells`` flat values of the buffer behind ``x`` when ``x`` is a whole map array
     made by :func:`zeros_in_class` (so the values past the map are that buffer's zeros,
     never another map's cells), viewed as ``x``'s dtype; else None."""
-    base = x.base
-    if not isinstance(base, np.ndarray):
+    if not isinstance(x.base, np.ndarray):
         return None
+    base: np.ndarray = x.base
     hit = _BUFFERS.get(id(base))
     if hit is None or hit[0]() is not base or hit[1] != x.size or not x.flags.c_contiguous:
         return None
