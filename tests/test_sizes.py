@@ -122,3 +122,23 @@ def test_a_map_returns_the_same_bits_in_a_bigger_class(algorithm):
     assert float(a.best_objective) == float(b.best_objective)
     for k in a.history:
         np.testing.assert_array_equal(a.history[k], b.history[k])
+
+
+def test_with_max_steps_the_stack_class_of_a_map_does_not_matter():
+    """20×20×20 and 40×20×10 share a cell class but not a default stack class (254 and 317
+    steps); with config.max_steps set the stack is that budget, and one program serves both,
+    in a plan and in a batch."""
+    assert size_of((20, 20, 20)).cells == size_of((40, 20, 10)).cells
+    assert size_of((20, 20, 20)).steps != size_of((40, 20, 10)).steps
+    cfg = {"n_ants": 5, "n_iters": 2, "max_steps": 150}
+    traces = []
+    for shape in [(20, 20, 20), (40, 20, 10)]:
+        res = tj.plan(_occ(shape), start=(0, 0, 0), goal=(9, 9, 9), config=cfg)
+        traces.append(res.extras["traces"])
+    assert traces == [1, 0]
+    config = resolve("tgaco", None, cfg, None)[0]
+    sw = [
+        tj.sweep(_occ(s), (0, 0, 0), (9, 9, 9), [{}], seeds=[0, 1], config=config)
+        for s in [(20, 20, 20), (40, 20, 10)]
+    ]
+    assert [s.traces for s in sw] == [1, 0]

@@ -18,7 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..cache import ProgramCache, program_options
-from ..engine.colony import ColonyOutput, ColonyWorld, run
+from ..engine.colony import ColonyOutput, ColonyWorld, for_config, run
 from ..errors import InputError
 from ..params import ColonyParams, Config, make_colony_params, split_params
 from ..planners.colony import colony_result
@@ -153,6 +153,7 @@ def run_batch(
     compilation per (size class and stack depth, config, batch size, devices, width).
     """
     config = config.engine()  # host-only fields (the tube refinement) are no part of it
+    world_dev = for_config(world_dev, config)
     devices = list(devices or jax.devices())
     width = default_width(devices) if width is None else int(width)
     b = keys.shape[0]

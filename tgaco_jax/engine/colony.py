@@ -58,6 +58,7 @@ __all__ = [
     "run",
     "device_world",
     "pad_cells",
+    "for_config",
     "walk_budget",
     "uses_log_table",
 ]
@@ -223,6 +224,13 @@ def make_colony(config: Config, size: SizeClass) -> Colony:
     side = max(round(n ** (1.0 / 3.0)), n_steps // 12)
     log_table = use_log_table(plugins.pheromone, cap + 1 if cap else n, config.n_ants, (side,))
     return Colony(config, size, plugins, n_steps, cap, log_table, _memory(plugins, n, n_steps, cap))
+
+
+def for_config(world: ColonyWorld, config: Config) -> ColonyWorld:
+    """``world`` as the programs of ``config`` take it: with ``config.max_steps`` set, the
+    stack is that many steps whatever the map, so the world's own stack class is dropped
+    (``steps = 0``) and maps of one cell class share one program."""
+    return world._replace(steps=0) if config.max_steps > 0 and world.steps else world
 
 
 def _colony(world: ColonyWorld, config: Config) -> Colony:

@@ -16,7 +16,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..engine.colony import ColonyOutput, device_world
+from ..engine.colony import ColonyOutput, device_world, for_config
 from ..errors import InputError, InputTypeError
 from ..memory import budget_bytes, check_memory, map_bytes, run_bytes
 from ..params import ColonyParams, Config, resolve
@@ -101,7 +101,7 @@ def plan_colony(
     if geo is None:
         geo, geo_info = world_geo(world, cfg, [float(p.geodesic)], with_info=True)
     t_geo = time.perf_counter() - t_geo
-    dev = device_world(world, geo)
+    dev = for_config(device_world(world, geo), cfg)
     key = jax.random.key(int(seed)) if key is None else run_key(key)
     done = cfg.n_iters
     if time_limit is None:
