@@ -328,6 +328,27 @@ def test_bad_options_are_refused():
         smooth(path, occ, w_length=0.0, w_curvature=0.0)
     with pytest.raises(ValueError, match="list of paths"):
         smooth_many(path, occ)
+    with pytest.raises(ValueError, match=r"^paths\[1\]: invalid path: .*not one of the 26 moves"):
+        smooth_many([path, np.array([[0, 0, 0], [2, 0, 0]])], occ)
+
+
+def test_a_window_too_big_for_the_distance_field_leaves_the_clearance_out(monkeypatch):
+    """Beyond CLEARANCE_CELLS the curve is solved without the clearance term (no distance
+    transform of a huge window), still verified, and the result says so."""
+    import importlib
+
+    cor_mod = importlib.import_module("tgaco_jax.smooth.corridor")  # the name is a function too
+    pipe = importlib.import_module("tgaco_jax.smooth.pipeline")
+
+    occ = random_map(3, 0.2)
+    path = bfs_path(occ, (0, 0, 0), (N - 1, N - 1, N - 1))
+    assert smooth(path, occ).extras["clearance"] == "on"
+    monkeypatch.setattr(cor_mod, "CLEARANCE_CELLS", 100)
+    monkeypatch.setattr(pipe, "CLEARANCE_CELLS", 100)
+    r = smooth(path, occ)
+    assert r.extras["clearance"].startswith("off: a window of")
+    assert r.smoothed
+    assert_safe(r, occ)
     with pytest.raises(ValueError, match="unknown corner rule"):
         smooth(path, occ, rule="loose")
 

@@ -149,17 +149,31 @@ def distance_field(occ: np.ndarray) -> np.ndarray:
     return _FIELDS[key]
 
 
+#: The largest clearance window (cells): beyond it the clearance term is left out (a zero
+#: field) rather than a distance transform of tens of millions of cells computed.
+CLEARANCE_CELLS = 1 << 24
+
+
+def window_box(corridors: list[Corridor], want: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(origin, size)`` of the clearance window of ``corridors`` (see
+    :func:`clearance_window`)."""
+    pad = int(np.ceil(want)) + 1
+    lo = np.min([c.cells_lo.min(0) for c in corridors], axis=0) - pad
+    hi = np.max([c.cells_hi.max(0) for c in corridors], axis=0) + pad
+    return lo, -(-(hi - lo + 1) // 16) * 16
+
+
 def clearance_window(occ: np.ndarray, corridors: list[Corridor], want: float):
     """The distance from the nearest blocked cube on a window holding every box of
     ``corridors`` and ``ceil(want) + 1`` cells around them (exact where the clearance term
     reads it, below ``want``), its sides rounded up to multiples of 16 (a few sizes compile):
     ``(dist float32[A, B, C], origin int64[3])``; the window's point ``i`` is the map's
     ``origin + i``. A window of at least half the map reads :func:`distance_field` (once
-    per map); a smaller one has its own transform (a big map is never transformed whole)."""
-    pad = int(np.ceil(want)) + 1
-    lo = np.min([c.cells_lo.min(0) for c in corridors], axis=0) - pad
-    hi = np.max([c.cells_hi.max(0) for c in corridors], axis=0) + pad
-    size = -(-(hi - lo + 1) // 16) * 16
+    per map); a smaller one has its own transform (a big map is never transformed whole).
+    A window over :data:`CLEARANCE_CELLS` is a 16³ zero field: no clearance term."""
+    lo, size = window_box(corridors, want)
+    if int(np.prod(size)) > CLEARANCE_CELLS:
+        return np.zeros((16, 16, 16), np.float32), lo
     a = np.maximum(lo, -1)
     b = np.minimum(lo + size, np.array(occ.shape) + 1)
     inner = tuple(slice(x - o, y - o) for x, y, o in zip(a, b, lo, strict=True))

@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import InputError
 from ..world import as_occupancy, check_rule
-from .corridor import clearance_window, corridor
+from .corridor import CLEARANCE_CELLS, clearance_window, corridor, window_box
 from .result import SmoothResult
 from .rounding import round_corners
 from .settings import CANDIDATE_SCALES, SplineSettings, check_settings
@@ -130,7 +130,14 @@ def smooth_many(
     check_rule(rule)
     if isinstance(paths, np.ndarray) and paths.ndim == 2:
         raise InputError("paths must be a list of paths (int[K, 3] each); for one path use smooth")
-    grids = [validate_grid_path(p, occ, rule) for p in paths]
+    grids = []
+    for i, p in enumerate(paths):
+        try:
+            grids.append(validate_grid_path(p, occ, rule))
+        except InputError as e:  # which path of a batch, in the same one line
+            if len(paths) == 1:
+                raise
+            raise type(e)(f"paths[{i}]: {e}") from None
     settings = SplineSettings(
         iterations, (w_length, w_curvature, w_clearance), margin, clearance, grow, spans_per_cell
     )
@@ -253,13 +260,19 @@ def _smooth_grid_paths(
         probs = [spline_problem(g, c, per_cell=settings.spans_per_cell) for _, g, c in todo]
         w_length, w_curv, w_clear = settings.weights
         weights = [(w_curv * f, w_curv * f, w_length) for f in CANDIDATE_SCALES]
-        window = clearance_window(occ, [c for _, _, c in todo], settings.clearance)
+        cors = [c for _, _, c in todo]
+        window = clearance_window(occ, cors, settings.clearance)
+        cells = int(np.prod(window_box(cors, settings.clearance)[1]))
+        clear_note = "on"
+        if cells > CLEARANCE_CELLS:  # too big a window for a distance transform
+            w_clear, clear_note = 0.0, f"off: a window of {cells:,} cells (> {CLEARANCE_CELLS:,})"
         ctrl, compile_s = solve_many(
             probs, window, weights, w_clear, settings.clearance, settings.iterations
         )
         for k, ((i, grid, cor), prob) in enumerate(zip(todo, probs, strict=True)):
             res = pick_curve(ctrl[k], prob, cor, grid, occ, check_spacing)
             iters = settings.iterations if res.extras.get("curve") == "spline" else 0
+            res.extras["clearance"] = clear_note
             out[i] = dataclasses.replace(res, compile_s=compile_s / len(todo), iterations=iters)
     return [out[i] for i in range(len(grids))]
 

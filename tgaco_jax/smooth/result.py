@@ -37,7 +37,8 @@ class SmoothResult:
       iterations: the solver's iterations behind a spline ``trajectory`` (0 otherwise).
       extras: ``boxes`` (the corridor's), ``spans`` (the spline's), ``corridor`` (``[lo,
         hi]``, each box's corners), ``curve`` (``"spline"`` or ``"rounded"``), ``weighting``
-        (which of the weightings passed), ``rejected`` (why every curve failed, when all did).
+        (which of the weightings passed), ``rejected`` (why every curve failed, when all did),
+        ``clearance`` (``"on"``, or why the clearance term was left out).
       timed: the :class:`~tgaco_jax.smooth.timing.TimedTrajectory` of ``trajectory`` when
         :func:`~tgaco_jax.smooth.smooth` was given ``v_max`` and ``a_max``, else ``None``.
       timed_check: what :func:`~tgaco_jax.smooth.timing_check.check_timed_trajectory` measured on
