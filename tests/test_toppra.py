@@ -16,15 +16,19 @@ from toppra import algorithm as algo  # noqa: E402
 from toppra import constraint as tc  # noqa: E402
 
 
-class _Accelerations(tc.LinearConstraint):
-    """``|a_t| ≤ a_max`` and ``a_n ≤ a_max`` as TOPP-RA's ``a u + b x + c ≤ 0`` (``u = s̈``,
-    ``x = ṡ²``): ``a_t = |p'| u + (p'·p''/|p'|) x`` and ``a_n = (|p' × p''| / |p'|) x``."""
+class _Limit(tc.LinearConstraint):
+    """A TOPP-RA constraint of one limit, the same at every grid point, interpolated."""
 
-    def __init__(self, a_max: float):
+    def __init__(self, limit: float):
         super().__init__()
-        self.a_max = a_max
+        self.limit = limit
         self.identical = True
         self.discretization_type = tc.DiscretizationType.Interpolation
+
+
+class _Accelerations(_Limit):
+    """``|a_t| ≤ a_max`` and ``a_n ≤ a_max`` as TOPP-RA's ``a u + b x + c ≤ 0`` (``u = s̈``,
+    ``x = ṡ²``): ``a_t = |p'| u + (p'·p''/|p'|) x`` and ``a_n = (|p' × p''| / |p'|) x``."""
 
     def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
         d1, d2 = path(gridpoints, 1), path(gridpoints, 2)
@@ -34,21 +38,15 @@ class _Accelerations(tc.LinearConstraint):
         zero = np.zeros_like(speed)
         a = np.stack([speed, -speed, zero], 1)
         b = np.stack([along, -along, across], 1)
-        return a, b, np.full_like(a, -self.a_max), np.eye(3), np.zeros(3), None, None
+        return a, b, np.full_like(a, -self.limit), np.eye(3), np.zeros(3), None, None
 
 
-class _Speed(tc.LinearConstraint):
+class _Speed(_Limit):
     """``|p'| ṡ ≤ v_max``: a bound on ``x = ṡ²``."""
-
-    def __init__(self, v_max: float):
-        super().__init__()
-        self.v_max = v_max
-        self.identical = True
-        self.discretization_type = tc.DiscretizationType.Interpolation
 
     def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
         speed = np.linalg.norm(path(gridpoints, 1), axis=1)
-        xbound = np.stack([np.zeros_like(speed), (self.v_max / speed) ** 2], 1)
+        xbound = np.stack([np.zeros_like(speed), (self.limit / speed) ** 2], 1)
         return None, None, None, None, None, None, xbound
 
 

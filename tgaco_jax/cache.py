@@ -12,6 +12,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import numpy as np
+
 from .serial import compiler_options, on_cpu
 
 __all__ = [
@@ -20,6 +22,7 @@ __all__ = [
     "ProgramCache",
     "PROGRAM_OPTIONS",
     "program_options",
+    "tree_key",
 ]
 
 #: XLA's options for the colony programs on a CPU: LLVM at -O2 instead of XLA's default -O3
@@ -36,6 +39,14 @@ def program_options(devices=None) -> dict | None:
     opt-in one-core compile's key (:mod:`tgaco_jax.serial`)."""
     opts = {**(PROGRAM_OPTIONS if on_cpu(devices) else {}), **(compiler_options(devices) or {})}
     return opts or None
+
+
+def tree_key(tree) -> tuple:
+    """What a pytree of a program's arguments adds to its key: its structure (static fields
+    such as a world's stack class included) and the shapes of its leaves, never their values."""
+    import jax  # deferred: JAX loads with the first program, not with this module
+
+    return jax.tree.structure(tree), tuple(np.shape(x) for x in jax.tree.leaves(tree))
 
 
 class ProgramCache:

@@ -17,7 +17,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..cache import ProgramCache, program_options
+from ..cache import ProgramCache, program_options, tree_key
 from ..engine.colony import ColonyOutput, ColonyWorld, for_config, run
 from ..errors import InputError
 from ..params import ColonyParams, Config, make_colony_params, split_params
@@ -174,8 +174,7 @@ def run_batch(
     world_dev = jax.device_put(world_dev, jax.sharding.NamedSharding(mesh, spec_r))
     ck = (
         config,
-        jax.tree.structure(world_dev),
-        tuple(np.shape(x) for x in jax.tree.leaves(world_dev)),
+        *tree_key(world_dev),
         b,
         tuple(d.id for d in devices),
         width,

@@ -14,9 +14,8 @@ import time
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 
-from ..cache import ProgramCache, program_options
+from ..cache import ProgramCache, program_options, tree_key
 from ..engine.colony import IterStats, make_colony, run
 from ..feedback import compiling
 from ..params import ColonyParams, Config
@@ -38,12 +37,7 @@ def _what(world_dev, config: Config) -> str:
 def _program_key(world_dev, problem_dev, params, config: Config) -> tuple:
     """What a compiled colony program depends on: the static config, the world's size class
     (its structure) and every shape; never the map's own dimensions (they are data)."""
-    leaves = jax.tree.leaves((world_dev, problem_dev, params))
-    return (
-        config,
-        jax.tree.structure((world_dev, problem_dev, params)),
-        tuple(np.shape(x) for x in leaves),
-    )
+    return (config, *tree_key((world_dev, problem_dev, params)))
 
 
 def _compiled(key: tuple, what: str, build):

@@ -16,7 +16,6 @@ In continuous coordinates a box of cells ``lo … hi`` is the free region
 
 from __future__ import annotations
 
-import hashlib
 from typing import NamedTuple
 
 import numpy as np
@@ -125,7 +124,7 @@ def corridor(
     )
 
 
-_FIELDS: dict[str, np.ndarray] = {}  # occupancy digest -> its distance field (a few kept)
+_FIELDS: dict[tuple, np.ndarray] = {}  # occupancy digest -> its distance field (a few kept)
 
 
 def _field(occ: np.ndarray) -> np.ndarray:
@@ -141,7 +140,10 @@ def _field(occ: np.ndarray) -> np.ndarray:
 def distance_field(occ: np.ndarray) -> np.ndarray:
     """:func:`_field` of the map with one blocked cell around it (outside the map is
     blocked), ``float32[X + 2, Y + 2, Z + 2]``: computed once per map (a few kept)."""
-    key = hashlib.sha1(np.packbits(occ).tobytes() + repr(occ.shape).encode()).hexdigest()
+    # deferred: world_device loads JAX, which smoothing has loaded by now (its solver)
+    from ..world_device import legal_digest  # the digest of an array, once per array object
+
+    key = (legal_digest(occ), occ.shape)
     if key not in _FIELDS:
         if len(_FIELDS) >= 4:
             _FIELDS.pop(next(iter(_FIELDS)))

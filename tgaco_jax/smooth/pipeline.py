@@ -12,6 +12,7 @@ timed samples are checked against the limits, its geometry and the map.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -19,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 from ..world import as_occupancy, check_rule
 from .corridor import CLEARANCE_CELLS, clearance_window, corridor, window_box
 from .result import SmoothResult
@@ -29,7 +30,7 @@ from .timing import check_timing_options, time_parametrise
 from .timing_check import check_timed_trajectory
 from .verify import check_trajectory, hull_in_corridor, trajectory_metrics, validate_grid_path
 
-__all__ = ["smooth", "smooth_many"]
+__all__ = ["smooth", "smooth_many", "OPTIONS"]
 
 
 def smooth(
@@ -99,53 +100,58 @@ def smooth(
       ValueError: a bad path (one line naming the problem) or a bad argument.
     """
     options = {k: v for k, v in locals().items() if k not in ("path", "occupancy")}
-    return smooth_many([path], occupancy, **options)[0]
+    return _smooth_batch([path], occupancy, options)[0]
+
+
+#: :func:`smooth`'s options and their defaults (what :func:`smooth_many` takes too).
+OPTIONS: dict[str, Any] = {
+    name: p.default
+    for name, p in inspect.signature(smooth).parameters.items()
+    if p.kind is inspect.Parameter.KEYWORD_ONLY
+}
 
 
 def smooth_many(
-    paths: Sequence[ArrayLike],
-    occupancy: ArrayLike,
-    *,
-    rule: str = "strict",
-    iterations: int = 1500,
-    w_length: float = 1.0,
-    w_curvature: float = 1.0,
-    w_clearance: float = 1.0,
-    margin: float = 0.1,
-    clearance: float = 1.0,
-    grow: int = 3,
-    spans_per_cell: float = 1.0,
-    check_spacing: float = 0.02,
-    v_max: float | None = None,
-    a_max: float | None = None,
-    corner_deg: float = 30.0,
-    combined_accel: bool = False,
-    timing_spacing: float = 0.1,
+    paths: Sequence[ArrayLike], occupancy: ArrayLike, **options: Any
 ) -> list[SmoothResult]:
     """:func:`smooth` of every path of ``paths`` on one map, their curves optimised in one
     compiled call (a ``vmap`` over the paths, padded to one size); one result each, in
-    order. ``runtime_s`` and ``compile_s`` of each result are the batch's shares."""
-    t_start = time.perf_counter()
-    occ = as_occupancy(occupancy)
-    check_rule(rule)
+    order. ``options``: :func:`smooth`'s keyword arguments (:data:`OPTIONS`). ``runtime_s``
+    and ``compile_s`` of each result are the batch's shares."""
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown:
+        raise InputTypeError(
+            f"smooth_many: unknown option {unknown[0]!r}; allowed: {', '.join(OPTIONS)}"
+        )
     if isinstance(paths, np.ndarray) and paths.ndim == 2:
         raise InputError("paths must be a list of paths (int[K, 3] each); for one path use smooth")
+    return _smooth_batch(paths, occupancy, {**OPTIONS, **options})
+
+
+def _smooth_batch(paths, occupancy, o: dict[str, Any]) -> list[SmoothResult]:
+    """:func:`smooth_many` with every option of :data:`OPTIONS` in ``o``."""
+    t_start = time.perf_counter()
+    occ = as_occupancy(occupancy)
+    check_rule(o["rule"])
     grids = []
     for i, p in enumerate(paths):
         try:
-            grids.append(validate_grid_path(p, occ, rule))
+            grids.append(validate_grid_path(p, occ, o["rule"]))
         except InputError as e:  # which path of a batch, in the same one line
             if len(paths) == 1:
                 raise
             raise type(e)(f"paths[{i}]: {e}") from None
+    weights = (o["w_length"], o["w_curvature"], o["w_clearance"])
     settings = SplineSettings(
-        iterations, (w_length, w_curvature, w_clearance), margin, clearance, grow, spans_per_cell
+        o["iterations"], weights, o["margin"], o["clearance"], o["grow"], o["spans_per_cell"]
     )
     check_settings(settings)
-    timing = _timing_options(v_max, a_max, corner_deg, combined_accel, timing_spacing)
+    timing = _timing_options(
+        o["v_max"], o["a_max"], o["corner_deg"], o["combined_accel"], o["timing_spacing"]
+    )
     if not grids:
         return []
-    results = _smooth_grid_paths(grids, occ, settings, check_spacing)
+    results = _smooth_grid_paths(grids, occ, settings, o["check_spacing"])
     total = time.perf_counter() - t_start
     compile_s = sum(r.compile_s for r in results)
     share = max(0.0, total - compile_s) / len(results)
@@ -214,8 +220,8 @@ def _with_timing(
     )
 
 
-def _as_is(grid: np.ndarray, message: str, free: bool) -> SmoothResult:
-    """The grid path returned as it is (a straight path, or no corridor)."""
+def _as_is(grid: np.ndarray, message: str, free: bool, extras=None) -> SmoothResult:
+    """The grid path returned as it is (a straight path, no corridor, or no curve passed)."""
     grid_f = grid.astype(np.float64)
     before = trajectory_metrics(grid_f)
     return SmoothResult(
@@ -226,6 +232,7 @@ def _as_is(grid: np.ndarray, message: str, free: bool) -> SmoothResult:
         message=message,
         before=before,
         after=dict(before),
+        extras=dict(extras or {}),
     )
 
 
@@ -325,16 +332,8 @@ def pick_curve(ctrl, prob, cor, grid: np.ndarray, occ: np.ndarray, check_spacing
     }
     if w is None:
         free = check_trajectory(grid_f, occ, spacing=check_spacing) is None
-        return SmoothResult(
-            trajectory=grid_f,
-            grid_path=grid,
-            smoothed=False,
-            collision_free=free,
-            message=f"every curve failed its check (first: {reasons[0]}); returned the grid path",
-            before=before,
-            after=dict(before),
-            extras={**extras, "rejected": reasons},
-        )
+        msg = f"every curve failed its check (first: {reasons[0]}); returned the grid path"
+        return _as_is(grid, msg, free, {**extras, "rejected": reasons})
     kind = (
         f"a B-spline in a corridor of {len(cor.lo)} boxes (weighting {w + 1} of {len(ctrl)})"
         if w < len(ctrl)

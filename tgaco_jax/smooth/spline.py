@@ -38,6 +38,7 @@ import numpy as np
 
 from ..cache import ProgramCache
 from .corridor import Corridor
+from .verify import span_index
 
 _COMPILED = ProgramCache()
 
@@ -89,9 +90,9 @@ def spline_problem(path: np.ndarray, cor: Corridor, *, per_cell: float = 1.0) ->
     n = s_total + 3
     lo = np.full((n, 3), -np.inf)
     hi = np.full((n, 3), np.inf)
-    for s, b in enumerate(spans_box):  # P_s .. P_{s+3} within the box of span s
-        lo[s : s + 4] = np.maximum(lo[s : s + 4], cor.lo[b])
-        hi[s : s + 4] = np.minimum(hi[s : s + 4], cor.hi[b])
+    points = span_index(s_total).ravel()  # P_s .. P_{s+3} within the box of span s
+    np.maximum.at(lo, points, np.repeat(cor.lo[spans_box], 4, axis=0))
+    np.minimum.at(hi, points, np.repeat(cor.hi[spans_box], 4, axis=0))
     lo[:3] = hi[:3] = p[0]
     lo[-3:] = hi[-3:] = p[-1]
     # each span's arc interval: a box's spans share its piece evenly
@@ -212,9 +213,7 @@ def sample_spline(ctrl: np.ndarray, n: int, per_span: int = 8) -> np.ndarray:
     P = np.asarray(ctrl[:n], np.float64)
     t = np.arange(per_span) / per_span
     T = np.stack([t**3, t**2, t, np.ones_like(t)], axis=1) @ BASIS  # (per_span, 4)
-    spans = n - 3
-    idx = np.arange(spans)[:, None] + np.arange(4)[None, :]  # (S, 4)
-    pts = np.einsum("tk,skd->std", T, P[idx]).reshape(-1, 3)
+    pts = np.einsum("tk,skd->std", T, P[span_index(n - 3)]).reshape(-1, 3)
     # C(0) = (P0 + 4 P1 + P2) / 6 is P0 when the three are the start; taken exactly
     pts[0] = P[0]
     return np.concatenate([pts, P[-1:]], axis=0)

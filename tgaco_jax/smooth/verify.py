@@ -40,6 +40,7 @@ __all__ = [
     "check_trajectory",
     "validate_grid_path",
     "hull_in_corridor",
+    "span_index",
 ]
 
 # The 8 offsets {0, 1}³: a point is within 0.5 (per axis) of at most 2 cells per axis.
@@ -245,12 +246,17 @@ def validate_grid_path(path: ArrayLike, occ: np.ndarray, rule: str) -> np.ndarra
     return p.astype(np.int64)
 
 
+def span_index(n_spans: int) -> np.ndarray:
+    """``int[S, 4]``: the control points of each span of a uniform cubic B-spline."""
+    return np.arange(n_spans)[:, None] + np.arange(4)
+
+
 def hull_in_corridor(ctrl: np.ndarray, n: int, spans_box: np.ndarray, lo, hi, tol=1e-5):
     """The first span whose four control points leave its box (``None``: every span's are
     in it, so by the convex-hull property the whole curve is inside the corridor)."""
-    P = np.asarray(ctrl[:n])
-    for s, b in enumerate(spans_box):
-        q = P[s : s + 4]
-        if np.any(q < lo[b] - tol) or np.any(q > hi[b] + tol):
-            return s
-    return None
+    q = np.asarray(ctrl[:n])[span_index(len(spans_box))]  # (S, 4, 3)
+    box = np.asarray(spans_box)
+    out = np.any(q < lo[box, None] - tol, axis=(1, 2)) | np.any(
+        q > hi[box, None] + tol, axis=(1, 2)
+    )
+    return int(np.argmax(out)) if out.any() else None
