@@ -1,4 +1,4 @@
-"""The compiled peer of experiments/numba_tgaco.py (benchmark-only; needs the ``bench`` extra).
+"""The compiled peer of experiments/numba_tgaco.py (the benchmark's; numba is a core dependency).
 
 Its two forms of Eq. (6) — products of tables (the benchmark's baseline) and log space (the
 engine's arithmetic) — draw one number a forward step in the same order, so a seed must give
@@ -19,8 +19,6 @@ from tgaco_jax.maps import random_boxes
 from tgaco_jax.metrics import check_path
 from tgaco_jax.params import PAPER_DEFAULTS, Config
 from tgaco_jax.world import make_world
-
-pytest.importorskip("numba", reason="numba (the optional extra 'bench') is not installed")
 
 _PATH = Path(__file__).resolve().parents[1] / "experiments" / "numba_tgaco.py"
 _spec = importlib.util.spec_from_file_location("numba_tgaco", _PATH)

@@ -5,8 +5,8 @@
   docs and viz extras is exactly its pin, so a floor cannot drift from what was tested.
 * Every module the package imports is the standard library, the package, or a declared
   dependency; an optional extra's package (ray, plotly) is imported only inside a function,
-  in a ``try`` that turns the ImportError into an error naming the extra; the benchmark-only
-  extra (numba) is never imported.
+  in a ``try`` that turns the ImportError into an error naming the extra; the test-only
+  extra (toppra) is never imported.
 * The data files in the package (configs, built-in maps) are covered by the package-data
   globs, so a wheel carries them, and are found through ``importlib.resources``.
 
@@ -35,7 +35,7 @@ EXTRAS: dict[str, list[str]] = PROJECT["optional-dependencies"]
 MIN_DEPS = ROOT / ".ci" / "min-deps.txt"
 PACKAGE = ROOT / "tgaco_jax"
 
-#: the extras whose floors the min-deps stage installs (bench's numba and cluster's ray are
+#: the extras whose floors the min-deps stage installs (bench's toppra and cluster's ray are
 #: heavy and run by no test of the min-deps stage)
 PINNED_EXTRAS = ("test", "docs", "viz")
 #: packages pinned although no floor of ours names them: jax's own compiled half

@@ -44,9 +44,10 @@ def test_tube_moves_are_the_legal_moves_between_tube_cells(rule):
     rng = np.random.default_rng(0)
     path = np.argwhere(~occ)[rng.choice(int((~occ).sum()), 4, replace=False)]
     tube = tube_cells(path, occ.shape, 1)
-    got = tube_moves(world.legal, tube)
+    words = tube_moves(world.legal, tube)
+    assert words.shape == tube.shape and words.dtype == np.uint32
+    got = dict(zip(tube.tolist(), words.tolist(), strict=True))
     inside = set(tube.tolist())
-    assert set(got) == inside
     for c in tube.tolist():
         xyz = np.array(np.unravel_index(c, occ.shape))
         want = 0
@@ -215,21 +216,6 @@ def test_the_preset_refines_the_colonys_path_without_recompiling():
     assert again.extras["refine"]["radius"] == 1 and again.extras["refine"]["rounds"] == 1
 
 
-def test_the_exact_search_with_a_dict_closed_set_is_the_same_search(monkeypatch):
-    """Maps over CLOSED_BYTES keep the closed states in a dict: the same path, f and number
-    of expanded states as the byte array."""
-    import tgaco_jax.planners.optimal as optimal_mod
-
-    occ, s, g = random_map(11, 0.2, (7, 6, 5))
-    dense = optimal_mod.optimal(occ, s, g)
-    monkeypatch.setattr(optimal_mod, "CLOSED_BYTES", 0)
-    sparse = optimal_mod.optimal(occ, s, g)
-    assert dense.success and sparse.success
-    assert sparse.path.tolist() == dense.path.tolist()
-    assert sparse.objective == dense.objective
-    assert sparse.extras["expanded"] == dense.extras["expanded"] > 0
-
-
 def _zigzag_world():
     return make_world(np.zeros((5, 3, 1), bool), (0, 0, 0), (4, 0, 0), "strict")
 
@@ -238,7 +224,8 @@ def test_tube_moves_into_the_first_and_out_of_the_map():
     """A move into tube[0] (flat index 0) is kept; a move that leaves the map is dropped even
     when the mask claims it (a flat offset would wrap into another row)."""
     w = make_world(np.zeros((3, 3, 3), bool), (1, 1, 1), (2, 2, 2), "strict")
-    got = tube_moves(w.legal, tube_cells([[1, 1, 1]], (3, 3, 3), 1))
+    tube = tube_cells([[1, 1, 1]], (3, 3, 3), 1)
+    got = dict(zip(tube.tolist(), tube_moves(w.legal, tube).tolist(), strict=True))
     down = MOVES.tolist().index([0, 0, -1])
     assert got[1] >> down & 1  # (0,0,1) -> (0,0,0)
     legal = np.full((1, 2, 2), (1 << 26) - 1, dtype=np.uint32)

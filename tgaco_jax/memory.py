@@ -3,7 +3,7 @@
 :func:`run_bytes` is the memory of one colony run (the ants' carried state, their draws,
 the pheromone, the best path, the per-iteration statistics); :func:`map_bytes` what a map
 costs once (occupancy, legal-move mask, the geodesic field of TGACO-plus and its
-temporaries); :func:`exact_bytes` the fixed arrays of A* and the exact optimum. A plan, a
+temporaries); :func:`exact_bytes` the bound of A* and the exact optimum (every state). A plan, a
 sweep and a tune call :func:`check_memory` with the sum before they compile: above the
 budget (default :func:`available_bytes`, the memory the machine has free) the call is one
 :class:`~tgaco_jax.errors.InputError` that says how much is needed and which setting would fit.
@@ -16,6 +16,7 @@ import os
 import numpy as np
 
 from .errors import InputError
+from .exact.status import ENTRY_BYTES, STATE_BYTES
 from .sizes import cell_class, size_of
 
 #: Default memory budget of one batched chunk of a sweep or tune, MiB (all devices together).
@@ -28,6 +29,8 @@ __all__ = [
     "check_map_size",
     "MAX_CELLS",
     "exact_bytes",
+    "search_bytes",
+    "memory_message",
     "budget_bytes",
     "check_memory",
     "fmt_bytes",
@@ -186,11 +189,31 @@ def map_bytes(shape, *, geodesic: bool = False) -> int:
     return n * (12 + (40 if geodesic else 0)) + 4 * cell_class(n) * (3 if geodesic else 1)
 
 
+def search_bytes(states: int, entries: int | None = None) -> int:
+    """The memory of a compiled exact search (:mod:`tgaco_jax.exact`) that touches
+    ``states`` states and holds ``entries`` heap entries (default: as many): 16 B a state of
+    its store (g and parent), 24 B an entry, 4 B a page of 512 states for its page table."""
+    entries = states if entries is None else entries
+    return states * STATE_BYTES + entries * ENTRY_BYTES + 4 * -(-states // 512)
+
+
 def exact_bytes(shape, algorithm: str) -> int:
-    """The fixed arrays of an exact search (its closed set: 1 B a cell for A*, 27 B a cell
-    for the (cell, incoming move) states of ``optimal``); dicts grow with what is expanded."""
+    """The bound an exact search states before it runs: every state of the map touched
+    (one a cell for A*, 27 a cell, a cell and its incoming move, for ``optimal``) and one
+    heap entry a state (:func:`search_bytes`). A search touches what it expands and its
+    neighbours, far less on a map it crosses directly; it runs under a cap
+    (``max_bytes``) and stops, saying so, rather than pass it."""
     n = int(np.prod(shape))
-    return n * (27 if algorithm == "optimal" else 1)
+    return search_bytes(n * (27 if algorithm == "optimal" else 1))
+
+
+def memory_message(expanded: int, cap: int | None) -> str:
+    """The failure of a search stopped by its memory cap ``cap``."""
+    return (
+        f"the search stopped after {expanded} expanded states: its store and heap would pass "
+        f"{fmt_bytes(cap or 0)} (16 B a state touched, 24 B a queued entry); give it more "
+        "memory (memory_budget_mb) or plan on a smaller map"
+    )
 
 
 def budget_bytes(budget_mb: float | None) -> int:

@@ -1,8 +1,7 @@
 """The geodesic distance-to-goal field: the exact shortest-path length from every cell to the goal.
 
 Computed once per map and query: the fixed point ``D[c] = min_m legal(c, m)·(l_m + D[c + m])``
-by Dial's bucketed Dijkstra in NumPy (one bucket of unit width a vectorised step; every cell
-expanded once). Each relaxation "pulls" along the predecessor's own legal moves, so the field
+by a compiled Dijkstra (:mod:`tgaco_jax.exact.field`; every cell expanded once). Each relaxation "pulls" along the predecessor's own legal moves, so the field
 is right for asymmetric rules too (``sides`` is asymmetric on body diagonals). With the
 query's start the search is pruned to the cells that lie on a path from the start at most
 ``radius`` times the shortest (:func:`geodesic_field`); the radius shrinks on a big map to fit
@@ -38,6 +37,10 @@ __all__ = [
     "unreachable_value",
     "detour_excess",
 ]
+
+
+#: the move opposite each move (``MOVES[_OPPOSITE[m]] == -MOVES[m]``)
+_OPPOSITE = np.array([int(np.flatnonzero((MOVES == -mv).all(1))[0]) for mv in MOVES], np.int64)
 
 
 def unreachable_value(shape) -> float:
@@ -88,7 +91,7 @@ def geodesic_field(
 
     ``legal`` is the map's legal-move mask (``uint32[X, Y, Z]``, see
     :func:`tgaco_jax.world.legal_move_mask`); the corner rule is already in it. Exact: a
-    bucketed Dijkstra in float32 from the goal outward (module docstring).
+    Dijkstra in float32 from the goal outward (module docstring).
 
     With ``starts`` (cells ``[K, 3]``) the search keeps only the cells ``x`` with
     ``D(x) + h(x) <= L``, where ``h(x)`` is the octile distance from ``x`` to the nearest start
@@ -127,7 +130,7 @@ def geodesic_field(
     sym = rule is not None and check_rule(rule) in SYMMETRIC_RULES
     st = None if starts is None else np.asarray(starts, np.int64).reshape(-1, 3)
     if st is None or not np.isfinite(radius):
-        d, cells, _, _ = _bucketed_dijkstra(lg, goal, None, np.inf, symmetric=sym)
+        d, cells, _, _ = _dijkstra(lg, goal, None, np.inf, symmetric=sym)
         info = FieldInfo(np.inf, cells, np.inf, 1)
     else:
         d, info = _pruned_field(lg, goal, st, float(radius), max_cells, sym)
@@ -152,7 +155,7 @@ def _pruned_field(lg, goal, starts, radius, max_cells, symmetric):
     passes = 0
     while True:
         passes += 1
-        d, cells, pruned, done = _bucketed_dijkstra(lg, goal, starts, bound, symmetric)
+        d, cells, pruned, done = _dijkstra(lg, goal, starts, bound, symmetric)
         if not pruned:  # nothing left out: every cell that can reach the goal has its value
             return d, FieldInfo(np.inf, cells, bound, passes)
         if done[flat_starts].all():
@@ -195,144 +198,59 @@ def _nearest_octile(x, y, z, starts) -> np.ndarray:
     return dists[0] if len(dists) == 1 else np.minimum.reduce(np.broadcast_arrays(*dists))
 
 
-def _bucketed_dijkstra(
+def _dijkstra(
     legal: np.ndarray,
     goal: np.ndarray,
     starts=None,
     bound: float = np.inf,
     symmetric: bool = False,
 ):
-    """The field by Dial's bucketed Dijkstra, vectorised a bucket at a time:
-    ``(d, cells, pruned, done)`` with ``d`` the stand-in outside the kept region, ``cells`` the
-    number of cells with their value, ``pruned`` whether any cell was left out by ``bound``.
+    """The field by the compiled Dijkstra (:func:`tgaco_jax.exact.field.field_search`):
+    ``(d, cells, pruned, done)`` with ``d`` the stand-in outside the kept region, ``cells``
+    the number of cells with their value, ``pruned`` whether any cell was left out by ``bound``.
 
-    Bucket ``k`` holds the cells whose distance lies in ``[k, k + 1)``. Every move is at
-    least 1 long, so when bucket ``k`` comes up its cells are final (a lower value could
-    only come from a cell below ``k``, already expanded): each kept cell is expanded
-    exactly once, pulling its predecessors ``u`` (``legal(u, m)`` and ``u + m = v``) down
-    to ``l_m + D[v]`` into bucket ``k + 1`` or ``k + 2``. The values are the fixed point
-    ``D[c] = min_m legal(c, m)·(l_m + D[c + m])`` in float32 — the same field, bit for bit,
+    Each kept cell is expanded once, in the order of its value, pulling its predecessors
+    ``u`` (``legal(u, m)`` and ``u + m = v``) down to ``l_m + D[v]``. The values are the fixed
+    point ``D[c] = min_m legal(c, m)·(l_m + D[c + m])`` in float32, the same field bit for bit
     as relaxing the whole map until nothing changes (the fixed point of positive steps is
-    unique) — with one expansion a cell instead of one each time it is lowered (62 M cells:
-    see BENCHMARKS.md).
+    unique).
 
     With ``starts`` and a finite ``bound``, a predecessor whose value plus its octile
-    distance to the nearest start exceeds ``bound`` is never entered (see
-    :func:`geodesic_field` for why the kept cells' values stay exact).
+    distance to the nearest start exceeds ``bound`` (and a margin of float rounding: ``D + h``
+    cannot grow along a shortest way, but its float32 sum can by an ulp or two) is never
+    entered; the cells entered within the margin but beyond ``bound`` are dropped at the end
+    unless their final value is inside (see :func:`geodesic_field` for why the kept cells'
+    values stay exact).
 
     ``symmetric``: the rule makes ``legal(u, m)`` equal ``legal(u + m, -m)`` (``strict`` and
     ``none``; not ``sides``), so a front cell's own word says which predecessors may move
-    onto it — one gather a cell instead of a bounds check and a gather a cell and move. An
-    entry of bucket ``k`` that is not yet final always has ``floor(D) = k`` (a cell lowered
-    below its bucket is expanded, and final, before that bucket comes up), so ``done`` alone
-    tells a stale entry."""
-    search = _Dial(legal, starts, bound, symmetric)
-    g = int((goal[0] * legal.shape[1] + goal[1]) * legal.shape[2] + goal[2])
-    search.d[g] = 0.0
-    buckets: dict[int, list[np.ndarray]] = {0: [np.array([g], search.idx_t)]}
-    while buckets:
-        k = min(buckets)
-        front = search.final_front(buckets.pop(k))
-        if not len(front):
-            continue
-        df = search.d[front]
-        words = search.lg[front] if symmetric else None
-        for m in range(26):
-            u, cand = search.predecessors(front, df, words, m)
-            if u is None:
-                continue
-            search.d[u] = cand  # the front is unique, so is u = front - off[m]: no minimum.at
-            # cand lies in [k + 1, k + 1 + √3): bucket k + 1 or k + 2
-            near = cand < k + 2
-            for kb, sel in ((k + 1, near), (k + 2, ~near)):
-                if sel.any():
-                    buckets.setdefault(kb, []).append(u[sel])
-    return search.finish()
+    onto it."""
+    from ..exact.field import field_search  # numba: compiled (or loaded) on first use
 
-
-class _Dial:
-    """The arrays of one :func:`_bucketed_dijkstra` and its steps."""
-
-    def __init__(self, legal: np.ndarray, starts, bound: float, symmetric: bool):
-        self.shape = shape = legal.shape
-        self.n = n = legal.size
-        self.idx_t = np.int32 if n < 2**31 - 1 else np.int64
-        self.lg = legal.reshape(-1)
-        self.off = flat_offsets(shape).astype(self.idx_t)
-        self.lengths = MOVE_LENGTHS.astype(np.float32)
-        self.bits = [np.uint32(1 << m) for m in range(26)]
-        self.opposite = [int(np.flatnonzero((MOVES == -MOVES[m]).all(1))[0]) for m in range(26)]
-        self.starts = starts
-        self.prune = starts is not None and np.isfinite(bound)
-        # the bound, and a margin of float rounding: D + h cannot grow along a shortest way,
-        # but its float32 sum can by an ulp or two, so cells up to the margin are searched
-        # too (and dropped at the end unless their value is inside), keeping every cell
-        # inside exact
-        self.limit = np.float32(bound)
-        self.slack_limit = (
-            np.float32(bound * (1.0 + 1e-5) + 1e-2) if np.isfinite(bound) else self.limit
-        )
-        self.fringe: list[np.ndarray] = []
-        self.yz, self.z_len = shape[1] * shape[2], shape[2]
-        self.d = np.full(n, np.inf, np.float32)
-        self.done = np.zeros(n, bool)
-        self.stamp = np.zeros(n, np.int32)
-        self.pruned = False
-
-    def final_front(self, parts: list[np.ndarray]) -> np.ndarray:
-        """A bucket's cells that are not final yet, one entry a cell, now marked final."""
-        front = parts[0] if len(parts) == 1 else np.concatenate(parts)
-        front = front[~self.done[front]]  # drop stale entries: cells already final
-        if len(parts) > 1 and len(front):  # without a sort: the last write of each cell wins
-            idx = np.arange(len(front), dtype=np.int32)
-            self.stamp[front] = idx
-            front = front[self.stamp[front] == idx]
-        self.done[front] = True
-        return front
-
-    def predecessors(self, front, df, words, m: int):
-        """The predecessors ``u`` along move ``m`` that the front lowers, and their new
-        values (``(None, None)`` when none is lowered or kept)."""
-        if words is not None:  # the predecessors along m: the front's own move -m
-            ok = (words & self.bits[self.opposite[m]]) != 0
-            u, cand = front[ok] - self.off[m], df[ok] + self.lengths[m]
-        else:
-            u = front - self.off[m]
-            inside = (u >= 0) & (u < self.n)
-            if not inside.all():
-                u, v_d = u[inside], df[inside]
-            else:
-                v_d = df
-            ok = (self.lg[u] & self.bits[m]) != 0
-            u, cand = u[ok], v_d[ok] + self.lengths[m]
-        better = cand < self.d[u]
-        if not better.any():
-            return None, None
-        u, cand = u[better], cand[better]
-        if not self.prune:
-            return u, cand
-        key = cand + _cell_octile(u, self.yz, self.z_len, self.starts)
-        keep = key <= self.slack_limit
-        if not keep.all():
-            self.pruned = True
-            u, cand, key = u[keep], cand[keep], key[keep]
-            if not len(u):
-                return None, None
-        over = key > self.limit
-        if over.any():
-            self.fringe.append(u[over])
-        return u, cand
-
-    def finish(self):
-        """``(d, cells, pruned, done)``: the fringe settled, the stand-in outside."""
-        d, done = self.d, self.done
-        if self.fringe:  # kept for the float margin only: out unless their final value is inside
-            f = np.unique(np.concatenate(self.fringe))
-            out = f[d[f] + _cell_octile(f, self.yz, self.z_len, self.starts) > self.limit]
-            if len(out):
-                d[out], done[out], self.pruned = np.inf, False, True
-        np.copyto(d, np.float32(unreachable_value(self.shape)), where=~done)  # one pass, in place
-        return d, int(done.sum()), self.pruned, done
+    shape = legal.shape
+    prune = starts is not None and np.isfinite(bound)
+    limit = np.float32(bound)
+    slack = np.float32(bound * (1.0 + 1e-5) + 1e-2) if np.isfinite(bound) else limit
+    pulled = np.asarray(starts if prune else np.empty((0, 3)), np.int64).reshape(-1, 3)
+    g = int((goal[0] * shape[1] + goal[1]) * shape[2] + goal[2])
+    d, done, pruned, fringe = field_search(
+        legal.reshape(-1),
+        np.asarray(shape, np.int64),
+        g,
+        pulled,
+        np.array([limit, slack], np.float32),
+        symmetric,
+        flat_offsets(shape).astype(np.int64),
+        MOVE_LENGTHS.astype(np.float32),
+        _OPPOSITE,
+    )
+    if len(fringe):  # kept for the float margin only: out unless their final value is inside
+        f = np.unique(fringe)
+        out = f[d[f] + _cell_octile(f, shape[1] * shape[2], shape[2], pulled) > limit]
+        if len(out):
+            d[out], done[out], pruned = np.inf, False, True
+    np.copyto(d, np.float32(unreachable_value(shape)), where=~done)  # one pass, in place
+    return d, int(done.sum()), bool(pruned), done
 
 
 def _cell_octile(flat, yz: int, z_len: int, starts) -> np.ndarray:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import functools
 
-from ..memory import budget_bytes, check_memory, exact_bytes, map_bytes
+from ..memory import budget_bytes, check_memory, map_bytes, search_bytes
 from ..params import ALGORITHM_PRESETS
 from .astar import astar_limit_hint, plan_astar
 from .optimal import plan_optimal
@@ -30,27 +30,31 @@ def _colony(world, problem, *, algorithm: str, params=None, config=None, seed: i
     )
 
 
-def _check_exact_memory(name: str, world, memory_budget_mb) -> None:
-
+def _exact_cap(name: str, world, memory_budget_mb) -> int:
+    """The memory cap of an exact search: the budget less the map's own memory, checked
+    before the search (a map whose own memory and a first page of the search do not fit is
+    refused). The search stops at the cap, failing with a message that says so; the most it
+    can need is :func:`~tgaco_jax.memory.exact_bytes`."""
     shape = world.occupancy.shape
+    budget = budget_bytes(memory_budget_mb)
     check_memory(
         f"{name} on a {'x'.join(map(str, shape))} map",
-        exact_bytes(shape, name) + map_bytes(shape),
-        budget_bytes(memory_budget_mb),
+        map_bytes(shape) + search_bytes(512 * 27),
+        budget,
         explicit=memory_budget_mb is not None,
     )
+    return budget - map_bytes(shape)
 
 
 def _astar(world, problem, *, memory_budget_mb=None, **kw):
 
-    _check_exact_memory("astar", world, memory_budget_mb)
-    return plan_astar(world, problem, **kw)
+    return plan_astar(world, problem, max_bytes=_exact_cap("astar", world, memory_budget_mb), **kw)
 
 
 def _optimal(world, problem, *, memory_budget_mb=None, **kw):
 
-    _check_exact_memory("optimal", world, memory_budget_mb)
-    return plan_optimal(world, problem, **kw)
+    cap = _exact_cap("optimal", world, memory_budget_mb)
+    return plan_optimal(world, problem, max_bytes=cap, **kw)
 
 
 def _astar_hint(msg: str) -> str:

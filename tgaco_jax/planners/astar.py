@@ -7,38 +7,33 @@ length ``Σ l_i`` of Eq. (4); the returned :class:`~tgaco_jax.result.PlanResult`
 every figure of Eq. (1) (angles, turns, objective), recomputed from the path by
 :mod:`tgaco_jax.metrics`.
 
-Implementation: a binary heap (``heapq``) over flat cell indices, with per-move flat
-offsets, the legal-move mask read through a ``memoryview`` and turned into a tuple of
-(offset, length) pairs once per distinct mask value, a closed ``bytearray``, distances and
-parents in dicts (a query costs what it touches, not the map size), the 3D octile
-heuristic computed when a cell is first reached, and an early exit when the goal is taken
-from the heap. Ties in ``f`` are broken by the smaller heuristic (the deeper node), then by
-the smaller flat index, so the result is deterministic and open maps expand few nodes.
-A query costs what it expands: on 100³ maps with 25 % random boxes, corner to corner, it
-takes about 0.15–0.4 s on a 2-core Xeon including the legal-move mask (``paper-100``:
-3.4·10⁴ expanded cells; ``experiments/bench_exact.py``), and it reproduces the published
-optimal costs of the MovingAI Warframe ``Simple`` scenarios (``tests/test_astar.py``).
+Implementation: the compiled search of :mod:`tgaco_jax.exact.states` over flat cell
+indices (numba; a 4-ary heap, a paged store whose memory grows with the region touched,
+the 3D octile heuristic, an early exit when the goal is taken from the heap). Ties in ``f``
+are broken by the smaller heuristic (the deeper node), then by the smaller flat index, so
+the result is deterministic and open maps expand few nodes. It reproduces the published
+optimal costs of the MovingAI Warframe ``Simple`` scenarios (``tests/test_astar.py``);
+its speed is in BENCHMARKS.md (``experiments/bench_exact.py``).
 """
 
 from __future__ import annotations
 
-import heapq
-import math
 import time
 
 import numpy as np
 
 from ..errors import InputError
+from ..exact.status import FOUND, MEMORY
 from ..grid import (
     MOVE_LENGTHS,
     N_MOVES,
     check_rule,
-    flat_offsets,
+    flat_index,
     move_bits,
     octile,
-    octile_xyz,
     unflatten,
 )
+from ..memory import memory_message
 from ..problem import pitch_mask
 from ..result import PlanResult, failed_result, result_from_path
 from ..world import as_occupancy, check_cell, legal_move_mask
@@ -89,79 +84,30 @@ def prepare_query(occupancy, start, goal, rule: str, legal):
 
 
 def search_cells(
-    lg: np.ndarray, start, goal, allowed: int = (1 << N_MOVES) - 1
-) -> tuple[list[int] | None, int]:
-    """A* over flat cell indices; the moves of a cell are ``legal & allowed``.
+    lg: np.ndarray, start, goal, allowed: int = (1 << N_MOVES) - 1, *, max_bytes: int | None = None
+) -> tuple[np.ndarray | None, int, int]:
+    """A* over flat cell indices, compiled (:func:`tgaco_jax.exact.states.search`); the
+    moves of a cell are ``legal & allowed``.
 
-    Returns the flat indices of the shortest path (``None`` when the goal is unreachable)
-    and the number of expanded cells. Ties in ``f`` go to the smaller heuristic (the deeper
+    Returns ``(path, expanded, status)``: the flat indices of the shortest path (``None``
+    when there is none), the number of expanded cells and the search's status
+    (:data:`~tgaco_jax.exact.status.FOUND`, ``NO_ROUTE``, or ``MEMORY`` when its store and
+    heap would pass ``max_bytes``). Ties in ``f`` go to the smaller heuristic (the deeper
     cell), then to the smaller flat index: the search is deterministic.
     """
-    shape = lg.shape
-    n_cells = lg.size
-    _, Y, Z = shape
-    YZ = Y * Z
-    sx, sy, sz = (int(v) for v in start)
-    gx, gy, gz = (int(v) for v in goal)
-    # The mask is read through a memoryview (no per-query copy of the map); the heuristic
-    # is computed when a cell is first reached, so a query costs what it expands.
-    mask = memoryview(np.ascontiguousarray(lg).reshape(-1).data)
-    offsets = flat_offsets(shape).tolist()
-    lengths = MOVE_LENGTHS.tolist()
-    # legal mask -> tuple of (flat offset, step length), filled lazily (few distinct masks)
-    moves_of: dict[int, tuple[tuple[int, float], ...]] = {}
+    from ..exact.states import run_search  # numba: compiled (or loaded) on first use
 
-    start_i = (sx * Y + sy) * Z + sz
-    goal_i = (gx * Y + gy) * Z + gz
-    inf = math.inf
-    # Sparse per-query state (dicts): a query costs what it touches, not the map size.
-    dist: dict[int, float] = {start_i: 0.0}
-    hval: dict[int, float] = {}
-    parent: dict[int, int] = {}
-    closed = bytearray(n_cells)
-    h0 = float(octile_distance(start, goal))
-    heap = [(h0, h0, start_i)]
-    push, pop = heapq.heappush, heapq.heappop
-    expanded = 0
-    found = False
-    while heap:
-        _, _, cur = pop(heap)
-        if closed[cur]:
-            continue
-        if cur == goal_i:
-            found = True
-            break
-        closed[cur] = 1
-        expanded += 1
-        gc = dist[cur]
-        m = mask[cur] & allowed
-        nbrs = moves_of.get(m)
-        if nbrs is None:
-            nbrs = tuple((offsets[k], lengths[k]) for k in range(N_MOVES) if m >> k & 1)
-            moves_of[m] = nbrs
-        for off, step in nbrs:
-            nb = cur + off
-            if closed[nb]:
-                continue
-            ng = gc + step
-            dn = dist.get(nb, inf)
-            if ng < dn:
-                if dn == inf:  # first reached: its octile distance to the goal
-                    x, r = divmod(nb, YZ)
-                    y, z = divmod(r, Z)
-                    hn = octile_xyz(x - gx, y - gy, z - gz)
-                    hval[nb] = hn
-                else:
-                    hn = hval[nb]
-                dist[nb] = ng
-                parent[nb] = cur
-                push(heap, (ng + hn, hn, nb))
-    if not found:
-        return None, expanded
-    flat = [goal_i]
-    while flat[-1] != start_i:
-        flat.append(parent[flat[-1]])
-    return flat[::-1], expanded
+    shape = lg.shape
+    status, expanded, path = run_search(
+        np.ascontiguousarray(lg).reshape(-1),
+        shape,
+        int(flat_index(np.asarray(start, np.int64), shape)),
+        int(flat_index(np.asarray(goal, np.int64), shape)),
+        [allowed],
+        MOVE_LENGTHS[None, :],
+        max_bytes=max_bytes,
+    )
+    return (path if status == FOUND else None), int(expanded), int(status)
 
 
 def astar(
@@ -171,6 +117,7 @@ def astar(
     *,
     rule: str = "strict",
     legal: np.ndarray | None = None,
+    max_bytes: int | None = None,
 ) -> PlanResult:
     """The exact shortest path from ``start`` to ``goal`` (DESIGN §4, the paper's A* baseline).
 
@@ -186,6 +133,9 @@ def astar(
       legal: the precomputed ``uint32[X, Y, Z]`` legal-move mask of this map under ``rule``
         (:func:`~tgaco_jax.world.legal_move_mask`), to reuse it across queries; computed
         here when ``None``. It is trusted to match ``occupancy`` and ``rule``.
+      max_bytes: the most memory the search's store and heap may take
+        (:func:`~tgaco_jax.memory.search_bytes`); ``None``: no cap. A search that would
+        pass it stops and fails, saying so.
 
     Returns:
       A :class:`~tgaco_jax.result.PlanResult` with ``algorithm = "astar"`` and
@@ -198,17 +148,17 @@ def astar(
     """
     t0 = time.perf_counter()
     occ, s, g, lg = prepare_query(occupancy, start, goal, rule, legal)
-    flat, expanded = search_cells(lg, s, g)
+    flat, expanded, status = search_cells(lg, s, g, max_bytes=max_bytes)
     runtime = time.perf_counter() - t0
     extras = {"expanded": expanded}
     if flat is None:
-        return failed_result(
-            "astar",
-            f"goal {tuple(int(v) for v in g)} is not reachable from start "
-            f"{tuple(int(v) for v in s)} under rule {rule!r}",
-            runtime_s=runtime,
-            extras=extras,
+        why = (
+            memory_message(expanded, max_bytes)
+            if status == MEMORY
+            else f"goal {tuple(int(v) for v in g)} is not reachable from start "
+            f"{tuple(int(v) for v in s)} under rule {rule!r}"
         )
+        return failed_result("astar", why, runtime_s=runtime, extras=extras)
     path = unflatten(flat, occ.shape)
     return result_from_path(
         "astar",
@@ -221,13 +171,18 @@ def astar(
     )
 
 
-def plan_astar(world, problem, *, params=None, config=None, seed: int = 0) -> PlanResult:
+def plan_astar(
+    world, problem, *, params=None, config=None, seed: int = 0, max_bytes: int | None = None
+) -> PlanResult:
     """The registry's A*: the shortest path on ``world`` under the pitch limit of ``problem``,
-    scored with the problem's Eq. (1). ``params``, ``config`` and ``seed`` are unused."""
+    scored with the problem's Eq. (1); ``max_bytes`` as :func:`astar`'s. ``params``,
+    ``config`` and ``seed`` are unused."""
     # the pitch limit is a property of single moves: mask them out, and A* stays exact
     pitch_ok = pitch_mask(problem.max_pitch_deg)
     legal = world.legal & np.uint32(move_bits(pitch_ok))
-    res = astar(world.occupancy, world.start, world.goal, rule=world.rule, legal=legal)
+    res = astar(
+        world.occupancy, world.start, world.goal, rule=world.rule, legal=legal, max_bytes=max_bytes
+    )
     if not res.success and not pitch_ok.all():
         res.message += f" with moves of pitch <= {problem.max_pitch_deg:g} deg"
     if res.success:  # score the shortest path with the problem's weights of Eq. (1)

@@ -24,42 +24,32 @@ cone of half-angle ``α`` around ``d``, so ``∠(d, goal − c) ≤ α ≤ Σθ`
 first term by at most ``λ1·l_m`` and the second by at most ``λ2·∠(d, m)``
 (``∠(d, v) ≤ ∠(d, m) + ∠(m, v) ≤ ∠(d, m) + ∠(m, v − m)``).
 
-Implementation: pure Python (``heapq``) over flat state indices ``cell·27 + d``, the
-legal-move mask read through a ``memoryview``, successor tables cached per (mask, d), a
-closed ``bytearray`` of ``27·X·Y·Z`` bytes (a dict of the closed states on maps over 10⁷
-cells, where that array would pass 256 MB: :data:`CLOSED_BYTES`) and dicts for everything
-else, so memory grows with the states touched (about 300 bytes each), not with the map. A cell-level A* first
-checks reachability under the pitch limit, so an unreachable goal fails at once.
-
-Practical size limit (measured with ``experiments/bench_exact.py`` on a 2-core Xeon, λ2 =
-0.2, max_turn_deg = 90): 20³ and 30³ maps take 0.04–0.9 s with random boxes and 0.5–2.6 s
-on the maze-like ``walls`` maps (up to about 3·10⁵ expanded states); 50³ boxes about 3 s;
-``paper-100`` (10⁶ cells) about 12 s and 0.8 GB (3.3·10⁵ expanded, 2·10⁶ generated states).
-Beyond about 10⁶ expanded states (tens of seconds, gigabytes) it is no longer practical.
-The effort grows with how much turning the map forces, which the heuristic cannot see.
+Implementation: the compiled search of :mod:`tgaco_jax.exact.states` over flat state
+indices ``cell·27 + d`` (numba; a 4-ary heap ordered by ``(f, h, state)``, a paged store
+whose memory grows with the region touched: 16 B a state of a touched page, 24 B a queued
+entry, under the cap ``max_bytes``). A cell-level A* first checks reachability under the
+pitch limit, so an unreachable goal fails at once. Its speed on the built-in maps is in
+BENCHMARKS.md (``experiments/bench_exact.py``); the effort grows with how much turning the
+map forces, which the heuristic cannot see.
 """
 
 from __future__ import annotations
 
-import heapq
-import math
 import time
-from collections import defaultdict
-from typing import Any
 
 import numpy as np
 
+from ..exact.status import FOUND, MEMORY
 from ..grid import (
     MOVE_LENGTHS,
-    MOVES,
     N_MOVES,
     NO_MOVE,
     TURN_DEG,
-    flat_offsets,
+    flat_index,
     move_bits,
-    octile_xyz,
     unflatten,
 )
+from ..memory import memory_message
 from ..metrics import first_revisit
 from ..problem import make_problem, pitch_mask, turn_mask
 from ..result import PlanResult, failed_result, result_from_path
@@ -68,9 +58,6 @@ from .astar import prepare_query, search_cells
 __all__ = ["N_DIRS", "allowed_masks", "optimal", "plan_optimal", "state_search"]
 
 _NO_DIR = NO_MOVE  # the direction index of the start state (no incoming move)
-#: The largest closed set kept as one byte a state (27 a cell); larger maps use a dict, whose
-#: memory grows with the states touched (about 100 bytes each) instead of with the map.
-CLOSED_BYTES = 1 << 28
 N_DIRS = N_MOVES + 1
 
 
@@ -97,60 +84,6 @@ def _move_costs(lambda1: float, lambda2: float) -> list[list[float]]:
     return out
 
 
-def _successor_table(shape, lambda1: float, lambda2: float):
-    """``successors(bits, d)``: the ``(state offset, cell offset, cost, move)`` of every move
-    in ``bits`` from a state entered by ``d`` (cached per distinct (bits, d))."""
-    offsets = flat_offsets(shape).tolist()
-    costs = _move_costs(lambda1, lambda2)
-    table: dict[int, tuple[tuple[int, int, float, int], ...]] = {}
-
-    def successors(bits: int, d: int) -> tuple[tuple[int, int, float, int], ...]:
-        key = bits * N_DIRS + d
-        out = table.get(key)
-        if out is None:
-            cd = costs[d]
-            out = table[key] = tuple(
-                (offsets[m] * N_DIRS + m - d, offsets[m], cd[m], m)
-                for m in range(N_MOVES)
-                if bits >> m & 1
-            )
-        return out
-
-    return successors
-
-
-def _state_heuristic(shape, goal, lambda1: float, lambda2: float):
-    """``h(cell, d) = λ1·octile(cell, goal) + λ2·min(∠(d, goal − cell), 90°)`` (module
-    docstring; 0 turn term for the start's "no move"), the octile term cached per cell."""
-    _, Y, Z = shape
-    YZ = Y * Z
-    gx, gy, gz = (int(v) for v in goal)
-    mv = MOVES.tolist()  # (26, 3) integer move vectors
-    degrees, atan2, sqrt = math.degrees, math.atan2, math.sqrt
-    shrink = 1.0 - 1e-12  # a hair below the angle bound keeps rounding from breaking consistency
-    cinfo: dict[int, tuple[float, int, int, int]] = {}
-
-    def heuristic(c: int, d: int) -> float:
-        ci = cinfo.get(c)
-        if ci is None:
-            x, r = divmod(c, YZ)
-            y, z = divmod(r, Z)
-            vx, vy, vz = gx - x, gy - y, gz - z
-            ci = cinfo[c] = (lambda1 * octile_xyz(vx, vy, vz), vx, vy, vz)
-        hn, vx, vy, vz = ci
-        if d == _NO_DIR:
-            return hn
-        dx, dy, dz = mv[d]
-        cx, cy, cz = dy * vz - dz * vy, dz * vx - dx * vz, dx * vy - dy * vx
-        dot = dx * vx + dy * vy + dz * vz
-        if cx or cy or cz or dot < 0:  # a turn is needed
-            ang = degrees(atan2(sqrt(cx * cx + cy * cy + cz * cz), dot))
-            hn += lambda2 * (ang if ang < 90.0 else 90.0) * shrink
-        return hn
-
-    return heuristic
-
-
 def state_search(
     lg: np.ndarray,
     start: np.ndarray,
@@ -158,79 +91,49 @@ def state_search(
     lambda1: float,
     lambda2: float,
     allowed: list[int],
-    within: dict[int, int] | None = None,
+    within: tuple[np.ndarray, np.ndarray] | None = None,
     max_expanded: int | None = None,
     start_dir: int = NO_MOVE,
     goal_dir: int | None = None,
-) -> tuple[int, dict[int, int], int]:
-    """A* over states ``cell·27 + d`` (``d`` the incoming move, 26 for the start).
+    max_bytes: int | None = None,
+) -> tuple[int, np.ndarray | None, int]:
+    """A* over states ``cell·27 + d`` (``d`` the incoming move, 26 for the start), compiled
+    (:func:`tgaco_jax.exact.states.search`).
 
-    ``within``: restrict the search to these cells, ``{cell: legal moves that stay among
-    them}`` (:func:`~tgaco_jax.planners.refine.tube_moves`), instead of the whole map's
-    legal mask; ``max_expanded``: give up (returning ``-2``) once that many states have been
-    expanded without reaching the goal. ``start_dir``: the move that entered the start (its
-    first move then pays that turn and is held to the turn limit; default none); ``goal_dir``:
-    only the goal state entered by this move counts (the goal cell entered otherwise is a
-    dead end); default any. Both let a stretch of a longer path be searched on its own.
+    ``within``: restrict the search to a tube, ``(cells, words)``: its sorted flat cells and
+    each one's legal moves that stay among them
+    (:func:`~tgaco_jax.planners.refine.tube_moves`), instead of the whole map's legal mask;
+    ``max_expanded``: give up (status ``BUDGET``) once that many states have been expanded
+    without reaching the goal. ``start_dir``: the move that entered the start (its first move
+    then pays that turn and is held to the turn limit; default none); ``goal_dir``: only the
+    goal state entered by this move counts (the goal cell entered otherwise is a dead end);
+    default any. Both let a stretch of a longer path be searched on its own. ``max_bytes``:
+    the memory cap of its store and heap (status ``MEMORY`` when it would pass it).
 
-    Returns the goal state reached (``-1`` if none), the parent links and the number of
-    expanded states. Ties in ``f`` go to the smaller ``h``, then to the smaller state index.
+    Returns ``(status, path, expanded)``: the status of :mod:`tgaco_jax.exact.status`, the
+    flat cells of the optimal route (``None`` unless ``FOUND``) and the number of expanded
+    states. Ties in ``f`` go to the smaller ``h``, then to the smaller state index.
     """
-    shape = lg.shape
-    _, Y, Z = shape
-    sx, sy, sz = (int(v) for v in start)
-    gx, gy, gz = (int(v) for v in goal)
-    mask = memoryview(np.ascontiguousarray(lg).reshape(-1).data) if within is None else within
-    successors = _successor_table(shape, lambda1, lambda2)
-    heuristic = _state_heuristic(shape, goal, lambda1, lambda2)
-    start_c = (sx * Y + sy) * Z + sz
-    goal_c = (gx * Y + gy) * Z + gz
-    start_s = start_c * N_DIRS + start_dir
-    goal_s = -1 if goal_dir is None else goal_c * N_DIRS + goal_dir
-    inf = math.inf
+    from ..exact.states import run_search  # numba: compiled (or loaded) on first use
 
-    # Sparse per-query state (dicts): memory grows with the states touched, not 27·X·Y·Z.
-    dist: dict[int, float] = {start_s: 0.0}
-    hval: dict[int, float] = {}
-    parent: dict[int, int] = {}
-    # 27 bytes a cell of the map, unless that is over CLOSED_BYTES (a 62 M-cell map: 1.7 GB)
-    # or the search is held within a few thousand cells: then a dict of the states seen
-    dense = within is None and lg.size * N_DIRS <= CLOSED_BYTES
-    closed: Any = bytearray(lg.size * N_DIRS) if dense else defaultdict(int)
-    h0 = heuristic(start_c, start_dir)
-    heap = [(h0, h0, start_s)]
-    push, pop = heapq.heappush, heapq.heappop
-    expanded = 0
-    while heap:
-        _, _, cur = pop(heap)
-        if closed[cur]:
-            continue
-        cell, d = divmod(cur, N_DIRS)
-        if cell == goal_c:
-            if goal_s < 0 or cur == goal_s:
-                return cur, parent, expanded
-            closed[cur] = 1  # the goal cell entered by another move: not an end, not a way on
-            continue
-        if expanded == max_expanded:
-            return -2, parent, expanded
-        closed[cur] = 1
-        expanded += 1
-        gc = dist[cur]
-        for soff, coff, step, m in successors(mask[cell] & allowed[d], d):
-            nb = cur + soff
-            if closed[nb]:
-                continue
-            ng = gc + step
-            dn = dist.get(nb, inf)
-            if ng < dn:
-                if dn == inf:  # first reached
-                    hn = hval[nb] = heuristic(cell + coff, m)
-                else:
-                    hn = hval[nb]
-                dist[nb] = ng
-                parent[nb] = cur
-                push(heap, (ng + hn, hn, nb))
-    return -1, parent, expanded
+    shape = lg.shape
+    words, tube = (np.ascontiguousarray(lg).reshape(-1), None) if within is None else within[::-1]
+    status, expanded, path = run_search(
+        words,
+        shape,
+        int(flat_index(np.asarray(start, np.int64), shape)),
+        int(flat_index(np.asarray(goal, np.int64), shape)),
+        allowed,
+        np.asarray(_move_costs(lambda1, lambda2)),
+        lambda1=lambda1,
+        lambda2=lambda2,
+        tube=tube,
+        start_dir=start_dir,
+        goal_dir=-1 if goal_dir is None else goal_dir,
+        max_expanded=max_expanded,
+        max_bytes=max_bytes,
+    )
+    return int(status), (path if status == FOUND else None), int(expanded)
 
 
 def optimal(
@@ -245,6 +148,7 @@ def optimal(
     max_pitch_deg: float = 90.0,
     legal: np.ndarray | None = None,
     angle_unit: str = "deg",
+    max_bytes: int | None = None,
 ) -> PlanResult:
     """The path of least ``f = λ1·Σ l_i + λ2·Σ θ_j`` (Eq. 1, θ in ``angle_unit``), exactly.
 
@@ -253,9 +157,6 @@ def optimal(
     and the corner ``rule`` of DESIGN §1. A* over states ``(cell, incoming move)``; see the
     module docstring for the heuristic and why it is exact. With ``lambda2 = 0`` (and no
     binding limit) the distance equals :func:`~tgaco_jax.planners.astar.astar`'s.
-
-    Practical size limit: about 10⁶ expanded states (tens of seconds, ~1 GB): 20³ and 30³
-    maps take 0.04–2.6 s, the 100³ ``paper-100`` map about 12 s (module docstring).
 
     Args:
       occupancy: ``bool[X, Y, Z]``, True = blocked.
@@ -268,6 +169,9 @@ def optimal(
       max_pitch_deg: the pitch limit of Eq. (3), degrees in ``[0, 90]``.
       legal: the precomputed legal-move mask of this map under ``rule`` (reused if given).
       angle_unit: ``"deg"`` or ``"rad"``, the unit of θ in Eq. (1).
+      max_bytes: the most memory the search's store and heap may take
+        (:func:`~tgaco_jax.memory.search_bytes`); ``None``: no cap. A search that would
+        pass it stops and fails, saying so.
 
     Returns:
       A :class:`~tgaco_jax.result.PlanResult` with ``algorithm = "optimal"``, the figures
@@ -291,23 +195,27 @@ def optimal(
     allowed = allowed_masks(prob.max_turn_deg, prob.max_pitch_deg)
     # Cheap pre-check on cells (pitch limit only): an unreachable goal fails at once
     # instead of after exhausting all 27 states of every reachable cell.
-    if search_cells(lg, s, g, allowed[_NO_DIR])[0] is None:
+    cells, checked, status = search_cells(lg, s, g, allowed[_NO_DIR], max_bytes=max_bytes)
+    if cells is None:
+        runtime = time.perf_counter() - t0
+        if status == MEMORY:
+            return _failed(memory_message(checked, max_bytes), runtime, 0)
         why = f"max_pitch_deg {prob.max_pitch_deg:g}"
-        return _unreachable(s, g, rule, why, time.perf_counter() - t0, 0)
-    found, parent, expanded = state_search(lg, s, g, prob.lambda1, prob.lambda2_per_deg, allowed)
+        return _unreachable(s, g, rule, why, runtime, 0)
+    status, path, expanded = state_search(
+        lg, s, g, prob.lambda1, prob.lambda2_per_deg, allowed, max_bytes=max_bytes
+    )
     runtime = time.perf_counter() - t0
-    if found < 0:
+    if path is None:
+        if status == MEMORY:
+            return _failed(memory_message(expanded, max_bytes), runtime, expanded)
         why = f"max_turn_deg {prob.max_turn_deg:g} and max_pitch_deg {prob.max_pitch_deg:g}"
         return _unreachable(s, g, rule, why, runtime, expanded)
-    return _optimum(found, parent, occ.shape, prob, rule, runtime, expanded)
+    return _optimum(unflatten(path, occ.shape), prob, rule, runtime, expanded)
 
 
-def _optimum(found: int, parent, shape, prob, rule: str, runtime: float, expanded: int):
-    """The optimum's result: its path walked back from the goal state through ``parent``."""
-    states = [found]
-    while states[-1] in parent:
-        states.append(parent[states[-1]])
-    path = unflatten([st // N_DIRS for st in states[::-1]], shape)
+def _optimum(path: np.ndarray, prob, rule: str, runtime: float, expanded: int):
+    """The optimum's result, from the cells of its path."""
     return result_from_path(
         "optimal",
         path,
@@ -324,18 +232,24 @@ def _optimum(found: int, parent, shape, prob, rule: str, runtime: float, expande
 
 
 def _unreachable(s, g, rule: str, why: str, runtime: float, expanded: int) -> PlanResult:
-    return failed_result(
-        "optimal",
+    return _failed(
         f"goal {tuple(int(v) for v in g)} is not reachable from start "
         f"{tuple(int(v) for v in s)} under rule {rule!r} with {why}",
-        runtime_s=runtime,
-        extras={"expanded": expanded},
+        runtime,
+        expanded,
     )
 
 
-def plan_optimal(world, problem, *, params=None, config=None, seed: int = 0) -> PlanResult:
+def _failed(message: str, runtime: float, expanded: int) -> PlanResult:
+    return failed_result("optimal", message, runtime_s=runtime, extras={"expanded": expanded})
+
+
+def plan_optimal(
+    world, problem, *, params=None, config=None, seed: int = 0, max_bytes: int | None = None
+) -> PlanResult:
     """The registry's exact optimum of ``problem``'s Eq. (1) on ``world`` under its turn and
-    pitch limits (L_max is checked afterwards). ``params``, ``config`` and ``seed`` are unused.
+    pitch limits (L_max is checked afterwards); ``max_bytes`` as :func:`optimal`'s.
+    ``params``, ``config`` and ``seed`` are unused.
 
     The search runs over (cell, incoming move) states, so its optimum is a route that may
     pass a cell twice when a tight turn limit makes a loop the cheapest way to turn. A path
@@ -354,6 +268,7 @@ def plan_optimal(world, problem, *, params=None, config=None, seed: int = 0) -> 
         max_pitch_deg=problem.max_pitch_deg,
         legal=world.legal,
         angle_unit=problem.angle_unit,
+        max_bytes=max_bytes,
     )
     loop = first_revisit(res.path) if res.success else None
     if loop is None:

@@ -35,10 +35,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..exact.status import BUDGET
 from ..grid import MOVES, NO_MOVE, flat_offsets, unflatten
 from ..metrics import first_revisit, move_indices, path_metrics
 from ..problem import Problem
-from .optimal import N_DIRS, allowed_masks, state_search
+from .optimal import allowed_masks, state_search
 
 __all__ = ["Refined", "tube_cells", "tube_moves", "refine_path", "refine"]
 
@@ -65,9 +66,9 @@ def tube_cells(path, shape, radius: int) -> np.ndarray:
     return np.unique(np.ravel_multi_index(cells.T, tuple(int(v) for v in shape)))
 
 
-def tube_moves(legal: np.ndarray, tube: np.ndarray) -> dict[int, int]:
-    """``{cell: bits}`` for every cell of ``tube`` (sorted flat indices): its legal moves
-    (``legal``, the map's mask) whose target is in ``tube`` too."""
+def tube_moves(legal: np.ndarray, tube: np.ndarray) -> np.ndarray:
+    """``uint32[len(tube)]``: for every cell of ``tube`` (sorted flat indices) its legal
+    moves (``legal``, the map's mask) whose target is in ``tube`` too."""
     shape = legal.shape
     flat = legal.reshape(-1)
     bits = flat[tube].astype(np.int64)
@@ -84,7 +85,7 @@ def tube_moves(legal: np.ndarray, tube: np.ndarray) -> dict[int, int]:
         pos = np.clip(np.searchsorted(tube, dst), 0, len(tube) - 1)
         keep = inside & (tube[pos] == dst)
         bits &= ~(np.int64(1) << m) | np.where(keep, np.int64(1) << m, 0)
-    return dict(zip(tube.tolist(), bits.tolist(), strict=True))
+    return bits.astype(np.uint32)
 
 
 @dataclass(frozen=True)
@@ -140,17 +141,16 @@ def refine_path(
     if i > 0 or j < last:  # the rest of the path stays out: the result is one simple path
         rest = np.ravel_multi_index(np.concatenate([p[:i], p[j + 1 :]]).T, legal.shape)
         tube = np.setdiff1d(tube, rest, assume_unique=True)
-    within = tube_moves(legal, tube)
     allowed = allowed_masks(problem.max_turn_deg, problem.max_pitch_deg)
     moves = move_indices(p)  # moves[k - 1] enters p[k]
-    found, parent, expanded = state_search(
+    status, route, expanded = state_search(
         legal,
         p[i],
         p[j],
         problem.lambda1,
         problem.lambda2_per_deg,
         allowed,
-        within=within,
+        within=(tube, tube_moves(legal, tube)),
         max_expanded=budget,
         start_dir=int(moves[i - 1]) if i > 0 else NO_MOVE,
         goal_dir=int(moves[j - 1]) if j < last else None,
@@ -160,15 +160,11 @@ def refine_path(
         dt = time.perf_counter() - t0
         return Refined(p, False, before, before, len(tube), expanded, dt, note, exhausted)
 
-    if found == -2:
+    if status == BUDGET:
         return kept(f"the search spent its budget of {budget} states", exhausted=True)
-    if found < 0:  # cannot happen for a valid input path; kept for a path that is not
+    if route is None:  # cannot happen for a valid input path; kept for a path that is not
         return kept("the tube search found no route (the input breaks a limit)")
-    states = [found]
-    while states[-1] in parent:
-        states.append(parent[states[-1]])
-    seg = unflatten([st // N_DIRS for st in states[::-1]], legal.shape)
-    new = np.concatenate([p[:i], seg, p[j + 1 :]])
+    new = np.concatenate([p[:i], unflatten(route, legal.shape), p[j + 1 :]])
     if first_revisit(new) is not None:
         return kept("the tube's optimal route passes a cell twice")
     m = path_metrics(new, problem=problem)

@@ -1,0 +1,255 @@
+"""A* over the states of a voxel grid, compiled with numba: the one search of A* and ``optimal``.
+
+A state is a cell (A*: ``n_dirs = 1``) or a cell and the move that entered it (``optimal``
+and the tube refinement: ``n_dirs = 27``, 26 moves and the start's "none",
+:data:`~tgaco_jax.grid.NO_MOVE`). From state ``(c, d)`` the moves ``m`` of the word
+``bits[c] & allowed[d]`` lead to ``(c + m, m)`` (to ``c + m`` with one direction) at cost
+``costs[d, m]``. The heuristic is ``λ1·octile(c, goal)``, plus with directions
+``λ2·min(∠(d, goal − c), 90°)`` (:mod:`~tgaco_jax.planners.optimal` says why it is
+consistent, hence the search exact).
+
+It is the algorithm of the pure-Python searches it replaces, step for step: the same
+heuristic to the last bit (``math.atan2``, ``math.sqrt`` and the octile sum in the same
+order), the same costs, a lazy heap ordered by ``(f, h, state)`` whose pops come in the
+order :mod:`heapq` gives, a state closed when it is popped, so the same path, ``f`` and
+number of expanded states (``tests/test_exact_kernels.py`` checks all three against a
+pure-Python copy). Memory is the paged store of :mod:`~tgaco_jax.exact.store` and the heap,
+under a cap in bytes.
+
+``tube``: when not empty, the sorted flat cells the search is held to; ``bits`` then holds
+one word a tube cell (moves that stay in the tube) and states are numbered by a cell's rank
+in the tube (the same order as its flat index, so ties break as on the whole map).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..grid import MOVES, flat_offsets
+from .status import BUDGET, FOUND, MEMORY, NO_ROUTE
+from .store import (
+    PAGE_BITS,
+    grow_heap,
+    grow_store,
+    heap_pop,
+    heap_push,
+    new_heap,
+    new_store,
+    open_page,
+    room,
+    slot_of,
+)
+
+__all__ = ["search", "run_search", "octile"]
+
+_SQRT2 = 2.0**0.5
+_SQRT3 = 3.0**0.5
+_RAD_TO_DEG = 180.0 / math.pi  # what math.degrees multiplies by
+_SHRINK = 1.0 - 1e-12  # a hair below the angle bound keeps rounding from breaking consistency
+_NO_DIR = 26
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def octile(dx, dy, dz):
+    """The 3D octile distance of an integer offset, as :func:`tgaco_jax.grid.octile_xyz`
+    sums it (``√3·lo + √2·(mid − lo) + (hi − mid)``, in float64)."""
+    ax, ay, az = float(abs(dx)), float(abs(dy)), float(abs(dz))
+    hi = max(ax, max(ay, az))
+    lo = min(ax, min(ay, az))
+    mid = ax + ay + az - hi - lo
+    return _SQRT3 * lo + _SQRT2 * (mid - lo) + (hi - mid)
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _heuristic(vx, vy, vz, d, moves, lam1, lam2, by_move):
+    """``λ1·octile(v)`` (+ ``λ2·min(∠(d, v), 90°)`` with directions) of the way ``v`` from
+    a cell to the goal."""
+    hn = lam1 * octile(vx, vy, vz)
+    if by_move and d != _NO_DIR:
+        dx, dy, dz = moves[d, 0], moves[d, 1], moves[d, 2]
+        cx, cy, cz = dy * vz - dz * vy, dz * vx - dx * vz, dx * vy - dy * vx
+        dot = dx * vx + dy * vy + dz * vz
+        if cx != 0 or cy != 0 or cz != 0 or dot < 0:  # a turn is needed
+            ang = math.atan2(math.sqrt(float(cx * cx + cy * cy + cz * cz)), float(dot))
+            ang = ang * _RAD_TO_DEG
+            hn += lam2 * (ang if ang < 90.0 else 90.0) * _SHRINK
+    return hn
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _to_goal(cell, dims, goal):
+    """The offset from flat ``cell`` to the goal cell ``(x, y, z)``."""
+    yz = dims[1] * dims[2]
+    x = cell // yz
+    r = cell - x * yz
+    y = r // dims[2]
+    return goal[0] - x, goal[1] - y, goal[2] - (r - y * dims[2])
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _rank(cell, tube):
+    """A cell's number in the search: its rank in the tube, or itself on the whole map."""
+    if tube.size == 0:
+        return cell
+    return np.searchsorted(tube, cell)
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _record(table, rec, used, s, heap_room, cap):
+    """``(rec, used, k)``: the record index ``k`` of state ``s``, its page opened (the pool
+    grown when full) if it was never touched; ``k = -1`` when that would pass ``cap``."""
+    k = slot_of(table, s)
+    if k >= 0:
+        return rec, used, k
+    if used << PAGE_BITS == rec.shape[0]:
+        if not room(table.size, 2 * used, heap_room, cap):
+            return rec, used, -1
+        rec = grow_store(rec)
+    open_page(table, rec, used, s)
+    return rec, used + 1, slot_of(table, s)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _walk_back(table, rec, found, n_dirs, tube):
+    """The flat cells from the start to state ``found``, through the parent links."""
+    k, s = 1, found
+    while rec[slot_of(table, s), 1] >= 0:
+        s = np.int64(rec[slot_of(table, s), 1])
+        k += 1
+    out = np.empty(k, np.int64)
+    s = found
+    for i in range(k - 1, -1, -1):
+        c = s // n_dirs
+        out[i] = tube[c] if tube.size else c
+        s = np.int64(rec[slot_of(table, s), 1])
+    return out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def search(bits, tube, dims, goal, allowed, costs, moves, offsets, lam1, lam2, ends, limits):
+    """A* from ``ends = (start cell, start direction, goal cell, goal direction)`` (flat
+    cells; the goal direction ``-1``: any) under ``limits = (most states expanded or -1,
+    memory cap in bytes or -1)``; ``goal`` is the goal cell's ``(x, y, z)``.
+
+    Returns ``(status, expanded, path)``: :data:`FOUND` with the flat cells of the path,
+    else :data:`NO_ROUTE` (the goal state cannot be reached), :data:`BUDGET` (the most
+    states were expanded) or :data:`MEMORY` (the store and heap would pass the cap), with an
+    empty path."""
+    n_dirs = allowed.size
+    by_move = n_dirs > 1
+    n_cells = tube.size if tube.size else dims[0] * dims[1] * dims[2]
+    table, rec = new_store(n_cells * n_dirs, 4)
+    heap = new_heap(1024)
+    none = np.empty(0, np.int64)
+    s0 = _rank(ends[0], tube) * n_dirs + ends[1]
+    goal_r = _rank(ends[2], tube)
+    goal_s = -1 if ends[3] < 0 else goal_r * n_dirs + ends[3]
+    open_page(table, rec, 0, s0)
+    used, expanded = 1, 0
+    rec[slot_of(table, s0), 0] = 0.0
+    vx, vy, vz = _to_goal(ends[0], dims, goal)
+    h0 = _heuristic(vx, vy, vz, ends[1], moves, lam1, lam2, by_move)
+    heap_push(heap, 0, h0, h0, s0)
+    n = 1
+    while n > 0:
+        cur = heap_pop(heap, n)
+        n -= 1
+        kc = slot_of(table, cur)
+        gc = rec[kc, 0]
+        if gc < 0.0:  # closed
+            continue
+        rc = cur // n_dirs
+        d = cur - rc * n_dirs
+        if rc == goal_r:
+            if goal_s < 0 or cur == goal_s:
+                return FOUND, expanded, _walk_back(table, rec, cur, n_dirs, tube)
+            rec[kc, 0] = (
+                -1.0 - gc
+            )  # the goal cell entered by another move: not an end, not a way on
+            continue
+        if expanded == limits[0]:
+            return BUDGET, expanded, none
+        rec[kc, 0] = -1.0 - gc  # closed
+        expanded += 1
+        cell = tube[rc] if tube.size else rc
+        vx, vy, vz = _to_goal(cell, dims, goal)
+        word = bits[rc] & allowed[d]
+        for m in range(26):
+            if not (word >> m) & 1:
+                continue
+            nc = cell + offsets[m]
+            dn = m if by_move else 0
+            sn = _rank(nc, tube) * n_dirs + dn
+            rec, used, kn = _record(table, rec, used, sn, heap.shape[0], limits[1])
+            if kn < 0:
+                return MEMORY, expanded, none
+            ng = gc + costs[d, m]
+            if ng < rec[kn, 0]:  # never for a closed state (its g is negative)
+                hn = _heuristic(
+                    vx - moves[m, 0],
+                    vy - moves[m, 1],
+                    vz - moves[m, 2],
+                    dn,
+                    moves,
+                    lam1,
+                    lam2,
+                    by_move,
+                )
+                rec[kn, 0] = ng
+                rec[kn, 1] = cur
+                if n == heap.shape[0]:
+                    if not room(table.size, used, 2 * n, limits[1]):
+                        return MEMORY, expanded, none
+                    heap = grow_heap(heap)
+                heap_push(heap, n, ng + hn, hn, sn)
+                n += 1
+    return NO_ROUTE, expanded, none
+
+
+_MOVES64 = np.ascontiguousarray(MOVES, np.int64)
+
+
+def run_search(
+    words: np.ndarray,
+    shape,
+    start: int,
+    goal: int,
+    allowed,
+    costs: np.ndarray,
+    *,
+    lambda1: float = 1.0,
+    lambda2: float = 0.0,
+    tube: np.ndarray | None = None,
+    start_dir: int = 0,
+    goal_dir: int = -1,
+    max_expanded: int | None = None,
+    max_bytes: int | None = None,
+):
+    """:func:`search` with its arrays made: ``(status, expanded, flat cells of the path)``.
+
+    ``words``: the flat legal-move mask (``uint32[X·Y·Z]``), or one word a ``tube`` cell;
+    ``start``, ``goal``: flat cells; ``allowed``: one move mask a direction (one entry: a
+    search over cells); ``costs``: ``float64[len(allowed), 26]``."""
+    dims = np.asarray(shape, np.int64)
+    y, z = int(shape[1]), int(shape[2])
+    gx, r = divmod(int(goal), y * z)
+    return search(
+        np.ascontiguousarray(words, np.uint32),
+        np.empty(0, np.int64) if tube is None else np.ascontiguousarray(tube, np.int64),
+        dims,
+        np.array([gx, r // z, r % z], np.int64),
+        np.asarray(allowed, np.uint32).reshape(-1),
+        np.ascontiguousarray(costs, np.float64),
+        _MOVES64,
+        flat_offsets(shape).astype(np.int64),
+        float(lambda1),
+        float(lambda2),
+        np.array([start, start_dir, goal, goal_dir], np.int64),
+        np.array(
+            [-1 if max_expanded is None else max_expanded, -1 if max_bytes is None else max_bytes],
+            np.int64,
+        ),
+    )
