@@ -23,6 +23,7 @@ import time
 import numpy as np
 
 from ..errors import InputError
+from ..exact import ready
 from ..exact.status import FOUND, MEMORY
 from ..grid import (
     MOVE_LENGTHS,
@@ -148,8 +149,9 @@ def astar(
     """
     t0 = time.perf_counter()
     occ, s, g, lg = prepare_query(occupancy, start, goal, rule, legal)
+    compile_s = ready(search=True)  # numba's compile or cache load: not the search's time
     flat, expanded, status = search_cells(lg, s, g, max_bytes=max_bytes)
-    runtime = time.perf_counter() - t0
+    runtime = time.perf_counter() - t0 - compile_s
     extras = {"expanded": expanded}
     if flat is None:
         why = (
@@ -158,7 +160,9 @@ def astar(
             else f"goal {tuple(int(v) for v in g)} is not reachable from start "
             f"{tuple(int(v) for v in s)} under rule {rule!r}"
         )
-        return failed_result("astar", why, runtime_s=runtime, extras=extras)
+        return failed_result(
+            "astar", why, runtime_s=runtime, compile_s=compile_s, extras=extras
+        )
     path = unflatten(flat, occ.shape)
     return result_from_path(
         "astar",
@@ -166,6 +170,7 @@ def astar(
         lambda1=0.8,
         lambda2=0.2,
         runtime_s=runtime,
+        compile_s=compile_s,
         message=f"shortest path, {len(path) - 1} moves, rule {rule!r}",
         extras=extras,
     )

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..engine.colony import ColonyOutput, device_world, for_config
 from ..errors import InputError, InputTypeError
+from ..exact import ready
 from ..memory import budget_bytes, check_memory, map_bytes, run_bytes
 from ..params import ColonyParams, Config, resolve
 from ..problem import Problem
@@ -96,6 +97,8 @@ def plan_colony(
     time_limit = check_time_limit(time_limit)
     cfg, p, prob = resolve(algorithm, params, config, problem)
     check_colony_memory(world.occupancy.shape, cfg, memory_budget_mb)
+    # numba's compile or cache load of the field and the refinement: compile_s, not a phase
+    loaded_s = ready(search=cfg.refine == "tube", field=cfg.geo_field)
     t_geo = time.perf_counter()
     geo_info = None
     if geo is None:
@@ -113,6 +116,7 @@ def plan_colony(
         out, done, compile_s, traces, runtime_s, blocks = run_anytime(
             dev, prob.device(), p, cfg, key, time_limit
         )
+    compile_s += loaded_s
     res = colony_result(
         algorithm, out, world, prob, cfg, runtime_s=runtime_s, compile_s=compile_s, iters=done
     )

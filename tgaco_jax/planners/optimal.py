@@ -39,6 +39,7 @@ import time
 
 import numpy as np
 
+from ..exact import ready
 from ..exact.status import FOUND, MEMORY
 from ..grid import (
     MOVE_LENGTHS,
@@ -192,6 +193,14 @@ def optimal(
         where="optimal",
     )
     occ, s, g, lg = prepare_query(occupancy, start, goal, rule, legal)
+    compile_s = ready(search=True)  # numba's compile or cache load: not the search's time
+    res = _solve(occ, s, g, lg, prob, rule, max_bytes, t0 + compile_s)
+    res.compile_s = compile_s
+    return res
+
+
+def _solve(occ, s, g, lg, prob, rule: str, max_bytes, t0: float) -> PlanResult:
+    """The searches of :func:`optimal`, timed from ``t0``."""
     allowed = allowed_masks(prob.max_turn_deg, prob.max_pitch_deg)
     # Cheap pre-check on cells (pitch limit only): an unreachable goal fails at once
     # instead of after exhausting all 27 states of every reachable cell.
