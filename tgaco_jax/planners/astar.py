@@ -160,9 +160,7 @@ def astar(
             else f"goal {tuple(int(v) for v in g)} is not reachable from start "
             f"{tuple(int(v) for v in s)} under rule {rule!r}"
         )
-        return failed_result(
-            "astar", why, runtime_s=runtime, compile_s=compile_s, extras=extras
-        )
+        return failed_result("astar", why, runtime_s=runtime, compile_s=compile_s, extras=extras)
     path = unflatten(flat, occ.shape)
     return result_from_path(
         "astar",

@@ -56,7 +56,7 @@ from ..problem import make_problem, pitch_mask, turn_mask
 from ..result import PlanResult, failed_result, result_from_path
 from .astar import prepare_query, search_cells
 
-__all__ = ["N_DIRS", "allowed_masks", "optimal", "plan_optimal", "state_search"]
+__all__ = ["N_DIRS", "allowed_masks", "move_costs", "optimal", "plan_optimal", "state_search"]
 
 _NO_DIR = NO_MOVE  # the direction index of the start state (no incoming move)
 N_DIRS = N_MOVES + 1
@@ -76,7 +76,7 @@ def allowed_masks(max_turn_deg: float, max_pitch_deg: float) -> list[int]:
     return out
 
 
-def _move_costs(lambda1: float, lambda2: float) -> list[list[float]]:
+def move_costs(lambda1: float, lambda2: float) -> list[list[float]]:
     """``cost[d][m] = λ1·l_m + λ2·θ(d, m)`` of Eq. (1); no turn term from the start state."""
     out = []
     for d in range(N_DIRS):
@@ -125,7 +125,7 @@ def state_search(
         int(flat_index(np.asarray(start, np.int64), shape)),
         int(flat_index(np.asarray(goal, np.int64), shape)),
         allowed,
-        np.asarray(_move_costs(lambda1, lambda2)),
+        np.asarray(move_costs(lambda1, lambda2)),
         lambda1=lambda1,
         lambda2=lambda2,
         tube=tube,
