@@ -2,10 +2,12 @@
 
     python experiments/bench_plan.py    # writes experiments/results/plan.json (BENCHMARKS.md renders it)
 
-For paper-20, paper-30 and paper-100 with the paper's 50 ants x 50 iterations it reports
-compile seconds, steady run seconds (median over seeds, after compilation), useful
-ant-steps per second (steps of ants still walking), TGACO-plus beside faithful TGACO, A*
-on the same maps, the first run of a new process against its steady, and the peak memory
+For paper-20, paper-30, paper-100, walls-20 and walls-30 with the paper's 50 ants x 50
+iterations it reports compile seconds, steady run seconds (median over seeds, after
+compilation), useful ant-steps per second (steps of ants still walking), TGACO-plus beside
+faithful TGACO (its refinement and its geodesic field timed apart), A* on the same maps
+(median after the first call, which loads its compiled search), the first run of a new
+process against its steady, and the peak memory
 of ``tgaco plan --map paper-100`` (a separate process). The compiled peer of the
 same algorithm is ``bench_peer.py``'s.
 """
@@ -54,7 +56,7 @@ def first_run(name: str, out: Path) -> tuple[float, float]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3, help="steady runs per map (median)")
-    ap.add_argument("--maps", default="paper-20,paper-30,paper-100")
+    ap.add_argument("--maps", default="paper-20,paper-30,paper-100,walls-20,walls-30")
     ap.add_argument("--out", default=str(OUT), help="the results file")
     args = ap.parse_args(argv)
 
@@ -77,8 +79,11 @@ def main(argv: list[str] | None = None) -> int:
     figs: dict = {}
     for name in args.maps.split(","):
         md, world = prepare_world(name)
-        a = plan(name, algorithm="astar")
-        a_s = a.runtime_s  # A*'s own search time (the legal-move mask is given, as to the colonies)
+        # A*'s own search time (the legal-move mask is given, as to the colonies), after a
+        # first call that loads its compiled search
+        a_runs = [plan(name, algorithm="astar") for _ in range(args.seeds + 1)]
+        a = a_runs[-1]
+        a_s = statistics.median(r.runtime_s for r in a_runs[1:])
         rows = []
         for alg in ("tgaco", "tgaco-plus"):
             runs = [plan_colony(world, algorithm=alg, seed=s) for s in range(args.seeds + 1)]
@@ -93,6 +98,11 @@ def main(argv: list[str] | None = None) -> int:
                 "steady_s": st,
                 "compile_s": comp,
                 "steps_per_s": statistics.median(rates),
+                # made once per map and query (the first run), then reused
+                "geodesic_s": runs[0].extras["times"]["geodesic_s"],
+                "refine_s": statistics.median(
+                    r.extras["times"].get("refine_s", 0.0) for r in runs[1:]
+                ),
             }
             rows.append(
                 f"| {name} | {alg} | {comp:.2f} | {st:.3f} | {statistics.median(rates) / 1e6:.2f} M "
@@ -102,9 +112,27 @@ def main(argv: list[str] | None = None) -> int:
             f"| {name} | astar | 0 | {a_s:.3f} | | {a.objective:.1f} | {a.distance:.1f} | 1.00x |"
         )
         figs[f"{name}:astar"] = {"steady_s": a_s}
+        plus = figs[f"{name}:tgaco-plus"]
+        plus["vs_tgaco"] = steady[(name, "tgaco-plus")] / steady[(name, "tgaco")]
+        plus["all_phases_vs_tgaco"] = (steady[(name, "tgaco-plus")] + plus["geodesic_s"]) / steady[
+            (name, "tgaco")
+        ]
         lines += rows
         print("\n".join(rows), flush=True)
 
+    lines += [
+        "",
+        "TGACO-plus's steady time (its run and its tube refinement) over faithful TGACO's, and "
+        "with its geodesic field (made once per map and query) added: "
+        + ", ".join(
+            f"{n} **{figs[f'{n}:tgaco-plus']['vs_tgaco']:.2f}x** "
+            f"({figs[f'{n}:tgaco-plus']['all_phases_vs_tgaco']:.2f}x; refinement "
+            f"{figs[f'{n}:tgaco-plus']['refine_s']:.3f} s, field "
+            f"{figs[f'{n}:tgaco-plus']['geodesic_s']:.3f} s)"
+            for n in args.maps.split(",")
+        )
+        + ".",
+    ]
     ratios, tmp = [], Path(tempfile.mkdtemp()) / "first.json"
     for name in ("paper-20", "paper-100"):  # new processes, the program from the cache
         pairs = [first_run(name, tmp) for _ in range(3)]
