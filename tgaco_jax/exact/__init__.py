@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 __all__ = ["ready"]
 
 _READY: set[str] = set()
@@ -26,16 +28,12 @@ def ready(*, search: bool = False, field: bool = False) -> float:
     t0 = time.perf_counter()
     if search:
         # numba loads with the kernel: only when an exact search is about to run
-        import numpy as np
-
         from .states import run_search
 
         run_search(np.zeros(2, np.uint32), (1, 1, 2), 0, 1, [0], np.zeros((1, 26)))
         _READY.add("search")
     if field:
-        # numba loads with the kernel: only when a geodesic field is about to be made
-        import numpy as np
-
+        # numba (and JAX) load with the kernel: only when a geodesic field is about to be made
         from ..engine.geodesic import geodesic_field
 
         geodesic_field(np.zeros((1, 1, 2), np.uint32), (0, 0, 0), rule="strict")
