@@ -52,6 +52,11 @@ PRODUCERS = (
     ),
     Producer("quickstart.json", ("experiments/quickstart.py",), _BENCH.format("quickstart")),
     Producer("mutation.json", ("experiments/mutation.py",), _BENCH.format("mutation")),
+    Producer(
+        "mutation-exact.json",
+        ("experiments/mutate_exact.py",),
+        "python experiments/mutate_exact.py",
+    ),
 )
 
 

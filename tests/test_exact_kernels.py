@@ -144,7 +144,7 @@ def test_the_heap_pops_in_the_order_of_heapq(entries, pops):
     """Pushes and pops interleaved, ties in f and h included: the same states as heapq."""
     import heapq
 
-    from tgaco_jax.exact.store import grow_heap, heap_pop, heap_push, new_heap
+    from tgaco_jax.exact.states import grow_heap, heap_pop, heap_push, new_heap
 
     heap, n, mirror, got, want = new_heap(4), 0, [], [], []
     for k, (f, h, s) in enumerate(entries):
@@ -166,7 +166,7 @@ def test_the_heap_pops_in_the_order_of_heapq(entries, pops):
 
 def test_the_store_grows_page_by_page_across_a_big_map():
     """A corridor across 3 × 3 × 4096 cells touches pages far apart in the state space: the
-    store grows past its first 16 pages and the path is the straight line."""
+    store grows past its first 4 pages and the path is the straight line."""
     occ = np.zeros((3, 3, 4096), bool)
     res = optimal(occ, (1, 1, 0), (1, 1, 4095))
     assert res.success and len(res.path) == 4096 and res.total_angle_deg == 0.0

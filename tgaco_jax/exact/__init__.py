@@ -1,6 +1,6 @@
 """The exact searches in compiled code (numba): A* over cells or (cell, move) states
 (:mod:`~tgaco_jax.exact.states`) and the geodesic field's Dijkstra
-(:mod:`~tgaco_jax.exact.field`), on the data structures of :mod:`~tgaco_jax.exact.store`.
+(:mod:`~tgaco_jax.exact.field`), each kernel module self-contained.
 
 Numba compiles a kernel on its first call in a process, or loads it from its cache (beside
 the source, ``__pycache__``); :func:`ready` does that ahead of a planner's timed search, so
