@@ -235,16 +235,56 @@ def _relaxed_field(lg: np.ndarray, goal) -> np.ndarray:
 
 
 @pytest.mark.parametrize("rule", ["strict", "sides"])
-def test_the_compiled_field_is_the_relaxed_fixed_point_bit_for_bit(rule):
+@pytest.mark.parametrize("seed", [4, 5, 6])
+def test_the_compiled_field_is_the_relaxed_fixed_point_bit_for_bit(rule, seed):
+    """Maps of 14 × 13 × 12 with a third of the cells blocked at random (ways that bend
+    round many walls), the goal in a corner and in the middle."""
     from tgaco_jax.engine.geodesic import geodesic_field, unreachable_value
 
-    occ = np.random.default_rng(4).random((9, 8, 7)) < 0.3
-    occ[0, 0, 0] = occ[8, 7, 6] = False
+    occ = np.random.default_rng(seed).random((14, 13, 12)) < 0.33
+    goal = (13, 12, 11) if seed % 2 else (7, 6, 5)
+    occ[0, 0, 0] = occ[goal] = False
     lg = legal_move_mask(occ, rule)
-    want = _relaxed_field(lg, (8, 7, 6))
+    want = _relaxed_field(lg, goal)
     want[~np.isfinite(want)] = np.float32(unreachable_value(occ.shape))
-    got = np.asarray(geodesic_field(lg, (8, 7, 6), rule=rule))
+    got = np.asarray(geodesic_field(lg, goal, rule=rule))
     assert got.view(np.uint32).tolist() == want.view(np.uint32).tolist()
-    pruned = np.asarray(geodesic_field(lg, (8, 7, 6), [(0, 0, 0)], 1.05, rule))
+    pruned = np.asarray(geodesic_field(lg, goal, [(0, 0, 0)], 1.05, rule))
     inside = pruned < np.float32(unreachable_value(occ.shape))
     assert inside.any() and np.array_equal(pruned[inside], want[inside])
+
+
+def _octile32(dx, dy, dz):
+    """The float32 octile distance as engine.geodesic computes it (max/min as (a+b±|a−b|)/2)."""
+    ax, ay, az = (np.abs(np.float32(v)) for v in (dx, dy, dz))
+    half = np.float32(0.5)
+    hi = (
+        ax + (ay + az + np.abs(ay - az)) * half + np.abs(ax - (ay + az + np.abs(ay - az)) * half)
+    ) * half
+    lo_yz = (ay + az - np.abs(ay - az)) * half
+    lo = (ax + lo_yz - np.abs(ax - lo_yz)) * half
+    mid = ax + ay + az - hi - lo
+    return np.float32(3.0**0.5) * lo + np.float32(2.0**0.5) * (mid - lo) + (hi - mid)
+
+
+def test_the_pruned_field_keeps_exactly_the_cells_within_its_bound():
+    """``D(x) + h(x) <= L`` (h: the octile distance to the start), in float32 as the search
+    sums it: every such cell has its exact value and no other cell is kept, with the bound
+    put just below one cell's key (that cell lies in the search's float margin and must be
+    dropped)."""
+    from tgaco_jax.engine.geodesic import _dijkstra
+
+    occ = np.random.default_rng(9).random((12, 11, 10)) < 0.3
+    start, goal = (0, 0, 0), (11, 10, 9)
+    occ[start] = occ[goal] = False
+    lg = legal_move_mask(occ, "strict")
+    want = _relaxed_field(lg, goal)
+    x, y, z = np.unravel_index(np.arange(lg.size), lg.shape)
+    key = want + _octile32(x - start[0], y - start[1], z - start[2])
+    finite = np.isfinite(key)
+    bound = float(np.median(key[finite])) - 0.005
+    d, cells, pruned, done = _dijkstra(lg, np.array(goal), np.array([start]), bound, True)
+    inside = finite & (key <= np.float32(bound))
+    assert pruned and cells == int(inside.sum()) > 0
+    np.testing.assert_array_equal(done, inside)
+    np.testing.assert_array_equal(d[inside], want[inside])

@@ -10,9 +10,11 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from tgaco_jax.engine.bounds import BOUNDS
 from tgaco_jax.engine.deadlock import DEADLOCKS
+from tgaco_jax.engine.deposits import DEPOSIT_RULES
 from tgaco_jax.engine.heuristics import HEURISTICS
-from tgaco_jax.engine.pheromone import DEPOSITS, PHEROMONES
+from tgaco_jax.engine.pheromone import PHEROMONES
 from tgaco_jax.keys import parse_overrides
 from tgaco_jax.params import (
     COLONY_DEFAULTS,
@@ -27,6 +29,7 @@ from tgaco_jax.params import (
     resolve,
 )
 from tgaco_jax.problem import PROBLEM_DEFAULTS, Problem, make_problem
+from tgaco_jax.static import BOUNDS as BOUNDS_NAMES
 from tgaco_jax.static import DEADLOCKS as DEADLOCK_NAMES
 from tgaco_jax.static import DEPOSITS as DEPOSIT_NAMES
 from tgaco_jax.static import HEURISTICS as HEURISTIC_NAMES
@@ -41,7 +44,16 @@ def test_shipped_tgaco_toml_equals_the_built_in_defaults():
     assert {k: float(v) for k, v in d["params"].items()} == {
         k: v for k, v in COLONY_DEFAULTS.items() if k in d["params"]
     }
-    assert set(COLONY_DEFAULTS) - set(d["params"]) == {"straightness", "geodesic", "turn_penalty"}
+    # the other algorithms' own parameters: TGACO-plus's and the Ant System family's
+    assert set(COLONY_DEFAULTS) - set(d["params"]) == {
+        "straightness",
+        "geodesic",
+        "turn_penalty",
+        "elite",
+        "ranks",
+        "p_best",
+        "restart",
+    }
     assert make_problem(d["problem"]) == Problem() and Problem().to_dict() == {
         **PROBLEM_DEFAULTS,
         "angle_unit": "deg",
@@ -65,8 +77,9 @@ def test_config_names_are_the_plugin_registries():
     """Every name Config accepts is a registered plug-in, and every plug-in has a name there."""
     assert set(HEURISTIC_NAMES) == set(HEURISTICS)
     assert set(PHEROMONE_NAMES) == set(PHEROMONES)
-    assert set(DEPOSIT_NAMES) == set(DEPOSITS)
+    assert set(DEPOSIT_NAMES) == set(DEPOSIT_RULES)
     assert set(DEADLOCK_NAMES) == set(DEADLOCKS)
+    assert set(BOUNDS_NAMES) == set(BOUNDS)
 
 
 def test_params_are_float32_arrays_whatever_the_input():

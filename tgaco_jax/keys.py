@@ -14,6 +14,7 @@ from .params import COLONY_RANGES, PAPER_DEFAULTS, PARAM_RANGES, check_params, r
 from .problem import ANGLE_UNITS
 from .schema import INT_PATTERN, NUMBER_PATTERN
 from .static import (
+    BOUNDS,
     DEAD_MARKS,
     DEADLOCKS,
     DEPOSIT_MEASURES,
@@ -41,6 +42,10 @@ PARAM_HELP: dict[str, str] = {
     "straightness": "TGACO-plus: heuristic bonus for keeping the previous move (0 = off)",
     "geodesic": "TGACO-plus: weight of the geodesic distance-to-goal pull (0 = off)",
     "turn_penalty": "TGACO-plus: log-weight lost per 90° of turn into a move (0 = off)",
+    "elite": "e: the elitist Ant System's weight of the best-so-far path (deposit = elitist)",
+    "ranks": "w: the rank-based Ant System's w - 1 paying ants and best-path weight (deposit = rank)",
+    "p_best": "MMAS: the chance of building the best path once converged, sets tau_min (bounds = max_min)",
+    "restart": "MMAS: iterations without a better path before every trail restarts at tau_max",
     "lambda1": "weight λ1 of the path length in f (Eq. 1)",
     "lambda2": "weight λ2 of the summed turn angle in f (Eq. 1), per angle_unit",
     "max_turn_deg": "largest turn between two moves, degrees (Eq. 2)",
@@ -61,7 +66,11 @@ CONFIG_HELP: dict[str, str] = {
     "deadlock": "backtrack (anti-deadlock, §3.3) or fail (a stuck ant fails)",
     "dead_marks": "walk (a dead cell stays blocked for the walk) or release (the paper's §3.3: "
     "released at the next forward move; a cell dead twice stays dead)",
-    "deposit": "tgaco (Eq. 11) or ant_system (Eq. 7: every successful ant deposits)",
+    "deposit": "tgaco (Eq. 11), ant_system (Eq. 7: every successful ant deposits), elitist "
+    "(and elite x the best-so-far path), rank (the ranks - 1 best ants by rank) or max_min "
+    "(the iteration-best ant alone)",
+    "bounds": "fixed (tau_min, tau_max) or max_min (MMAS: they follow the best-so-far path; "
+    "the trails restart at tau_max)",
     "deposit_measure": "objective (ants ranked and paid Q/f, Eq. 1) or length (Q/L, Eqs. 7 and 11 "
     "as the paper writes them)",
     "chunk": "steps per inner lax.scan (speed only; never changes a result)",
@@ -96,6 +105,7 @@ def key_table() -> list[tuple[str, str, str, str, str]]:
         "dead_marks": DEAD_MARKS,
         "deposit": DEPOSITS,
         "deposit_measure": DEPOSIT_MEASURES,
+        "bounds": BOUNDS,
         "geo_scale": GEO_SCALES,
         "refine": REFINES,
     }

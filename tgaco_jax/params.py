@@ -71,6 +71,10 @@ class ColonyParams(NamedTuple):
     straightness: Any  # TGACO-plus: heuristic bonus for keeping the previous move (0 = off)
     geodesic: Any  # TGACO-plus: weight of the geodesic distance-to-goal term (0 = off)
     turn_penalty: Any  # TGACO-plus: log-weight lost per 90° of turn into a move (0 = off)
+    elite: Any  # e, the elitist Ant System's weight of the best-so-far path
+    ranks: Any  # w, the rank-based Ant System's ranks (the w − 1 best ants and the best so far)
+    p_best: Any  # MMAS: the chance of building the best path once the trails converged (τ_min)
+    restart: Any  # MMAS: iterations without a better path before the trails restart at τ_max
 
 
 #: Valid range of every colony parameter: (low, high, low_inclusive, high_inclusive).
@@ -87,6 +91,10 @@ COLONY_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "straightness": (0.0, math.inf, True, False),
     "geodesic": (0.0, math.inf, True, False),
     "turn_penalty": (0.0, math.inf, True, False),
+    "elite": (0.0, math.inf, True, False),
+    "ranks": (1.0, 1e6, True, True),
+    "p_best": (0.0, 1.0, False, False),
+    "restart": (1.0, math.inf, True, True),
 }
 
 #: The paper's colony parameters (§4.1–4.2) and the project's choices where the paper gives
@@ -109,6 +117,10 @@ COLONY_DEFAULTS: dict[str, float] = {
     "straightness": 0.0,
     "geodesic": 0.0,
     "turn_penalty": 0.0,
+    "elite": 50.0,
+    "ranks": 6.0,
+    "p_best": 0.05,
+    "restart": 25.0,
 }
 
 #: Every key a user's flat ``params`` dict may hold: the colony's and the problem's.
@@ -128,6 +140,42 @@ ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
             "deposit_measure": "length",
         },
         {},
+    ),
+    # the Ant System family (Dorigo & Stützle 2004, ch. 3; engine/deposits.py): classic ACO's
+    # walk (edge pheromone, the goal heuristic, a stuck ant fails, ranked and paid by length)
+    # with the elitist or the rank-based deposit; any heuristic, layout or measure by --set
+    "eas": (
+        {
+            "pheromone": "edge",
+            "heuristic": "goal",
+            "deadlock": "fail",
+            "deposit": "elitist",
+            "deposit_measure": "length",
+        },
+        {},
+    ),
+    "ras": (
+        {
+            "pheromone": "edge",
+            "heuristic": "goal",
+            "deadlock": "fail",
+            "deposit": "rank",
+            "deposit_measure": "length",
+        },
+        {},
+    ),
+    # MMAS: the iteration-best ant alone, bounds that follow the best path, restarts; ρ = 0.02
+    # (Dorigo & Stützle 2004, §3.3.4 and Table 3.7)
+    "mmas": (
+        {
+            "pheromone": "edge",
+            "heuristic": "goal",
+            "deadlock": "fail",
+            "deposit": "max_min",
+            "deposit_measure": "length",
+            "bounds": "max_min",
+        },
+        {"rho": 0.02},
     ),
     # TGACO-plus (issue 8, the project's own): the faithful engine plus a straightness
     # reward and a geodesic pull scaled by how much the obstacles bend the way

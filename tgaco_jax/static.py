@@ -25,6 +25,7 @@ __all__ = [
     "DEAD_MARKS",
     "DEPOSITS",
     "DEPOSIT_MEASURES",
+    "BOUNDS",
     "GEO_SCALES",
     "REFINES",
     "HOST_FIELDS",
@@ -37,7 +38,8 @@ PHEROMONES = ("node", "edge")
 HEURISTICS: list[str] = ["target", "goal", "step"]
 DEADLOCKS = ("backtrack", "fail")
 DEAD_MARKS = ("walk", "release")
-DEPOSITS = ("tgaco", "ant_system")
+DEPOSITS = ("tgaco", "ant_system", "elitist", "rank", "max_min")
+BOUNDS = ("fixed", "max_min")
 DEPOSIT_MEASURES = ("objective", "length")
 GEO_SCALES = ("fixed", "detour")
 REFINES = ("none", "tube")
@@ -54,7 +56,16 @@ HOST_FIELDS = (
 
 #: The planners that come with the package (``tgaco_jax.api.ALGORITHMS`` is the registry,
 #: which starts with these); here so that the command line can list them without JAX.
-BUILTIN_ALGORITHMS: tuple[str, ...] = ("tgaco", "aco", "tgaco-plus", "astar", "optimal")
+BUILTIN_ALGORITHMS: tuple[str, ...] = (
+    "tgaco",
+    "aco",
+    "eas",
+    "ras",
+    "mmas",
+    "tgaco-plus",
+    "astar",
+    "optimal",
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -76,8 +87,15 @@ class Config:
         paper's §3.3: the marks of a dead end are released when the ant next moves forward;
         a cell that dies a second time in one walk stays dead, so every walk ends within
         5·N steps whatever the budget — see :mod:`tgaco_jax.engine.walk`).
-      deposit: ``tgaco`` (Eq. 11: best-so-far early, every ant later) or ``ant_system``
-        (Eq. 7: every successful ant, Q/L_k).
+      deposit: ``tgaco`` (Eq. 11: best-so-far early, every ant later), ``ant_system``
+        (Eq. 7: every successful ant, Q/L_k), ``elitist`` (the Ant System and ``elite``
+        times the best-so-far path) or ``rank`` (the ``ranks − 1`` best ants by rank and
+        ``ranks`` times the best-so-far path) or ``max_min`` (the iteration-best ant alone):
+        :mod:`tgaco_jax.engine.deposits`.
+      bounds: the pheromone bounds, ``fixed`` (the parameters ``tau_min``, ``tau_max``) or
+        ``max_min`` (MMAS's: they follow the best-so-far path, and the trails restart at
+        τ_max after the first iteration and after ``restart`` iterations without a better
+        path): :mod:`tgaco_jax.engine.bounds`.
       deposit_measure: what ranks the ants (the best-so-far path is the least of it) and what
         a deposit divides Q by: ``objective`` (f of Eq. 1, the project's TGACO) or ``length``
         (L, Eqs. 7 and 11 as the paper writes them; classic ACO's preset).
@@ -125,6 +143,7 @@ class Config:
     dead_marks: str = "walk"
     deposit: str = "tgaco"
     deposit_measure: str = "objective"
+    bounds: str = "fixed"
     chunk: int = 8
     postopt: bool = False
     geo_field: bool = False
@@ -191,6 +210,7 @@ class Config:
             ("dead_marks", DEAD_MARKS),
             ("deposit", DEPOSITS),
             ("deposit_measure", DEPOSIT_MEASURES),
+            ("bounds", BOUNDS),
             ("geo_scale", GEO_SCALES),
             ("refine", REFINES),
         ):

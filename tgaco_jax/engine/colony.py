@@ -105,6 +105,8 @@ class ColonyState(NamedTuple):
     best_cells: jax.Array  # int32[S+1], flat cells of the best path
     best_moves: jax.Array  # int32[S+1], the moves that entered them
     best_depth: jax.Array  # int32[], the best path is best_cells[:best_depth+1]
+    bounds: jax.Array  # float32[2], (τ_min, τ_max) the walks read τ with (engine/bounds.py)
+    since: jax.Array  # int32[], iterations since the best-so-far path last improved
 
 
 class IterStats(NamedTuple):
@@ -265,6 +267,8 @@ def _init(c: Colony, key, world: ColonyWorld, problem: ProblemArrays, params: Co
         best_cells=ant0.stack,
         best_moves=ant0.moves,
         best_depth=jnp.int32(0),
+        bounds=jnp.stack([jnp.float32(params.tau_min), jnp.float32(params.tau_max)]),
+        since=jnp.int32(0),
     )
 
 
@@ -285,6 +289,7 @@ def _update_best(s: ColonyState, ants: AntState, f):
     k = jnp.argmin(f)
     better = f[k] < s.best_f
     return s._replace(
+        since=jnp.where(better, 0, s.since + 1),
         best_f=jnp.where(better, f[k], s.best_f),
         best_cells=jnp.where(better, ants.stack[k], s.best_cells),
         best_moves=jnp.where(better, ants.moves[k], s.best_moves),
@@ -307,9 +312,10 @@ def _stats(c: Colony, s: ColonyState, ants: AntState, ok, f) -> IterStats:
     )
 
 
-def _deposit(c: Colony, s: ColonyState, ants: AntState, params, ok, f, n_early: int):
-    """Eqs. (7), (10)-(11): evaporate, then deposit on every path the rule pays."""
-    amt, amt_best = c.plugins.deposit.amounts(s.t < n_early, params.q, f, ok, s.best_f)
+def _deposit(c: Colony, s: ColonyState, ants: AntState, params, ok, f, n_early: int, bounds):
+    """Eqs. (7), (10)-(11): evaporate, then deposit on every path the rule pays, clipped to
+    ``bounds`` (τ_min, τ_max)."""
+    amt, amt_best = c.plugins.deposit.amounts(s.t < n_early, params, f, ok, s.best_f)
     return deposit_paths(
         s.tau,
         c.plugins.pheromone.entries,
@@ -318,9 +324,23 @@ def _deposit(c: Colony, s: ColonyState, ants: AntState, params, ok, f, n_early: 
         jnp.concatenate([ants.depth, s.best_depth[None]], 0),
         jnp.concatenate([amt, jnp.reshape(amt_best, (1,))], 0),
         params.rho,
-        params.tau_min,
-        params.tau_max,
+        *bounds,
     )
+
+
+def _restart(c: Colony, s: ColonyState, params, tau, bounds, first):
+    """MMAS's restart (engine/bounds.py): every trail at τ_max, up to date, when the bounds
+    plug-in says so after this iteration (a static no-op for the fixed bounds); ``first``:
+    this iteration found the first path."""
+    if not c.plugins.bounds.restarts:
+        return tau, s.since
+    go = c.plugins.bounds.restart(params, first, s.since, jnp.isfinite(s.best_f))
+
+    def reset(tau):
+        store = jnp.full_like(tau.store, bounds[1])
+        return tau._replace(store=store, last=jnp.full_like(tau.last, tau.t))
+
+    return jax.lax.cond(go, reset, lambda tau: tau, tau), jnp.where(go, 0, s.since)
 
 
 def _step(
@@ -346,18 +366,29 @@ def _step(
 
     def step(s: ColonyState) -> tuple[ColonyState, Any]:
         key = jax.random.fold_in(s.key, s.t)
+        # the bounds that move (MMAS) are read with the walk's τ; fixed ones are the params'
+        ch = choice._replace(tau_min=s.bounds[0]) if plugins.bounds.restarts else choice
         ants = walk_colony(
-            key, s.ants, tab, choice, s.tau, plugins, c.n_steps, config.chunk, c.log_table
+            key, s.ants, tab, ch, s.tau, plugins, c.n_steps, config.chunk, c.log_table
         )
         if config.postopt:
             ants = shortcut_colony(ants, tab, problem, world.dims)
         ok = ants.status == REACHED
         cost = plugins.measure.cost(path_distance(ants.counts), turns_angle(ants.turns), problem)
         f = jnp.where(ok, cost, jnp.inf)
+        first = ~jnp.isfinite(s.best_f)
         s = _update_best(s, ants, f)
-        tau = _deposit(c, s, ants, params, ok, f, n_early)
+        first = first & jnp.isfinite(s.best_f)
+        if plugins.bounds.restarts:
+            bounds = plugins.bounds.limits(params, s.best_f, s.best_depth, s.bounds)
+        else:
+            bounds = (params.tau_min, params.tau_max)
+        tau = _deposit(c, s, ants, params, ok, f, n_early, bounds)
+        tau, since = _restart(c, s, params, tau, bounds, first)
         stats = _stats(c, s, ants, ok, f)
         s = s._replace(t=s.t + 1, tau=tau, ants=reset_ants(ants, ant0, plugins.deadlock))
+        if plugins.bounds.restarts:
+            s = s._replace(bounds=jnp.asarray(bounds, jnp.float32), since=since)
         return s, ((stats, ants) if with_ants else stats)
 
     return step

@@ -448,7 +448,7 @@ class DepositRule(NamedTuple):
     """A deposit-rule plug-in: who deposits how much (Eq. 11 or Eq. 7)."""
 
     name: str
-    #: ``amounts(early, q, cost, success, best_cost) -> (float32[A], float32[])``
+    #: ``amounts(early, params, cost, success, best_cost) -> (float32[A], float32[])``
     amounts: Callable
 
 
@@ -470,10 +470,13 @@ def _objective_cost(distance, angle, problem):
 
 
 #: TGACO, Eq. (11): the best-so-far path early, every successful ant later.
-TGACO_RULE = DepositRule("tgaco", tgaco_amounts)
+TGACO_RULE = DepositRule("tgaco", lambda e, p, f, ok, fb: tgaco_amounts(e, p.q, f, ok, fb))
 #: Classic ACO, Eq. (7): every successful ant.
-ANT_SYSTEM = DepositRule("ant_system", ant_system_amounts)
-#: Every rule by its ``Config.deposit`` name.
+ANT_SYSTEM = DepositRule(
+    "ant_system", lambda e, p, f, ok, fb: ant_system_amounts(e, p.q, f, ok, fb)
+)
+#: These two rules by their ``Config.deposit`` names (the Ant System family's others:
+#: :data:`tgaco_jax.engine.deposits.DEPOSIT_RULES`).
 DEPOSITS: dict[str, DepositRule] = {r.name: r for r in (TGACO_RULE, ANT_SYSTEM)}
 
 

@@ -6,11 +6,13 @@ a NamedTuple of functions (the way optax composes a ``GradientTransformation``):
 * a heuristic (:mod:`~tgaco_jax.engine.heuristics`): target guidance Eqs. (8)–(9), the goal
   distance, or the step length of Eq. (5);
 * a pheromone layout (:mod:`~tgaco_jax.engine.pheromone`): node (Eq. 10) or edge (Eq. 7);
-* a deposit rule and its measure (:mod:`~tgaco_jax.engine.pheromone`): Eq. (11) or the Ant
-  System of Eq. (7), dividing Q by the length or by f;
+* a deposit rule and its measure (:mod:`~tgaco_jax.engine.pheromone`,
+  :mod:`~tgaco_jax.engine.deposits`): Eq. (11), the Ant System of Eq. (7), the elitist or the
+  rank-based Ant System, dividing Q by the length or by f;
 * a deadlock policy (:mod:`~tgaco_jax.engine.deadlock`): backtracking (§3.3), with or
   without releasing the dead marks, or fail;
-* a bias (:mod:`~tgaco_jax.engine.bias`): TGACO-plus's turn terms and geodesic pull.
+* a bias (:mod:`~tgaco_jax.engine.bias`): TGACO-plus's turn terms and geodesic pull;
+* pheromone bounds (:mod:`~tgaco_jax.engine.bounds`): fixed, or MAX–MIN Ant System's.
 
 :func:`plugins_for` maps the names in a :class:`~tgaco_jax.params.Config` to them. A new
 variant is one new object in the plug-in's module, registered in its table.
@@ -21,9 +23,11 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from .bias import Bias, bias_for
+from .bounds import BOUNDS, Bounds
 from .deadlock import Deadlock, deadlock_for
+from .deposits import DEPOSIT_RULES
 from .heuristics import HEURISTICS, Heuristic
-from .pheromone import DEPOSITS, MEASURES, PHEROMONES, DepositMeasure, DepositRule, Pheromone
+from .pheromone import MEASURES, PHEROMONES, DepositMeasure, DepositRule, Pheromone
 
 __all__ = ["Plugins", "plugins_for"]
 
@@ -39,6 +43,8 @@ class Plugins(NamedTuple):
     measure: DepositMeasure
     #: TGACO-plus's extra terms of Eq. (6)
     bias: Bias
+    #: the pheromone bounds: fixed, or MMAS's (they follow the best path; restarts)
+    bounds: Bounds
 
 
 def plugins_for(config) -> Plugins:
@@ -46,8 +52,9 @@ def plugins_for(config) -> Plugins:
     return Plugins(
         heuristic=HEURISTICS[config.heuristic],
         pheromone=PHEROMONES[config.pheromone],
-        deposit=DEPOSITS[config.deposit],
+        deposit=DEPOSIT_RULES[config.deposit],
         deadlock=deadlock_for(config.deadlock, config.dead_marks),
         measure=MEASURES[config.deposit_measure],
         bias=bias_for(config.geo_field, config.geo_scale),
+        bounds=BOUNDS[config.bounds],
     )
