@@ -158,7 +158,7 @@ def test_the_amounts_by_hand():
     assert float(best) == pytest.approx(6.0)
 
 
-@pytest.mark.parametrize("algorithm", ["eas", "ras", "mmas"])
+@pytest.mark.parametrize("algorithm", ["eas", "ras", "mmas", "acs"])
 @pytest.mark.parametrize("heuristic", [None, "target"])
 def test_each_variant_plans_a_valid_path(algorithm, heuristic):
     world = _world()
@@ -233,7 +233,7 @@ def test_mmas_bounds_by_hand():
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "warframe"
 
 
-@pytest.mark.parametrize("algorithm", ["eas", "ras", "mmas"])
+@pytest.mark.parametrize("algorithm", ["eas", "ras", "mmas", "acs"])
 def test_the_command_line_plans_each_variant_on_paper_30(algorithm, tmp_path, capsys):
     out = tmp_path / "r.json"
     argv = ["plan", "--map", "paper-30", "--algorithm", algorithm, "--json", str(out)]
@@ -251,8 +251,64 @@ def test_each_variant_plans_a_valid_path_on_a_movingai_level():
     occ = load_3dmap(DATA / "Simple.3dmap")
     scen = load_3dscen(DATA / "Simple.3dmap.3dscen", shape=occ.shape)[100]
     world = make_world(occ, scen.start, scen.goal)
-    for algorithm in ("eas", "ras", "mmas"):
+    for algorithm in ("eas", "ras", "mmas", "acs"):
         res = tj.plan(world, algorithm=algorithm, config={"n_iters": 5}, seed=1)
         assert res.success, (algorithm, res.message)
         assert check_path(res.path, world, problem=tj.Problem()) is None
         assert res.distance >= scen.optimal_cost - 1e-3
+
+
+@pytest.mark.parametrize("n_ants", [1, 12])
+def test_acs_local_updates_in_lockstep_and_the_best_so_far_global_update(n_ants):
+    """ACS (Dorigo & Stützle 2004, §3.4.1). A stuck ant fails (no backtrack), so an ant's
+    k-th step is the k-th move of its stack: step by step, every ant that moved along an
+    edge pulls it to ``τ0 + (1 − ξ)^c·(τ − τ0)`` (``c`` ants on it in that step; with one ant
+    the sequential rule); then the best-so-far path alone, ``τ ← (1 − ρ)·τ + ρ·Q/L_bs`` on its
+    edges; no other entry evaporates."""
+    cfg, p, prob = resolve(
+        "acs", {"q": 10.0, "tau0": 0.5, "xi": 0.2}, {"n_ants": n_ants, "n_iters": 4}
+    )
+    dev = device_world(_world())
+    step = jax.jit(colony_step(dev, prob.device(), p, cfg, with_ants=True))
+    s = init(jax.random.key(3), dev, prob.device(), p, cfg)
+    tau0, xi, rho, q = (float(v) for v in (p.tau0, p.xi, p.rho, p.q))
+    ref = np.full((N, 26), tau0)
+    moved = 0
+    for t in range(4):
+        s, (_, ants) = step(s)
+        depth = np.asarray(ants.depth)
+        stack, moves = np.asarray(ants.stack), np.asarray(ants.moves)
+        for k in range(1, int(depth.max()) + 1):
+            entries = [(stack[a, k - 1], moves[a, k]) for a in range(n_ants) if depth[a] >= k]
+            for e in set(entries):
+                c = entries.count(e)
+                ref[e] = tau0 + (1 - xi) ** c * (ref[e] - tau0)
+            moved += len(entries)
+        if math.isfinite(float(s.best_f)):
+            cells, bmoves, length = _best(s)
+            for e in _edges(cells, bmoves):
+                ref[e] = (1 - rho) * ref[e] + rho * q / length
+        np.testing.assert_allclose(np.asarray(s.tau.store)[:N], ref, rtol=2e-5, err_msg=f"t={t}")
+    assert moved > 0 and s.tau.slot is None
+
+
+def test_the_pseudo_random_rule_is_the_arg_max_at_q0_1_and_the_roulette_at_q0_0():
+    from tgaco_jax.engine.rules import pseudo_random_pick, roulette
+
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        mask = rng.random(26) < 0.5
+        mask[rng.integers(26)] = True
+        w = np.where(mask, rng.random(26).astype(np.float32), 0.0).astype(np.float32)
+        u = np.float32(rng.random())
+        assert int(pseudo_random_pick(w, mask, u, np.float32(1.0))) == int(
+            np.argmax(np.where(mask, w, -1.0))
+        )
+        assert int(pseudo_random_pick(w, mask, u, np.float32(0.0))) == int(roulette(w, mask, u))
+    # q0 = 0.5: u below it is greedy; u above draws the roulette with (u − 0.5)/0.5
+    w = np.array([0.2, 1.0, 0.5] + [0.0] * 23, np.float32)
+    mask = w > 0
+    assert int(pseudo_random_pick(w, mask, np.float32(0.3), np.float32(0.5))) == 1
+    assert int(pseudo_random_pick(w, mask, np.float32(0.55), np.float32(0.5))) == int(
+        roulette(w, mask, np.float32(0.1))
+    )

@@ -53,6 +53,8 @@ def test_shipped_tgaco_toml_equals_the_built_in_defaults():
         "ranks",
         "p_best",
         "restart",
+        "q0",
+        "xi",
     }
     assert make_problem(d["problem"]) == Problem() and Problem().to_dict() == {
         **PROBLEM_DEFAULTS,

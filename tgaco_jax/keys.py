@@ -15,12 +15,15 @@ from .problem import ANGLE_UNITS
 from .schema import INT_PATTERN, NUMBER_PATTERN
 from .static import (
     BOUNDS,
+    CHOICE_RULES,
     DEAD_MARKS,
     DEADLOCKS,
     DEPOSIT_MEASURES,
     DEPOSITS,
+    EVAPORATIONS,
     GEO_SCALES,
     HEURISTICS,
+    LOCAL_UPDATES,
     PHEROMONES,
     REFINES,
     Config,
@@ -46,6 +49,8 @@ PARAM_HELP: dict[str, str] = {
     "ranks": "w: the rank-based Ant System's w - 1 paying ants and best-path weight (deposit = rank)",
     "p_best": "MMAS: the chance of building the best path once converged, sets tau_min (bounds = max_min)",
     "restart": "MMAS: iterations without a better path before every trail restarts at tau_max",
+    "q0": "ACS: the chance of the greedy move (choice_rule = pseudo_random)",
+    "xi": "xi, ACS: the local update's pull of a used entry towards tau0 (local_update = acs)",
     "lambda1": "weight λ1 of the path length in f (Eq. 1)",
     "lambda2": "weight λ2 of the summed turn angle in f (Eq. 1), per angle_unit",
     "max_turn_deg": "largest turn between two moves, degrees (Eq. 2)",
@@ -71,6 +76,10 @@ CONFIG_HELP: dict[str, str] = {
     "(the iteration-best ant alone)",
     "bounds": "fixed (tau_min, tau_max) or max_min (MMAS: they follow the best-so-far path; "
     "the trails restart at tau_max)",
+    "choice_rule": "proportional (Eq. 6's roulette) or pseudo_random (ACS: the greedy move "
+    "with probability q0)",
+    "local_update": "none or acs (ACS: the walk in lockstep, each move pulls its tau towards tau0)",
+    "evaporation": "all (every entry, each iteration) or deposited (ACS: only where a deposit lands)",
     "deposit_measure": "objective (ants ranked and paid Q/f, Eq. 1) or length (Q/L, Eqs. 7 and 11 "
     "as the paper writes them)",
     "chunk": "steps per inner lax.scan (speed only; never changes a result)",
@@ -106,6 +115,9 @@ def key_table() -> list[tuple[str, str, str, str, str]]:
         "deposit": DEPOSITS,
         "deposit_measure": DEPOSIT_MEASURES,
         "bounds": BOUNDS,
+        "choice_rule": CHOICE_RULES,
+        "local_update": LOCAL_UPDATES,
+        "evaporation": EVAPORATIONS,
         "geo_scale": GEO_SCALES,
         "refine": REFINES,
     }

@@ -75,6 +75,8 @@ class ColonyParams(NamedTuple):
     ranks: Any  # w, the rank-based Ant System's ranks (the w − 1 best ants and the best so far)
     p_best: Any  # MMAS: the chance of building the best path once the trails converged (τ_min)
     restart: Any  # MMAS: iterations without a better path before the trails restart at τ_max
+    q0: Any  # ACS: the chance of the greedy move (the pseudo-random proportional rule)
+    xi: Any  # ξ, ACS: the local update's pull of a used entry towards τ0
 
 
 #: Valid range of every colony parameter: (low, high, low_inclusive, high_inclusive).
@@ -95,6 +97,8 @@ COLONY_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "ranks": (1.0, 1e6, True, True),
     "p_best": (0.0, 1.0, False, False),
     "restart": (1.0, math.inf, True, True),
+    "q0": (0.0, 1.0, True, True),
+    "xi": (0.0, 1.0, True, True),
 }
 
 #: The paper's colony parameters (§4.1–4.2) and the project's choices where the paper gives
@@ -121,6 +125,8 @@ COLONY_DEFAULTS: dict[str, float] = {
     "ranks": 6.0,
     "p_best": 0.05,
     "restart": 25.0,
+    "q0": 0.9,
+    "xi": 0.1,
 }
 
 #: Every key a user's flat ``params`` dict may hold: the colony's and the problem's.
@@ -176,6 +182,23 @@ ALGORITHM_PRESETS: dict[str, tuple[dict[str, Any], dict[str, float]]] = {
             "bounds": "max_min",
         },
         {"rho": 0.02},
+    ),
+    # ACS: the pseudo-random proportional rule, the local update in lockstep, the global
+    # update by the best-so-far path alone; ρ = 0.1, ξ = 0.1, q0 = 0.9 (Dorigo & Stützle
+    # 2004, §3.4.1 and Table 3.7); τ0 = 0.01, the book's 1/(n·L_nn) with Q = 10 for a path of
+    # about 30 cells and length 30-40 (a 20³-30³ map)
+    "acs": (
+        {
+            "pheromone": "edge",
+            "heuristic": "goal",
+            "deadlock": "fail",
+            "deposit": "acs",
+            "deposit_measure": "length",
+            "choice_rule": "pseudo_random",
+            "local_update": "acs",
+            "evaporation": "deposited",
+        },
+        {"rho": 0.1, "tau0": 0.01},
     ),
     # TGACO-plus (issue 8, the project's own): the faithful engine plus a straightness
     # reward and a geodesic pull scaled by how much the obstacles bend the way

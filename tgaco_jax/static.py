@@ -26,6 +26,9 @@ __all__ = [
     "DEPOSITS",
     "DEPOSIT_MEASURES",
     "BOUNDS",
+    "CHOICE_RULES",
+    "LOCAL_UPDATES",
+    "EVAPORATIONS",
     "GEO_SCALES",
     "REFINES",
     "HOST_FIELDS",
@@ -38,8 +41,11 @@ PHEROMONES = ("node", "edge")
 HEURISTICS: list[str] = ["target", "goal", "step"]
 DEADLOCKS = ("backtrack", "fail")
 DEAD_MARKS = ("walk", "release")
-DEPOSITS = ("tgaco", "ant_system", "elitist", "rank", "max_min")
+DEPOSITS = ("tgaco", "ant_system", "elitist", "rank", "max_min", "acs")
 BOUNDS = ("fixed", "max_min")
+CHOICE_RULES = ("proportional", "pseudo_random")
+LOCAL_UPDATES = ("none", "acs")
+EVAPORATIONS = ("all", "deposited")
 DEPOSIT_MEASURES = ("objective", "length")
 GEO_SCALES = ("fixed", "detour")
 REFINES = ("none", "tube")
@@ -62,6 +68,7 @@ BUILTIN_ALGORITHMS: tuple[str, ...] = (
     "eas",
     "ras",
     "mmas",
+    "acs",
     "tgaco-plus",
     "astar",
     "optimal",
@@ -96,6 +103,13 @@ class Config:
         ``max_min`` (MMAS's: they follow the best-so-far path, and the trails restart at
         τ_max after the first iteration and after ``restart`` iterations without a better
         path): :mod:`tgaco_jax.engine.bounds`.
+      choice_rule: ``proportional`` (Eq. 6's roulette) or ``pseudo_random`` (ACS: the
+        arg-max with probability ``q0``): :mod:`tgaco_jax.engine.rules`.
+      local_update: ``none`` or ``acs`` (ACS: the walk in lockstep, each step's moves pull
+        their τ towards τ0 by ``xi``): :mod:`tgaco_jax.engine.acs`.
+      evaporation: ``all`` (every entry evaporates each iteration, lazily) or ``deposited``
+        (ACS's global update: only the entries a deposit lands on):
+        :mod:`tgaco_jax.engine.acs`.
       deposit_measure: what ranks the ants (the best-so-far path is the least of it) and what
         a deposit divides Q by: ``objective`` (f of Eq. 1, the project's TGACO) or ``length``
         (L, Eqs. 7 and 11 as the paper writes them; classic ACO's preset).
@@ -144,6 +158,9 @@ class Config:
     deposit: str = "tgaco"
     deposit_measure: str = "objective"
     bounds: str = "fixed"
+    choice_rule: str = "proportional"
+    local_update: str = "none"
+    evaporation: str = "all"
     chunk: int = 8
     postopt: bool = False
     geo_field: bool = False
@@ -211,6 +228,9 @@ class Config:
             ("deposit", DEPOSITS),
             ("deposit_measure", DEPOSIT_MEASURES),
             ("bounds", BOUNDS),
+            ("choice_rule", CHOICE_RULES),
+            ("local_update", LOCAL_UPDATES),
+            ("evaporation", EVAPORATIONS),
             ("geo_scale", GEO_SCALES),
             ("refine", REFINES),
         ):

@@ -22,6 +22,7 @@ from .ant import AntState, WalkTables
 from .paths import path_distance
 from .pheromone import TauState, read_log_tau
 from .plugins import Plugins
+from .rules import roulette
 
 __all__ = [
     "Choice",
@@ -36,7 +37,6 @@ __all__ = [
 
 
 _TURN_90 = (TURN_EXT[:, :26] / 90.0).astype(np.float32)  # (27, 26) θ(prev, m) / 90°, 0 at the start
-_TRIU = np.triu(np.ones((26, 26), np.float32))  # (26, 26) c = w @ _TRIU is cumsum(w)
 _MX, _MY, _MZ = (np.ascontiguousarray(MOVES[:, a]) for a in range(3))  # (26,) each
 
 
@@ -51,6 +51,9 @@ class Choice(NamedTuple):
     # (the straightness bonus on m == prev minus the turn penalty, θ(prev, m)/90°); 0 = faithful
     tau_min: jax.Array  # float32[], the lower pheromone bound, applied when τ is read
     log_keep: jax.Array  # float32[], log(1 − ρ): the evaporation of one iteration (Eq. 10)
+    q0: jax.Array  # float32[], ACS: the share of greedy moves (the pseudo-random rule)
+    tau0: jax.Array  # float32[], τ0: what ACS's local update pulls a used entry towards
+    xi: jax.Array  # float32[], ξ, ACS's local evaporation
 
 
 def make_choice(params, plugins: Plugins) -> Choice:
@@ -63,6 +66,9 @@ def make_choice(params, plugins: Plugins) -> Choice:
         turn_logits=turn_logits(params.straightness, params.turn_penalty),
         tau_min=jnp.asarray(params.tau_min, jnp.float32),
         log_keep=jnp.log(1.0 - jnp.asarray(params.rho, jnp.float32)),
+        q0=jnp.asarray(params.q0, jnp.float32),
+        tau0=jnp.asarray(params.tau0, jnp.float32),
+        xi=jnp.asarray(params.xi, jnp.float32),
     )
 
 
@@ -153,20 +159,3 @@ def move_probabilities(ant: AntState, tab: WalkTables, ch: Choice, tau, plugins:
     """The probability of every move of Eq. (6) for one ant, ``float32[26]`` (zeros if stuck)."""
     w, _, _ = move_weights(ant, tab, ch, tau, plugins)
     return w / jnp.maximum(w.sum(), 1e-30)
-
-
-def roulette(w, mask, u):
-    """The move drawn by the roulette wheel from weights ``w`` with one uniform ``u``: the
-    first move whose cumulative weight exceeds ``u·Σw``, and always a candidate. The matmul's
-    columns are not all summed in one order (its kernels block them), so the cumulative sums
-    can step down by an ulp where the weights are zero, and a draw near the top can count past
-    the last candidate or stop on a zero weight: such a move becomes the last candidate, as
-    when ``u·Σw`` rounds up to ``Σw``. With no candidate the move is 25, and unused."""
-    c = w @ _TRIU  # the cumulative sum as one small matmul (XLA CPU lowers cumsum slowly)
-    pick = jnp.sum(c <= u * c[-1])
-    # the last candidate as a plain max over the move numbers (XLA vectorises it; the argmax
-    # of the reversed mask is a two-output reduction, a tenth of a step at 1,000 ants)
-    last = jnp.max(jnp.where(mask, jnp.arange(26, dtype=jnp.int32), -1))
-    last = jnp.where(last < 0, 25, last)
-    move = jnp.minimum(pick, last).astype(jnp.int32)
-    return jnp.where(mask[move], move, last).astype(jnp.int32)

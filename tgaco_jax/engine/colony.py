@@ -37,13 +37,14 @@ import numpy as np
 from ..params import ColonyParams, Config
 from ..problem import ProblemArrays
 from ..sizes import SizeClass, class_buffer, size_of
+from .acs import deposited_update
 from .ant import EXHAUSTED, FAILED, REACHED, AntState, init_ant, make_tables, reset_ants
 from .choice import make_choice
 from .paths import path_distance, turns_angle
 from .pheromone import TauState, deposit_paths, init_tau, store_capacity, tau_bytes, use_log_table
 from .plugins import Plugins, plugins_for
 from .postopt import shortcut_colony
-from .walk import walk_colony
+from .walk import walk_colony, walk_colony_lockstep
 
 __all__ = [
     "Colony",
@@ -225,6 +226,9 @@ def make_colony(config: Config, size: SizeClass) -> Colony:
     # its stack for an elongated map (a cube's stack is 12 sides)
     side = max(round(n ** (1.0 / 3.0)), n_steps // 12)
     log_table = use_log_table(plugins.pheromone, cap + 1 if cap else n, config.n_ants, (side,))
+    if plugins.local.active or config.evaporation == "deposited":
+        # ACS's updates write single entries of a store read as it is (engine/acs.py)
+        cap, log_table = 0, False
     return Colony(config, size, plugins, n_steps, cap, log_table, _memory(plugins, n, n_steps, cap))
 
 
@@ -316,6 +320,17 @@ def _deposit(c: Colony, s: ColonyState, ants: AntState, params, ok, f, n_early: 
     """Eqs. (7), (10)-(11): evaporate, then deposit on every path the rule pays, clipped to
     ``bounds`` (τ_min, τ_max)."""
     amt, amt_best = c.plugins.deposit.amounts(s.t < n_early, params, f, ok, s.best_f)
+    if c.config.evaporation == "deposited":  # ACS's global update (engine/acs.py)
+        return deposited_update(
+            s.tau,
+            c.plugins.pheromone.entries,
+            (ants.stack, s.best_cells[None]),
+            (ants.moves, s.best_moves[None]),
+            jnp.concatenate([ants.depth, s.best_depth[None]], 0),
+            jnp.concatenate([amt, jnp.reshape(amt_best, (1,))], 0),
+            params.rho,
+            bounds[1],
+        )
     return deposit_paths(
         s.tau,
         c.plugins.pheromone.entries,
@@ -362,15 +377,23 @@ def _step(
         budget=walk_budget(config, world.dims),
     )
     choice = plugins.bias.prepare(make_choice(params, plugins), world)
+    if config.evaporation == "deposited":  # no clock: τ is read as it is stored
+        choice = choice._replace(log_keep=jnp.float32(0.0))
     ant0 = _first_ant(world, c)
 
     def step(s: ColonyState) -> tuple[ColonyState, Any]:
         key = jax.random.fold_in(s.key, s.t)
         # the bounds that move (MMAS) are read with the walk's τ; fixed ones are the params'
         ch = choice._replace(tau_min=s.bounds[0]) if plugins.bounds.restarts else choice
-        ants = walk_colony(
-            key, s.ants, tab, ch, s.tau, plugins, c.n_steps, config.chunk, c.log_table
-        )
+        if plugins.local.active:  # ACS: the walk updates τ as it goes (engine/acs.py)
+            ants, tau = walk_colony_lockstep(
+                key, s.ants, tab, ch, s.tau, plugins, c.n_steps, config.chunk
+            )
+            s = s._replace(tau=tau)
+        else:
+            ants = walk_colony(
+                key, s.ants, tab, ch, s.tau, plugins, c.n_steps, config.chunk, c.log_table
+            )
         if config.postopt:
             ants = shortcut_colony(ants, tab, problem, world.dims)
         ok = ants.status == REACHED

@@ -13,7 +13,10 @@ Stützle's ACOTSP reference code:
 * :func:`rank_amounts` — rank-based Ant System (AS_rank, §3.3.3): the ``w − 1`` best ants of
   the iteration deposit by rank, ``(w − r)·Q/L_r``, and the best-so-far path ``w·Q/L_bs``;
 * :func:`max_min_amounts` — MAX–MIN Ant System (MMAS, §3.3.4): the iteration-best ant alone,
-  ``Q/L_ib``, with the bounds and restarts of :mod:`~tgaco_jax.engine.bounds`.
+  ``Q/L_ib``, with the bounds and restarts of :mod:`~tgaco_jax.engine.bounds`;
+* :func:`acs_amounts` — Ant Colony System's global update (§3.4.1): the best-so-far path
+  alone, ``ρ·Q/L_bs`` (with the local update and the choice rule of
+  :mod:`~tgaco_jax.engine.acs`).
 
 ``Q`` is the colony's ``q`` (the book's rules deposit ``1/L``: ``Q = 1``); ``L`` is the cost
 by the deposit measure (the length, or f of Eq. 1).
@@ -29,6 +32,8 @@ __all__ = [
     "elitist_amounts",
     "rank_amounts",
     "max_min_amounts",
+    "acs_amounts",
+    "ACS_RULE",
     "ELITIST_RULE",
     "RANK_RULE",
     "MAX_MIN_RULE",
@@ -70,14 +75,24 @@ def max_min_amounts(early, params, cost, success, best_cost):
     return deposit_amount(params.q, cost, best_ant), jnp.float32(0.0)
 
 
+def acs_amounts(early, params, cost, success, best_cost):
+    """Ant Colony System's global update (Dorigo & Stützle 2004, §3.4.1, Eq. 3.19): only the
+    best-so-far path deposits, ``ρ·Q / L_bs`` (the ``ρ·Δτ`` of ``τ ← (1 − ρ)·τ + ρ·Δτ``; with
+    ``evaporation = "deposited"`` only its entries evaporate). Returns ``(0, best_amount)``."""
+    best = params.rho * deposit_amount(params.q, best_cost, jnp.isfinite(best_cost))
+    return jnp.zeros_like(cost, jnp.float32), best.astype(jnp.float32)
+
+
 #: EAS: the Ant System plus ``e`` times the best-so-far path.
 ELITIST_RULE = DepositRule("elitist", elitist_amounts)
 #: AS_rank: the ``w − 1`` best ants by rank and ``w`` times the best-so-far path.
 RANK_RULE = DepositRule("rank", rank_amounts)
 #: MMAS: the iteration-best ant alone.
 MAX_MIN_RULE = DepositRule("max_min", max_min_amounts)
+#: ACS: the best-so-far path alone, ρ·Q/L_bs.
+ACS_RULE = DepositRule("acs", acs_amounts)
 #: Every deposit rule by its ``Config.deposit`` name (the two of ``pheromone`` and these).
 DEPOSIT_RULES: dict[str, DepositRule] = {
     **DEPOSITS,
-    **{r.name: r for r in (ELITIST_RULE, RANK_RULE, MAX_MIN_RULE)},
+    **{r.name: r for r in (ELITIST_RULE, RANK_RULE, MAX_MIN_RULE, ACS_RULE)},
 }

@@ -12,7 +12,9 @@ a NamedTuple of functions (the way optax composes a ``GradientTransformation``):
 * a deadlock policy (:mod:`~tgaco_jax.engine.deadlock`): backtracking (§3.3), with or
   without releasing the dead marks, or fail;
 * a bias (:mod:`~tgaco_jax.engine.bias`): TGACO-plus's turn terms and geodesic pull;
-* pheromone bounds (:mod:`~tgaco_jax.engine.bounds`): fixed, or MAX–MIN Ant System's.
+* pheromone bounds (:mod:`~tgaco_jax.engine.bounds`): fixed, or MAX–MIN Ant System's;
+* a choice rule (:mod:`~tgaco_jax.engine.rules`) and an update during the walk
+  (:mod:`~tgaco_jax.engine.acs`): Eq. (6)'s roulette and none, or Ant Colony System's.
 
 :func:`plugins_for` maps the names in a :class:`~tgaco_jax.params.Config` to them. A new
 variant is one new object in the plug-in's module, registered in its table.
@@ -22,12 +24,14 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+from .acs import LOCAL_UPDATES, LocalUpdate
 from .bias import Bias, bias_for
 from .bounds import BOUNDS, Bounds
 from .deadlock import Deadlock, deadlock_for
 from .deposits import DEPOSIT_RULES
 from .heuristics import HEURISTICS, Heuristic
 from .pheromone import MEASURES, PHEROMONES, DepositMeasure, DepositRule, Pheromone
+from .rules import CHOICE_RULES, ChoiceRule
 
 __all__ = ["Plugins", "plugins_for"]
 
@@ -45,6 +49,10 @@ class Plugins(NamedTuple):
     bias: Bias
     #: the pheromone bounds: fixed, or MMAS's (they follow the best path; restarts)
     bounds: Bounds
+    #: the choice rule: Eq. (6)'s roulette, or ACS's pseudo-random proportional rule
+    rule: ChoiceRule
+    #: an update of τ during the walk: none, or ACS's local update (in lockstep)
+    local: LocalUpdate
 
 
 def plugins_for(config) -> Plugins:
@@ -57,4 +65,6 @@ def plugins_for(config) -> Plugins:
         measure=MEASURES[config.deposit_measure],
         bias=bias_for(config.geo_field, config.geo_scale),
         bounds=BOUNDS[config.bounds],
+        rule=CHOICE_RULES[config.choice_rule],
+        local=LOCAL_UPDATES[config.local_update],
     )

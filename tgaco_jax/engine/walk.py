@@ -30,13 +30,20 @@ from ..grid import (
     TURN_CLASS_DEG,
 )
 from .ant import EXHAUSTED, FAILED, REACHED, WALKING, AntState, WalkTables
-from .choice import Choice, move_weights, roulette
+from .choice import Choice, move_weights
 from .draws import walk_uniforms
 from .loops import any_in_batch
 from .pheromone import log_tau_table
 from .plugins import Plugins
 
-__all__ = ["walk_step", "walk_chunk", "walk_colony", "walk_uniforms"]
+__all__ = [
+    "walk_step",
+    "walk_chunk",
+    "walk_colony",
+    "walk_chunk_lockstep",
+    "walk_colony_lockstep",
+    "walk_uniforms",
+]
 
 
 def _tally(ant: AntState, move, last_move, prev_move, prev2_move, fwd, can_back):
@@ -66,7 +73,7 @@ def walk_step(
     two = ant.moves[jnp.stack([ant.depth, jnp.maximum(ant.depth - 1, 0)])]
     prev_move, prev2_move = two[0], two[1]
     w, has, mask = move_weights(ant, tab, ch, tau, plugins, prev_move)
-    move = roulette(w, mask, u)
+    move = plugins.rule.pick(w, mask, u, ch.q0)
     fwd = walking & has
     back = walking & ~has
     new_pos = ant.pos + tab.flat_off[move]
@@ -176,3 +183,42 @@ def walk_colony(
         return i + 1, walk_chunk(a, us, tab, ch, tau, plugins, n_steps)
 
     return jax.lax.while_loop(cond, body, (jnp.int32(0), ants))[1]
+
+
+def walk_chunk_lockstep(
+    ants: AntState, tau, us, tab: WalkTables, ch: Choice, plugins: Plugins, n_steps: int
+):
+    """``us.shape[1]`` steps of a colony in lockstep: a ``lax.scan`` over steps of one
+    vmapped step of every ant, then the local update of τ by every move of that step
+    (:mod:`~tgaco_jax.engine.acs`). Returns ``(ants, tau)``."""
+    node = plugins.pheromone.values_per_cell == 1
+
+    def body(carry, u_col):
+        a, t = carry
+        new = jax.vmap(lambda one, u: walk_step(one, u, tab, ch, t, plugins, n_steps))(a, u_col)
+        return (new, plugins.local.update(t, a, new, node, ch.tau0, ch.xi)), None
+
+    return jax.lax.scan(body, (ants, tau), us.T)[0]
+
+
+def walk_colony_lockstep(
+    key, ants: AntState, tab: WalkTables, ch: Choice, tau, plugins: Plugins, n_steps, chunk
+):
+    """:func:`walk_colony` in lockstep with the local update: the same draws, the walk's
+    τ carried from step to step and returned with the ants, ``(ants, tau)``."""
+    n_ants = ants.pos.shape[0]
+    chunk = min(chunk, n_steps)
+    n_chunks = -(-n_steps // chunk)
+
+    def cond(carry):
+        i, a, _ = carry
+        return (i < n_chunks) & any_in_batch(a.status == WALKING)
+
+    def body(carry):
+        i, a, t = carry
+        us = walk_uniforms(key, n_ants, i * chunk + jnp.arange(chunk, dtype=jnp.int32))
+        a, t = walk_chunk_lockstep(a, t, us, tab, ch, plugins, n_steps)
+        return i + 1, a, t
+
+    _, ants, tau = jax.lax.while_loop(cond, body, (jnp.int32(0), ants, tau))
+    return ants, tau
