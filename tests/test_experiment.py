@@ -306,7 +306,7 @@ def test_shipped_experiments_load():
     assert len(names) >= 8
     data = Path("../shared/data/warframe/Simple.3dmap.3dscen").is_file()
     for n in names:
-        if n == "exp-real-maps" and not data:
+        if "../shared/data" in configs.text(n) and not data:
             continue  # it reads ../shared/data (the MovingAI level), absent here
         spec = load_experiment(n)
         assert spec.rows and spec.maps
