@@ -159,11 +159,10 @@ def test_the_amounts_by_hand():
 
 
 @pytest.mark.parametrize("algorithm", ["eas", "ras", "mmas", "acs"])
-@pytest.mark.parametrize("heuristic", [None, "target"])
-def test_each_variant_plans_a_valid_path(algorithm, heuristic):
+def test_each_variant_plans_a_valid_path(algorithm):
+    """With its own heuristic here; with TGACO's in the command-line test below."""
     world = _world()
-    config = {"n_ants": 10, "n_iters": 4, **({"heuristic": heuristic} if heuristic else {})}
-    res = tj.plan(world, algorithm=algorithm, config=config, seed=2)
+    res = tj.plan(world, algorithm=algorithm, config={"n_ants": 10, "n_iters": 4}, seed=2)
     assert res.success and res.algorithm == algorithm
     assert check_path(res.path, world, problem=tj.Problem()) is None
 
