@@ -143,8 +143,8 @@ def octile_xyz(dx, dy, dz):
     length of the shortest 26-move path on an empty grid (``c`` body diagonals, ``b − c``
     face diagonals, ``a − b`` axis moves): an admissible, consistent lower bound of Σ l_i,
     exact where nothing is in the way. Written with ``abs`` and arithmetic only (no sort, no
-    reduction over a size-3 axis), so one function serves the pure-Python searches, NumPy and
-    the compiled walk.
+    reduction over a size-3 axis), so one function serves NumPy and the compiled walk; the numba
+    searches of :mod:`tgaco_jax.exact` sum it in the same order.
     """
     ax, ay, az = abs(dx), abs(dy), abs(dz)
     hi = _max(ax, _max(ay, az))
