@@ -257,35 +257,43 @@ def test_each_variant_plans_a_valid_path_on_a_movingai_level():
         assert res.distance >= scen.optimal_cost - 1e-3
 
 
-@pytest.mark.parametrize("n_ants", [1, 12])
-def test_acs_local_updates_in_lockstep_and_the_best_so_far_global_update(n_ants):
+@pytest.mark.parametrize("n_ants, layout", [(1, "edge"), (12, "edge"), (12, "node")])
+def test_acs_local_updates_in_lockstep_and_the_best_so_far_global_update(n_ants, layout):
     """ACS (Dorigo & Stützle 2004, §3.4.1). A stuck ant fails (no backtrack), so an ant's
     k-th step is the k-th move of its stack: step by step, every ant that moved along an
     edge pulls it to ``τ0 + (1 − ξ)^c·(τ − τ0)`` (``c`` ants on it in that step; with one ant
     the sequential rule); then the best-so-far path alone, ``τ ← (1 − ρ)·τ + ρ·Q/L_bs`` on its
-    edges; no other entry evaporates."""
+    edges (with node pheromone: the cells entered, and the best path's cells); no other entry
+    evaporates."""
     cfg, p, prob = resolve(
-        "acs", {"q": 10.0, "tau0": 0.5, "xi": 0.2}, {"n_ants": n_ants, "n_iters": 4}
+        "acs",
+        {"q": 10.0, "tau0": 0.5, "xi": 0.2},
+        {"n_ants": n_ants, "n_iters": 4, "pheromone": layout},
     )
+    node = layout == "node"
     dev = device_world(_world())
     step = jax.jit(colony_step(dev, prob.device(), p, cfg, with_ants=True))
     s = init(jax.random.key(3), dev, prob.device(), p, cfg)
     tau0, xi, rho, q = (float(v) for v in (p.tau0, p.xi, p.rho, p.q))
-    ref = np.full((N, 26), tau0)
+    ref = np.full(N if node else (N, 26), tau0)
     moved = 0
     for t in range(4):
         s, (_, ants) = step(s)
         depth = np.asarray(ants.depth)
         stack, moves = np.asarray(ants.stack), np.asarray(ants.moves)
         for k in range(1, int(depth.max()) + 1):
-            entries = [(stack[a, k - 1], moves[a, k]) for a in range(n_ants) if depth[a] >= k]
+            entries = [
+                stack[a, k] if node else (stack[a, k - 1], moves[a, k])
+                for a in range(n_ants)
+                if depth[a] >= k
+            ]
             for e in set(entries):
                 c = entries.count(e)
                 ref[e] = tau0 + (1 - xi) ** c * (ref[e] - tau0)
             moved += len(entries)
         if math.isfinite(float(s.best_f)):
             cells, bmoves, length = _best(s)
-            for e in _edges(cells, bmoves):
+            for e in cells if node else _edges(cells, bmoves):
                 ref[e] = (1 - rho) * ref[e] + rho * q / length
         np.testing.assert_allclose(np.asarray(s.tau.store)[:N], ref, rtol=2e-5, err_msg=f"t={t}")
     assert moved > 0 and s.tau.slot is None
