@@ -138,7 +138,7 @@ def main() -> int:
             ["git", "-C", str(ROOT), "worktree", "add", "-q", "--detach", str(wt)], check=True
         )
         try:
-            outcome, base_s = run_mutant(wt, "states.py", "PAGE_BITS = 9", "PAGE_BITS = 9", 600)
+            outcome, base_s = run_mutant(wt, "states.py", "_NO_DIR = 26", "_NO_DIR = 26", 600)
             assert outcome == "survived", "the kernels' tests fail on the unmutated code"
             for name, module, text, mutant in MUTANTS:
                 outcome, secs = run_mutant(wt, module, text, mutant, max(120.0, 4 * base_s))

@@ -24,11 +24,11 @@ from tgaco_jax.grid import (
     MOVES,
     N_MOVES,
     NO_MOVE,
-    TURN_DEG,
     flat_offsets,
     octile,
     octile_xyz,
 )
+from tgaco_jax.planners.optimal import move_costs
 
 __all__ = ["search_cells", "state_search"]
 
@@ -118,20 +118,11 @@ def search_cells(
     return flat[::-1], expanded
 
 
-def _move_costs(lambda1: float, lambda2: float) -> list[list[float]]:
-    """``cost[d][m] = λ1·l_m + λ2·θ(d, m)`` of Eq. (1); no turn term from the start state."""
-    out = []
-    for d in range(N_DIRS):
-        turn = np.zeros(N_MOVES) if d == _NO_DIR else TURN_DEG[d]
-        out.append((lambda1 * MOVE_LENGTHS + lambda2 * turn).tolist())
-    return out
-
-
 def _successor_table(shape, lambda1: float, lambda2: float):
     """``successors(bits, d)``: the ``(state offset, cell offset, cost, move)`` of every move
     in ``bits`` from a state entered by ``d`` (cached per distinct (bits, d))."""
     offsets = flat_offsets(shape).tolist()
-    costs = _move_costs(lambda1, lambda2)
+    costs = move_costs(lambda1, lambda2)  # the package's table of Eq. (1)'s step costs
     table: dict[int, tuple[tuple[int, int, float, int], ...]] = {}
 
     def successors(bits: int, d: int) -> tuple[tuple[int, int, float, int], ...]:

@@ -25,6 +25,7 @@ from pathlib import Path
 import jax
 import numpy as np
 import pytest
+from _maps import BLOCK_SHAPE, block_world
 
 import tgaco_jax as tj
 from tgaco_jax.api import prepare_world
@@ -40,14 +41,11 @@ from tgaco_jax.params import COLONY_DEFAULTS, ColonyParams, resolve
 from tgaco_jax.problem import Problem
 from tgaco_jax.world import make_world
 
-SHAPE = (6, 6, 4)
+SHAPE = BLOCK_SHAPE
 N = math.prod(SHAPE)
 
 
-def _world():
-    occ = np.zeros(SHAPE, bool)
-    occ[2:4, 1:5, 0:3] = True  # a block between start and goal: several ways round it
-    return make_world(occ, (0, 0, 0), (5, 5, 3))
+_world = block_world
 
 
 def _cells(flat):
@@ -72,6 +70,12 @@ def _run(algorithm: str, params: dict, n_iters: int):
 def _edges(cells, moves):
     """The edges (cell, move out of it) of a path given as its cells and entering moves."""
     return [(int(cells[d]), int(moves[d + 1])) for d in range(len(cells) - 1)]
+
+
+def _pay(tau, cells, moves, amount):
+    """Add ``amount`` on every edge of a path (a path uses each edge once)."""
+    for e in _edges(cells, moves):
+        tau[e] += amount
 
 
 def _paid(ants):
@@ -111,13 +115,11 @@ def test_elitist_as_deposits_every_ant_and_e_times_the_best_so_far(elite):
         q, rho = float(p.q), float(p.rho)
         ref *= 1 - rho
         for _, cells, moves, length, _ in _paid(ants):
-            for e in _edges(cells, moves):
-                ref[e] += q / length
+            _pay(ref, cells, moves, q / length)
             paid += 1
         if math.isfinite(float(s.best_f)):
             cells, moves, length = _best(s)
-            for e in _edges(cells, moves):
-                ref[e] += elite * q / length
+            _pay(ref, cells, moves, elite * q / length)
         np.testing.assert_allclose(_engine_tau(s, p, ref.shape, t), ref, rtol=2e-5)
     assert paid >= 4
 
@@ -133,13 +135,11 @@ def test_rank_based_as_deposits_by_rank_and_w_times_the_best_so_far(w):
         order = sorted(arrived, key=lambda r: (r[4], r[0]))  # the engine's cost, then index
         for r, (_, cells, moves, length, _) in enumerate(order, start=1):
             if r <= w - 1:
-                for e in _edges(cells, moves):
-                    ref[e] += (w - r) * q / length
+                _pay(ref, cells, moves, (w - r) * q / length)
                 ranked += 1
         if math.isfinite(float(s.best_f)):
             cells, moves, length = _best(s)
-            for e in _edges(cells, moves):
-                ref[e] += w * q / length
+            _pay(ref, cells, moves, w * q / length)
         np.testing.assert_allclose(_engine_tau(s, p, ref.shape, t), ref, rtol=2e-5)
     assert ranked >= (4 if w > 1 else 0)
 
@@ -194,8 +194,7 @@ def test_mmas_deposits_the_iteration_best_within_its_bounds_and_restarts(restart
         delta = np.zeros_like(ref)
         if arrived:
             ib = min(arrived, key=lambda r: (r[4], r[0]))  # the engine's cost, then index
-            for e in _edges(ib[1], ib[2]):
-                delta[e] += q / ib[3]
+            _pay(delta, ib[1], ib[2], q / ib[3])
         if math.isfinite(best):
             tau_min, tau_max = _mmas_bounds(q, rho, p_best, best, int(s.best_depth), prev_min)
             prev_min = tau_min

@@ -16,6 +16,7 @@ import math
 import jax
 import numpy as np
 import pytest
+from _maps import BLOCK_SHAPE, block_world
 
 from tgaco_jax.engine.ant import EXHAUSTED, FAILED, REACHED
 from tgaco_jax.engine.colony import colony_step, device_world, init
@@ -24,15 +25,11 @@ from tgaco_jax.metrics import path_metrics
 from tgaco_jax.params import resolve
 from tgaco_jax.problem import Problem
 from tgaco_jax.sizes import size_of
-from tgaco_jax.world import make_world
 
-SHAPE = (6, 6, 4)
+SHAPE = BLOCK_SHAPE
 
 
-def _world():
-    occ = np.zeros(SHAPE, bool)
-    occ[2:4, 1:5, 0:3] = True  # a block between start and goal: several ways round it
-    return make_world(occ, (0, 0, 0), (5, 5, 3))
+_world = block_world
 
 
 def _flat_to_cells(flat):

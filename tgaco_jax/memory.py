@@ -16,7 +16,7 @@ import os
 import numpy as np
 
 from .errors import InputError
-from .exact.status import ENTRY_BYTES, STATE_BYTES
+from .exact.status import ENTRY_BYTES, PAGE, STATE_BYTES
 from .sizes import cell_class, size_of
 
 #: Default memory budget of one batched chunk of a sweep or tune, MiB (all devices together).
@@ -192,9 +192,10 @@ def map_bytes(shape, *, geodesic: bool = False) -> int:
 def search_bytes(states: int, entries: int | None = None) -> int:
     """The memory of a compiled exact search (:mod:`tgaco_jax.exact`) that touches
     ``states`` states and holds ``entries`` heap entries (default: as many): 16 B a state of
-    its store (g and parent), 24 B an entry, 4 B a page of 512 states for its page table."""
+    its store (g and parent), 24 B an entry, 4 B a page of :data:`~tgaco_jax.exact.status.PAGE`
+    states for its page table."""
     entries = states if entries is None else entries
-    return states * STATE_BYTES + entries * ENTRY_BYTES + 4 * -(-states // 512)
+    return states * STATE_BYTES + entries * ENTRY_BYTES + 4 * -(-states // PAGE)
 
 
 def exact_bytes(shape, algorithm: str) -> int:

@@ -55,7 +55,8 @@ def acs_local_update(tau: TauState, before: AntState, after: AntState, node: boo
     move = jnp.take_along_axis(after.moves, after.depth[:, None], axis=1)[:, 0]
     idx = after.pos if node else before.pos * 26 + move
     idx = jnp.where(fwd, idx, -1)
-    k = jnp.sum((idx[:, None] == idx[None, :]) & fwd[None, :], axis=1)
+    srt = jnp.sort(idx)  # the ants on one entry: its run in the sorted entries
+    k = jnp.searchsorted(srt, idx, side="right") - jnp.searchsorted(srt, idx, side="left")
     flat = tau.store.reshape(-1)
     cur = flat[jnp.clip(idx, 0, flat.shape[0] - 1)]
     new = tau0 + jnp.power(1.0 - xi, k.astype(jnp.float32)) * (cur - tau0)
@@ -80,10 +81,12 @@ LOCAL_ACS = LocalUpdate("acs", True, acs_local_update)
 LOCAL_UPDATES: dict[str, LocalUpdate] = {u.name: u for u in (LOCAL_NONE, LOCAL_ACS)}
 
 
-def deposited_update(state: TauState, entries, cells, moves, depth, amount, rho, tau_max):
+def deposited_update(state: TauState, entries, cells, moves, depth, amount, rho, tau_min, tau_max):
     """Eq. (3.19) of Dorigo & Stützle (2004), on a dense store read as it is: every entry a
     deposit lands on evaporates once, ``τ ← (1 − ρ)·τ``, then receives the deposits
-    (``Σ amount``) and is capped at ``τ_max``; the other entries keep their τ.
+    (``Σ amount``) and is capped at ``τ_max``; the other entries keep their τ. The arguments
+    are :func:`~tgaco_jax.engine.pheromone.deposit_paths`'s; ``tau_min`` is applied where τ
+    is read, as for every store.
 
     ``cells``, ``moves``: padded stacks ``int32[P, S+1]`` (or sequences of them, joined),
     ``depth int32[P]``, ``amount float32[P]``; ``entries`` the layout's. The clock moves on

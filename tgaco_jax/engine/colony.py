@@ -320,18 +320,9 @@ def _deposit(c: Colony, s: ColonyState, ants: AntState, params, ok, f, n_early: 
     """Eqs. (7), (10)-(11): evaporate, then deposit on every path the rule pays, clipped to
     ``bounds`` (τ_min, τ_max)."""
     amt, amt_best = c.plugins.deposit.amounts(s.t < n_early, params, f, ok, s.best_f)
-    if c.config.evaporation == "deposited":  # ACS's global update (engine/acs.py)
-        return deposited_update(
-            s.tau,
-            c.plugins.pheromone.entries,
-            (ants.stack, s.best_cells[None]),
-            (ants.moves, s.best_moves[None]),
-            jnp.concatenate([ants.depth, s.best_depth[None]], 0),
-            jnp.concatenate([amt, jnp.reshape(amt_best, (1,))], 0),
-            params.rho,
-            bounds[1],
-        )
-    return deposit_paths(
+    # ACS evaporates only where it deposits (engine/acs.py); every other colony, lazily all
+    update = deposited_update if c.config.evaporation == "deposited" else deposit_paths
+    return update(
         s.tau,
         c.plugins.pheromone.entries,
         (ants.stack, s.best_cells[None]),
@@ -339,7 +330,8 @@ def _deposit(c: Colony, s: ColonyState, ants: AntState, params, ok, f, n_early: 
         jnp.concatenate([ants.depth, s.best_depth[None]], 0),
         jnp.concatenate([amt, jnp.reshape(amt_best, (1,))], 0),
         params.rho,
-        *bounds,
+        bounds[0],
+        bounds[1],
     )
 
 
@@ -383,8 +375,8 @@ def _step(
 
     def step(s: ColonyState) -> tuple[ColonyState, Any]:
         key = jax.random.fold_in(s.key, s.t)
-        # the bounds that move (MMAS) are read with the walk's τ; fixed ones are the params'
-        ch = choice._replace(tau_min=s.bounds[0]) if plugins.bounds.restarts else choice
+        # the walks read τ with the bounds of the last iteration (engine/bounds.py)
+        ch = choice._replace(tau_min=s.bounds[0])
         if plugins.local.active:  # ACS: the walk updates τ as it goes (engine/acs.py)
             ants, tau = walk_colony_lockstep(
                 key, s.ants, tab, ch, s.tau, plugins, c.n_steps, config.chunk
@@ -402,16 +394,17 @@ def _step(
         first = ~jnp.isfinite(s.best_f)
         s = _update_best(s, ants, f)
         first = first & jnp.isfinite(s.best_f)
-        if plugins.bounds.restarts:
-            bounds = plugins.bounds.limits(params, s.best_f, s.best_depth, s.bounds)
-        else:
-            bounds = (params.tau_min, params.tau_max)
+        bounds = plugins.bounds.limits(params, s.best_f, s.best_depth, s.bounds)
         tau = _deposit(c, s, ants, params, ok, f, n_early, bounds)
         tau, since = _restart(c, s, params, tau, bounds, first)
         stats = _stats(c, s, ants, ok, f)
-        s = s._replace(t=s.t + 1, tau=tau, ants=reset_ants(ants, ant0, plugins.deadlock))
-        if plugins.bounds.restarts:
-            s = s._replace(bounds=jnp.asarray(bounds, jnp.float32), since=since)
+        s = s._replace(
+            t=s.t + 1,
+            tau=tau,
+            ants=reset_ants(ants, ant0, plugins.deadlock),
+            bounds=bounds,
+            since=since,
+        )
         return s, ((stats, ants) if with_ants else stats)
 
     return step

@@ -167,22 +167,33 @@ def walk_colony(
     """
     if log_table:
         tau = log_tau_table(tau, ch.log_keep, ch.tau_min)
-    n_ants = ants.pos.shape[0]
+
+    def advance(a, us):
+        return walk_chunk(a, us, tab, ch, tau, plugins, n_steps)
+
+    return _chunks(key, ants, lambda a: a, n_steps, chunk, advance)
+
+
+def _chunks(key, carry, ants_of, n_steps: int, chunk: int, advance):
+    """Chunks of ``chunk`` steps, ``carry = advance(carry, us)``, in a ``lax.while_loop`` that
+    stops as soon as no ant (``ants_of(carry)``) is walking or the budget is spent; each
+    chunk draws its own steps' numbers (:func:`walk_uniforms`)."""
+    n_ants = ants_of(carry).pos.shape[0]
     chunk = min(chunk, n_steps)  # a chunk longer than the budget would only walk finished ants
     n_chunks = -(-n_steps // chunk)
 
-    def cond(carry):
-        i, a = carry
+    def cond(c):
+        i, x = c
         # a finished ant's step is a no-op, so under a vmap over runs the loop may run as
         # long as the longest run (no per-run select of the whole colony state)
-        return (i < n_chunks) & any_in_batch(a.status == WALKING)
+        return (i < n_chunks) & any_in_batch(ants_of(x).status == WALKING)
 
-    def body(carry):
-        i, a = carry
+    def body(c):
+        i, x = c
         us = walk_uniforms(key, n_ants, i * chunk + jnp.arange(chunk, dtype=jnp.int32))
-        return i + 1, walk_chunk(a, us, tab, ch, tau, plugins, n_steps)
+        return i + 1, advance(x, us)
 
-    return jax.lax.while_loop(cond, body, (jnp.int32(0), ants))[1]
+    return jax.lax.while_loop(cond, body, (jnp.int32(0), carry))[1]
 
 
 def walk_chunk_lockstep(
@@ -206,19 +217,8 @@ def walk_colony_lockstep(
 ):
     """:func:`walk_colony` in lockstep with the local update: the same draws, the walk's
     τ carried from step to step and returned with the ants, ``(ants, tau)``."""
-    n_ants = ants.pos.shape[0]
-    chunk = min(chunk, n_steps)
-    n_chunks = -(-n_steps // chunk)
 
-    def cond(carry):
-        i, a, _ = carry
-        return (i < n_chunks) & any_in_batch(a.status == WALKING)
+    def advance(x, us):
+        return walk_chunk_lockstep(x[0], x[1], us, tab, ch, plugins, n_steps)
 
-    def body(carry):
-        i, a, t = carry
-        us = walk_uniforms(key, n_ants, i * chunk + jnp.arange(chunk, dtype=jnp.int32))
-        a, t = walk_chunk_lockstep(a, t, us, tab, ch, plugins, n_steps)
-        return i + 1, a, t
-
-    _, ants, tau = jax.lax.while_loop(cond, body, (jnp.int32(0), ants, tau))
-    return ants, tau
+    return _chunks(key, (ants, tau), lambda x: x[0], n_steps, chunk, advance)

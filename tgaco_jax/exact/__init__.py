@@ -36,7 +36,7 @@ def ready(*, search: bool = False, field: bool = False) -> float:
         # numba (and JAX) load with the kernel: only when a geodesic field is about to be made
         from ..engine.geodesic import geodesic_field
 
-        geodesic_field(np.zeros((1, 1, 2), np.uint32), (0, 0, 0), rule="strict")
-        geodesic_field(np.zeros((1, 1, 2), np.uint32), (0, 0, 0), [(0, 0, 1)], rule="sides")
+        # one signature: the rule and the starts are data of the kernel, not its types
+        geodesic_field(np.zeros((1, 1, 2), np.uint32), (0, 0, 0), [(0, 0, 1)], rule="strict")
         _READY.add("field")
     return time.perf_counter() - t0

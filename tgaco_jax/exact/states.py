@@ -42,16 +42,9 @@ import numba as nb
 import numpy as np
 
 from ..grid import MOVES, flat_offsets
-from .status import BUDGET, ENTRY_BYTES, FOUND, MEMORY, NO_ROUTE, STATE_BYTES
+from .status import BUDGET, ENTRY_BYTES, FOUND, MEMORY, NO_ROUTE, PAGE, PAGE_BITS, STATE_BYTES
 
-__all__ = ["search", "run_search", "octile", "PAGE", "PAGE_BITS", "TABLE_BYTES"]
-
-#: log2 of the states in one page of the store
-PAGE_BITS = 9
-#: states in one page of the store (19 cells of 27 states; 512 cells of one)
-PAGE = 1 << PAGE_BITS
-#: bytes of the page table a state (one int32 a page)
-TABLE_BYTES = 4 / PAGE
+__all__ = ["search", "run_search", "octile"]
 
 
 @nb.njit(cache=True, error_model="numpy")

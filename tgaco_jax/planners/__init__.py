@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 
+from ..exact.status import PAGE
 from ..memory import budget_bytes, check_memory, map_bytes, search_bytes
 from ..params import ALGORITHM_PRESETS
 from .astar import astar_limit_hint, plan_astar
@@ -39,7 +40,7 @@ def _exact_cap(name: str, world, memory_budget_mb) -> int:
     budget = budget_bytes(memory_budget_mb)
     check_memory(
         f"{name} on a {'x'.join(map(str, shape))} map",
-        map_bytes(shape) + search_bytes(512 * 27),
+        map_bytes(shape) + search_bytes(PAGE),
         budget,
         explicit=memory_budget_mb is not None,
     )

@@ -118,7 +118,7 @@ def state_search(
     from ..exact.states import run_search  # numba: compiled (or loaded) on first use
 
     shape = lg.shape
-    words, tube = (np.ascontiguousarray(lg).reshape(-1), None) if within is None else within[::-1]
+    tube, words = (None, np.ascontiguousarray(lg).reshape(-1)) if within is None else within
     status, expanded, path = run_search(
         words,
         shape,
