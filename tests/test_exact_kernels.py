@@ -288,3 +288,20 @@ def test_the_pruned_field_keeps_exactly_the_cells_within_its_bound():
     assert pruned and cells == int(inside.sum()) > 0
     np.testing.assert_array_equal(done, inside)
     np.testing.assert_array_equal(d[inside], want[inside])
+
+
+def test_a_budget_of_states_is_spent_exactly():
+    """``max_expanded = n``: the search stops with ``BUDGET`` after exactly n expanded states
+    (as the heapq search does), and a budget of the whole search's expansions still finds the
+    path."""
+    md = tj.load_map("walls-20")
+    lg = legal_move_mask(md.occupancy, "strict")
+    s, g = np.asarray(md.start), np.asarray(md.goal)
+    allowed = allowed_masks(90.0, 90.0)
+    _, _, full = state_search(lg, s, g, 0.8, 0.2, allowed)
+    for n in (1, 100, full - 1):
+        status, path, expanded = state_search(lg, s, g, 0.8, 0.2, allowed, max_expanded=n)
+        found, _, want = ref.state_search(lg, s, g, 0.8, 0.2, allowed, max_expanded=n)
+        assert (status, path, expanded) == (BUDGET, None, n) and (found, want) == (-2, n)
+    status, path, expanded = state_search(lg, s, g, 0.8, 0.2, allowed, max_expanded=full)
+    assert status == FOUND and expanded == full and path is not None
